@@ -1,0 +1,46 @@
+"""Cost of the physics core: one nacelle derivative and one RK4 step.
+
+Run: ``python benchmarks/bench_nacelle.py [--json]``. Prints the median of many
+repeats (microseconds), so the coupling cost can be compared with JSBSim's
+own step (see ``bench_coupling.py``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import timeit
+
+from pyjsb_whirl.aero import hub_coefficients
+from pyjsb_whirl.nacelle import derivative, step
+from pyjsb_whirl.params import NacelleParams
+
+
+def median_us(fn, number: int = 2000, repeat: int = 25) -> float:
+    """Median over ``repeat`` runs of the mean time of ``number`` calls, in microseconds."""
+    times = timeit.repeat(fn, number=number, repeat=repeat)
+    return statistics.median(times) / number * 1e6
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    p = NacelleParams()
+    c = hub_coefficients(p, 40.0)
+    x = (0.01, -0.005, 0.1, 0.2)
+    base = (0.02, 0.01, 0.1, -0.003, 0.02, 0.0)
+    res = {
+        "hub_coefficients_us": median_us(lambda: hub_coefficients(p, 40.0)),
+        "derivative_us": median_us(lambda: derivative(p, c, x, base)),
+        "rk4_step_us": median_us(lambda: step(p, c, x, 0.0025, base)),
+    }
+    if args.json:
+        print(json.dumps(res))
+    else:
+        for k, v in res.items():
+            print(f"{k:24s} {v:8.2f}")
+
+
+if __name__ == "__main__":
+    main()

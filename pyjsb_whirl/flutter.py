@@ -1,0 +1,169 @@
+"""Isolated-nacelle whirl flutter: eigenvalues, whirl direction, critical speed.
+
+The aircraft is held fixed (alpha = beta = 0). Two independent routes:
+
+* :func:`critical_speed` - eigenvalues of the 4x4 state matrix
+  (:func:`pyjsb_whirl.nacelle.state_matrix`), root of the largest real part.
+* :func:`closed_form_critical_speed` - for k_theta = k_psi and
+  c_theta = c_psi the two equations collapse to one complex equation in
+  z = theta + i psi (sense +1):
+
+      I_n z'' + (D + i I_x Omega) z' + (K - i m0 A2') z = 0,
+      D = C + m0 (A3 + a^2 A1)/Omega,  K = k - m0 a A1'.
+
+  Put z = exp(i w t): the imaginary part gives w = m0 A2' / D, the real part
+  the flutter condition  K - I_n w^2 - I_x Omega w = 0.  w > 0 is a whirl
+  against the rotor (backward), so this mode is the one that flutters.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .aero import hub_coefficients
+from .errors import UserError
+from .nacelle import state_matrix
+from .params import NacelleParams
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One oscillatory mode of the isolated nacelle at one airspeed.
+
+    Attributes
+    ----------
+    eigenvalue : complex
+        sigma + i omega_d with omega_d > 0, 1/s.
+    direction : str
+        "backward" (whirl against the rotor spin) or "forward".
+    """
+
+    eigenvalue: complex
+    direction: str
+
+    @property
+    def frequency_rad_s(self) -> float:
+        return abs(self.eigenvalue.imag)
+
+    @property
+    def damping_ratio(self) -> float:
+        return -self.eigenvalue.real / abs(self.eigenvalue)
+
+
+@dataclass(frozen=True)
+class FlutterResult:
+    """Isolated flutter onset: speed (m/s), frequency (rad/s), mode direction."""
+
+    critical_speed_mps: float
+    frequency_rad_s: float
+    mode: str
+
+
+def whirl_direction(p: NacelleParams, eigvec: np.ndarray, omega_d: float) -> str:
+    """Classify a mode shape as backward or forward whirl.
+
+    For theta = Re(t e^{i w t}), psi = Re(s e^{i w t}) the mean of
+    theta psi' - psi theta' is -w Im(conj(t) s); it is > 0 when the hub goes
+    up, then right: clockwise seen from behind. The sense +1 rotor spins
+    counter-clockwise seen from behind (angular momentum aft), so that is a
+    backward whirl for sense +1 and a forward whirl for sense -1.
+    """
+    t, s = eigvec[0], eigvec[1]
+    circulation = -omega_d * float(np.imag(np.conj(t) * s))
+    clockwise_from_behind = circulation > 0
+    return "backward" if clockwise_from_behind == (p.sense == 1) else "forward"
+
+
+def modes(p: NacelleParams, speed: float) -> list[Mode]:
+    """Both whirl modes at ``speed`` (m/s), sorted by frequency (lowest first)."""
+    a = state_matrix(p, hub_coefficients(p, speed))
+    vals, vecs = np.linalg.eig(a)
+    out = []
+    for k in range(4):
+        if vals[k].imag > 0:
+            out.append(Mode(complex(vals[k]), whirl_direction(p, vecs[:, k], vals[k].imag)))
+    if len(out) != 2:   # overdamped corner: report real roots as non-oscillatory
+        out = [Mode(complex(v), "none") for v in sorted(vals, key=lambda v: -v.real)[:2]]
+    return sorted(out, key=lambda m: m.frequency_rad_s)
+
+
+def max_real_part(p: NacelleParams, speed: float) -> float:
+    """Largest real part of the state-matrix eigenvalues at ``speed``, 1/s."""
+    return float(np.max(np.linalg.eigvals(state_matrix(p, hub_coefficients(p, speed))).real))
+
+
+def critical_speed(p: NacelleParams, v_max: float = 400.0, v_step: float = 1.0,
+                   xtol: float = 1e-6) -> FlutterResult:
+    """Lowest speed where the largest real part crosses zero, refined by Brent's method.
+
+    The coarse scan (``v_step`` m/s) only brackets the root; Brent's method then
+    finds it to ``xtol`` m/s.
+    """
+    if max_real_part(p, 0.0) > 0:
+        raise UserError("the nacelle is unstable already at zero airspeed")
+    lo = 0.0
+    f = lambda v: max_real_part(p, v)
+    for hi in np.arange(v_step, v_max + v_step, v_step):
+        if f(hi) > 0:
+            v = brentq(f, lo, hi, xtol=xtol)
+            crit = max(modes(p, v), key=lambda m: m.eigenvalue.real)
+            return FlutterResult(v, crit.frequency_rad_s, crit.direction)
+        lo = hi
+    raise UserError(f"no whirl flutter below {v_max:g} m/s for these parameters")
+
+
+def _require_isotropic(p: NacelleParams) -> None:
+    if p.k_theta != p.k_psi or p.c_theta != p.c_psi:
+        raise ValueError("closed form needs k_theta == k_psi and c_theta == c_psi")
+
+
+def complex_roots(p: NacelleParams, speed: float) -> np.ndarray:
+    """Eigenvalues from the complex-coordinate reduction (isotropic mount only).
+
+    Roots of I_n s^2 + (D + i s_r I_x Omega) s + (K - i s_r m0 A2') = 0 and
+    their complex conjugates (s_r = rotation sense).
+    """
+    _require_isotropic(p)
+    c = hub_coefficients(p, speed)
+    d = p.c_theta + c.m0 * (c.a3 + c.a * c.a * c.a1) / c.omega
+    k = p.k_theta - c.m0 * c.a * c.a1p
+    g = p.sense * p.i_x * p.omega
+    r = np.roots([p.i_n, d + 1j * g, k - 1j * p.sense * c.m0 * c.a2p])
+    return np.concatenate([r, np.conj(r)])
+
+
+def flutter_residual(p: NacelleParams, speed: float) -> tuple[float, float]:
+    """Closed-form flutter condition K - I_n w^2 - I_x Omega w and its w = m0 A2'/D."""
+    _require_isotropic(p)
+    c = hub_coefficients(p, speed)
+    d = p.c_theta + c.m0 * (c.a3 + c.a * c.a * c.a1) / c.omega
+    w = c.m0 * c.a2p / d
+    k = p.k_theta - c.m0 * c.a * c.a1p
+    return k - p.i_n * w * w - p.i_x * p.omega * w, w
+
+
+def closed_form_critical_speed(p: NacelleParams, v_max: float = 400.0,
+                               v_step: float = 1.0) -> FlutterResult:
+    """Critical speed from :func:`flutter_residual` (bracket, then Brent)."""
+    f = lambda v: flutter_residual(p, v)[0]
+    lo = 1e-9
+    for hi in np.arange(v_step, v_max + v_step, v_step):
+        if f(hi) < 0:
+            v = brentq(f, lo, hi, xtol=1e-10)
+            return FlutterResult(v, flutter_residual(p, v)[1], "backward")
+        lo = hi
+    raise ValueError("no root")
+
+
+def gyroscopic_frequencies(p: NacelleParams) -> tuple[float, float]:
+    """Undamped natural frequencies in vacuum, isotropic mount (rad/s).
+
+    I_n w^2 -/+ I_x Omega w - k = 0: backward (lower) and forward (higher)
+    w = (sqrt((I_x Omega)^2 + 4 I_n k) -/+ I_x Omega) / (2 I_n).
+    """
+    h = p.i_x * p.omega
+    root = math.sqrt(h * h + 4.0 * p.i_n * p.k_theta)
+    return (root - h) / (2 * p.i_n), (root + h) / (2 * p.i_n)
