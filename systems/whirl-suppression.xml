@@ -1,0 +1,617 @@
+<?xml version="1.0"?>
+<!--
+  whirl-suppression: active whirl-flutter suppression FCS for the twin
+  prop-rotor aircraft (pyjsb_whirl).  Paper eqs. 25-26:
+
+    delta_aileron_cmd = Kp_a*thetadot + Ki_a*int(thetadot) + Kd_a*d(thetadot)/dt
+    delta_rudder_cmd  = Kp_r*psidot   + Ki_r*int(psidot)   + Kd_r*d(psidot)/dt
+
+  thetadot / psidot are the nacelle pitch / yaw rates (rad/s) written every
+  step by the Python coupling to whirl/{left,right}/{theta,psi}-dot-rad_sec.
+
+  Signal flow (per axis, pitch -> aileron, yaw -> rudder):
+
+    whirl/left|right rates => [source] => raw => [sensor model, optional]
+      => whirl/control/pitch-rate-rad_sec => PID => (x enabled)
+      => whirl/control/aileron-cmd-rad  (+ pilot fcs/aileron-cmd-norm * 20 deg)
+      = fcs/aileron-cmd-total-rad => clip +-20 deg => actuator (rate limit)
+      => backlash (hysteresis) => fcs/aileron-pos-rad
+
+  SIGN CONVENTION (JSBSim / c172x sense):
+    aileron: positive fcs/aileron-pos-rad = left aileron trailing edge down,
+             right aileron trailing edge up -> positive (right-wing-down)
+             rolling moment for a positive Cl_da.  As in c172x:
+             fcs/left-aileron-pos-rad  = +fcs/aileron-pos-rad
+             fcs/right-aileron-pos-rad = -fcs/aileron-pos-rad
+    rudder:  positive fcs/rudder-pos-rad = trailing edge left -> negative
+             (nose-left) yawing moment for the usual negative Cn_dr.
+    The PID adds its output with a plus sign; the sign of the feedback is
+    therefore set by the sign of the gains.
+
+  UNITS OF THE GAINS: surface deflection in rad per (nacelle rate in rad/s)
+  for kp, per rad (integral of the rate) for ki, per rad/s^2 for kd.
+
+  All settings are properties with defaults declared below, so the stock
+  jsbsim executable loads this file.  NOTE (JSBSim 1.3.3): a <property
+  value=...> declared here does NOT override a property that already exists
+  (declared earlier, e.g. in the aircraft file); and
+  fdm.reset_to_initial_conditions() resets every property declared here back
+  to the default below - set gains again after a reset.
+
+  Integrator: FGPID with <ki type="trap"> (trapezoidal rule:
+  I += ki*dt*(u[n]+u[n-1])/2).  FGPID's default without a type would be
+  Adams-Bashforth 2 (I += ki*dt*(1.5u[n]-0.5u[n-1])), weakly unstable for the
+  ~30 Hz whirl signal at coarse dt.  Derivative: backward difference
+  (u[n]-u[n-1])/dt.  The PID always runs (its u[n-1] is always current, so
+  switching on gives no derivative kick).  Its <trigger> is
+  whirl/control/pid-trigger = 0 when enabled, -1 when disabled; a negative
+  trigger zeroes and holds the integrator, so no wind-up happens while off
+  and switching on starts from a zero integral.  The output is then passed
+  through a <switch> on enabled, so whirl/control/*-cmd-rad is exactly 0.0
+  when disabled, whatever the rates and gains: enabled=0 gives the open-loop
+  (pilot-only) run bit for bit.
+
+  Components run in the order written, every FCS frame.  Properties read
+  before they are written in a frame hold the previous frame's value; the
+  delay line and the backlash element use that on purpose.
+-->
+<system name="whirl-suppression">
+
+  <!-- Inputs written by the Python coupling (declared so stock JSBSim loads). -->
+  <property value="0">whirl/left/theta-dot-rad_sec</property>
+  <property value="0">whirl/left/psi-dot-rad_sec</property>
+  <property value="0">whirl/right/theta-dot-rad_sec</property>
+  <property value="0">whirl/right/psi-dot-rad_sec</property>
+
+  <!-- Controller on/off: 0 = off (PID output exactly 0, integrator reset and
+       held), 1 = on.  Values >= 0.5 count as on. -->
+  <property value="0">whirl/control/enabled</property>
+
+  <!-- Which nacelle feeds the controller:
+         0 = left nacelle, 1 = right nacelle, 2 = mean of both (default).
+       (< 0.5 -> left, < 1.5 -> right, otherwise mean.) -->
+  <property value="2">whirl/control/source</property>
+
+  <!-- PID gains (rad of surface per rad/s, per rad, per rad/s^2). -->
+  <property value="0">whirl/control/aileron/kp</property>
+  <property value="0">whirl/control/aileron/ki</property>
+  <property value="0">whirl/control/aileron/kd</property>
+  <property value="0">whirl/control/rudder/kp</property>
+  <property value="0">whirl/control/rudder/ki</property>
+  <property value="0">whirl/control/rudder/kd</property>
+
+  <!-- Actuator rate limit, deg/s (both surfaces; read every frame). -->
+  <property value="460">whirl/control/rate-limit-deg_s</property>
+
+  <!-- Backlash (full hysteresis width, deg) between actuator and surface.
+       0 = none (exact pass-through). -->
+  <property value="0">whirl/control/aileron/backlash-deg</property>
+  <property value="0">whirl/control/rudder/backlash-deg</property>
+
+  <!-- SENSOR MODEL.  JSBSim's <sensor> takes only fixed numbers, so the
+       sensor is built from property-driven components instead:
+         whirl/control/sensor-model   0 = ideal sensor (default): the
+                                      selected rates go to the PID untouched;
+                                      1 = apply the effects below, in the
+                                      order lag -> noise -> delay -> quantize.
+       Each effect is also off (exact bypass) while its parameter is 0:
+         whirl/control/sensor/lag-s          first-order lag time constant, s
+                                             (1/(tau s + 1), Tustin);
+         whirl/control/sensor/noise-rad_sec  std dev of additive Gaussian
+                                             noise, rad/s (private generators,
+                                             seeds 1 pitch / 2 yaw, so the
+                                             FDM's random sequence, e.g.
+                                             turbulence, is not touched);
+         whirl/control/sensor/delay-frames   transport delay in whole FCS
+                                             frames, 0..20 (rounded; more
+                                             is clipped to 20); delay in s =
+                                             frames * simulation/dt;
+         whirl/control/sensor/quantum-rad_sec  quantization step (LSB), rad/s;
+                                             rounds to the nearest multiple.
+       All may be changed at run time. -->
+  <property value="0">whirl/control/sensor-model</property>
+  <property value="0">whirl/control/sensor/lag-s</property>
+  <property value="0">whirl/control/sensor/noise-rad_sec</property>
+  <property value="0">whirl/control/sensor/delay-frames</property>
+  <property value="0">whirl/control/sensor/quantum-rad_sec</property>
+
+  <channel name="Whirl sensing">
+
+    <!-- lag-filter bandwidth 1/tau (guarded: never divides by 0) -->
+    <fcs_function name="whirl/control/sensor/lag-c1-rad_sec">
+      <function>
+        <quotient>
+          <value>1.0</value>
+          <max>
+            <property>whirl/control/sensor/lag-s</property>
+            <value>1.0e-6</value>
+          </max>
+        </quotient>
+      </function>
+    </fcs_function>
+
+    <!-- ================= pitch rate (nacelle theta-dot) ================= -->
+
+    <!-- delay line: stage k holds the noisy signal of k frames ago.  Written
+         last-stage-first; stage 1 reads whirl/control/sensor/pitch-noisy-rad_sec before it is
+         updated this frame, i.e. last frame's value. -->
+    <pure_gain name="whirl/control/sensor/pitch-delay20-rad_sec"><input>whirl/control/sensor/pitch-delay19-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay19-rad_sec"><input>whirl/control/sensor/pitch-delay18-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay18-rad_sec"><input>whirl/control/sensor/pitch-delay17-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay17-rad_sec"><input>whirl/control/sensor/pitch-delay16-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay16-rad_sec"><input>whirl/control/sensor/pitch-delay15-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay15-rad_sec"><input>whirl/control/sensor/pitch-delay14-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay14-rad_sec"><input>whirl/control/sensor/pitch-delay13-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay13-rad_sec"><input>whirl/control/sensor/pitch-delay12-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay12-rad_sec"><input>whirl/control/sensor/pitch-delay11-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay11-rad_sec"><input>whirl/control/sensor/pitch-delay10-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay10-rad_sec"><input>whirl/control/sensor/pitch-delay09-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay09-rad_sec"><input>whirl/control/sensor/pitch-delay08-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay08-rad_sec"><input>whirl/control/sensor/pitch-delay07-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay07-rad_sec"><input>whirl/control/sensor/pitch-delay06-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay06-rad_sec"><input>whirl/control/sensor/pitch-delay05-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay05-rad_sec"><input>whirl/control/sensor/pitch-delay04-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay04-rad_sec"><input>whirl/control/sensor/pitch-delay03-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay03-rad_sec"><input>whirl/control/sensor/pitch-delay02-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay02-rad_sec"><input>whirl/control/sensor/pitch-delay01-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/pitch-delay01-rad_sec"><input>whirl/control/sensor/pitch-noisy-rad_sec</input><gain>1.0</gain></pure_gain>
+
+    <fcs_function name="whirl/control/pitch-rate-mean-rad_sec">
+      <function>
+        <product>
+          <value>0.5</value>
+          <sum>
+            <property>whirl/left/theta-dot-rad_sec</property>
+            <property>whirl/right/theta-dot-rad_sec</property>
+          </sum>
+        </product>
+      </function>
+    </fcs_function>
+
+    <!-- source: 0 left, 1 right, 2 mean -->
+    <switch name="whirl/control/pitch-rate-raw-rad_sec">
+      <default value="whirl/control/pitch-rate-mean-rad_sec"/>
+      <test value="whirl/left/theta-dot-rad_sec">
+        whirl/control/source LT 0.5
+      </test>
+      <test value="whirl/right/theta-dot-rad_sec">
+        whirl/control/source LT 1.5
+      </test>
+    </switch>
+
+    <lag_filter name="whirl/control/sensor/pitch-lagfilter-rad_sec">
+      <input>whirl/control/pitch-rate-raw-rad_sec</input>
+      <c1>whirl/control/sensor/lag-c1-rad_sec</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/sensor/pitch-lagged-rad_sec">
+      <default value="whirl/control/pitch-rate-raw-rad_sec"/>
+      <test value="whirl/control/sensor/pitch-lagfilter-rad_sec">
+        whirl/control/sensor/lag-s GT 0
+      </test>
+    </switch>
+
+    <fcs_function name="whirl/control/sensor/pitch-noisy-rad_sec">
+      <function>
+        <sum>
+          <property>whirl/control/sensor/pitch-lagged-rad_sec</property>
+          <product>
+            <property>whirl/control/sensor/noise-rad_sec</property>
+            <random seed="1"/>
+          </product>
+        </sum>
+      </function>
+    </fcs_function>
+
+    <switch name="whirl/control/sensor/pitch-delayed-rad_sec">
+      <default value="whirl/control/sensor/pitch-delay20-rad_sec"/>
+      <test value="whirl/control/sensor/pitch-noisy-rad_sec">
+        whirl/control/sensor/delay-frames LT 0.5
+      </test>
+      <test value="whirl/control/sensor/pitch-delay01-rad_sec"> whirl/control/sensor/delay-frames LT 1.5 </test>
+      <test value="whirl/control/sensor/pitch-delay02-rad_sec"> whirl/control/sensor/delay-frames LT 2.5 </test>
+      <test value="whirl/control/sensor/pitch-delay03-rad_sec"> whirl/control/sensor/delay-frames LT 3.5 </test>
+      <test value="whirl/control/sensor/pitch-delay04-rad_sec"> whirl/control/sensor/delay-frames LT 4.5 </test>
+      <test value="whirl/control/sensor/pitch-delay05-rad_sec"> whirl/control/sensor/delay-frames LT 5.5 </test>
+      <test value="whirl/control/sensor/pitch-delay06-rad_sec"> whirl/control/sensor/delay-frames LT 6.5 </test>
+      <test value="whirl/control/sensor/pitch-delay07-rad_sec"> whirl/control/sensor/delay-frames LT 7.5 </test>
+      <test value="whirl/control/sensor/pitch-delay08-rad_sec"> whirl/control/sensor/delay-frames LT 8.5 </test>
+      <test value="whirl/control/sensor/pitch-delay09-rad_sec"> whirl/control/sensor/delay-frames LT 9.5 </test>
+      <test value="whirl/control/sensor/pitch-delay10-rad_sec"> whirl/control/sensor/delay-frames LT 10.5 </test>
+      <test value="whirl/control/sensor/pitch-delay11-rad_sec"> whirl/control/sensor/delay-frames LT 11.5 </test>
+      <test value="whirl/control/sensor/pitch-delay12-rad_sec"> whirl/control/sensor/delay-frames LT 12.5 </test>
+      <test value="whirl/control/sensor/pitch-delay13-rad_sec"> whirl/control/sensor/delay-frames LT 13.5 </test>
+      <test value="whirl/control/sensor/pitch-delay14-rad_sec"> whirl/control/sensor/delay-frames LT 14.5 </test>
+      <test value="whirl/control/sensor/pitch-delay15-rad_sec"> whirl/control/sensor/delay-frames LT 15.5 </test>
+      <test value="whirl/control/sensor/pitch-delay16-rad_sec"> whirl/control/sensor/delay-frames LT 16.5 </test>
+      <test value="whirl/control/sensor/pitch-delay17-rad_sec"> whirl/control/sensor/delay-frames LT 17.5 </test>
+      <test value="whirl/control/sensor/pitch-delay18-rad_sec"> whirl/control/sensor/delay-frames LT 18.5 </test>
+      <test value="whirl/control/sensor/pitch-delay19-rad_sec"> whirl/control/sensor/delay-frames LT 19.5 </test>
+    </switch>
+
+    <fcs_function name="whirl/control/sensor/pitch-quantfn-rad_sec">
+      <function>
+        <roundmultiple>
+          <property>whirl/control/sensor/pitch-delayed-rad_sec</property>
+          <max>
+            <property>whirl/control/sensor/quantum-rad_sec</property>
+            <value>1.0e-12</value>
+          </max>
+        </roundmultiple>
+      </function>
+    </fcs_function>
+
+    <switch name="whirl/control/sensor/pitch-quantized-rad_sec">
+      <default value="whirl/control/sensor/pitch-delayed-rad_sec"/>
+      <test value="whirl/control/sensor/pitch-quantfn-rad_sec">
+        whirl/control/sensor/quantum-rad_sec GT 0
+      </test>
+    </switch>
+
+    <!-- sensed signal fed to the PID -->
+    <switch name="whirl/control/pitch-rate-rad_sec">
+      <default value="whirl/control/pitch-rate-raw-rad_sec"/>
+      <test value="whirl/control/sensor/pitch-quantized-rad_sec">
+        whirl/control/sensor-model GE 0.5
+      </test>
+    </switch>
+
+    <!-- ================= yaw rate (nacelle psi-dot) ================= -->
+
+    <!-- delay line: stage k holds the noisy signal of k frames ago.  Written
+         last-stage-first; stage 1 reads whirl/control/sensor/yaw-noisy-rad_sec before it is
+         updated this frame, i.e. last frame's value. -->
+    <pure_gain name="whirl/control/sensor/yaw-delay20-rad_sec"><input>whirl/control/sensor/yaw-delay19-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay19-rad_sec"><input>whirl/control/sensor/yaw-delay18-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay18-rad_sec"><input>whirl/control/sensor/yaw-delay17-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay17-rad_sec"><input>whirl/control/sensor/yaw-delay16-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay16-rad_sec"><input>whirl/control/sensor/yaw-delay15-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay15-rad_sec"><input>whirl/control/sensor/yaw-delay14-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay14-rad_sec"><input>whirl/control/sensor/yaw-delay13-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay13-rad_sec"><input>whirl/control/sensor/yaw-delay12-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay12-rad_sec"><input>whirl/control/sensor/yaw-delay11-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay11-rad_sec"><input>whirl/control/sensor/yaw-delay10-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay10-rad_sec"><input>whirl/control/sensor/yaw-delay09-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay09-rad_sec"><input>whirl/control/sensor/yaw-delay08-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay08-rad_sec"><input>whirl/control/sensor/yaw-delay07-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay07-rad_sec"><input>whirl/control/sensor/yaw-delay06-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay06-rad_sec"><input>whirl/control/sensor/yaw-delay05-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay05-rad_sec"><input>whirl/control/sensor/yaw-delay04-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay04-rad_sec"><input>whirl/control/sensor/yaw-delay03-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay03-rad_sec"><input>whirl/control/sensor/yaw-delay02-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay02-rad_sec"><input>whirl/control/sensor/yaw-delay01-rad_sec</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/sensor/yaw-delay01-rad_sec"><input>whirl/control/sensor/yaw-noisy-rad_sec</input><gain>1.0</gain></pure_gain>
+
+    <fcs_function name="whirl/control/yaw-rate-mean-rad_sec">
+      <function>
+        <product>
+          <value>0.5</value>
+          <sum>
+            <property>whirl/left/psi-dot-rad_sec</property>
+            <property>whirl/right/psi-dot-rad_sec</property>
+          </sum>
+        </product>
+      </function>
+    </fcs_function>
+
+    <!-- source: 0 left, 1 right, 2 mean -->
+    <switch name="whirl/control/yaw-rate-raw-rad_sec">
+      <default value="whirl/control/yaw-rate-mean-rad_sec"/>
+      <test value="whirl/left/psi-dot-rad_sec">
+        whirl/control/source LT 0.5
+      </test>
+      <test value="whirl/right/psi-dot-rad_sec">
+        whirl/control/source LT 1.5
+      </test>
+    </switch>
+
+    <lag_filter name="whirl/control/sensor/yaw-lagfilter-rad_sec">
+      <input>whirl/control/yaw-rate-raw-rad_sec</input>
+      <c1>whirl/control/sensor/lag-c1-rad_sec</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/sensor/yaw-lagged-rad_sec">
+      <default value="whirl/control/yaw-rate-raw-rad_sec"/>
+      <test value="whirl/control/sensor/yaw-lagfilter-rad_sec">
+        whirl/control/sensor/lag-s GT 0
+      </test>
+    </switch>
+
+    <fcs_function name="whirl/control/sensor/yaw-noisy-rad_sec">
+      <function>
+        <sum>
+          <property>whirl/control/sensor/yaw-lagged-rad_sec</property>
+          <product>
+            <property>whirl/control/sensor/noise-rad_sec</property>
+            <random seed="2"/>
+          </product>
+        </sum>
+      </function>
+    </fcs_function>
+
+    <switch name="whirl/control/sensor/yaw-delayed-rad_sec">
+      <default value="whirl/control/sensor/yaw-delay20-rad_sec"/>
+      <test value="whirl/control/sensor/yaw-noisy-rad_sec">
+        whirl/control/sensor/delay-frames LT 0.5
+      </test>
+      <test value="whirl/control/sensor/yaw-delay01-rad_sec"> whirl/control/sensor/delay-frames LT 1.5 </test>
+      <test value="whirl/control/sensor/yaw-delay02-rad_sec"> whirl/control/sensor/delay-frames LT 2.5 </test>
+      <test value="whirl/control/sensor/yaw-delay03-rad_sec"> whirl/control/sensor/delay-frames LT 3.5 </test>
+      <test value="whirl/control/sensor/yaw-delay04-rad_sec"> whirl/control/sensor/delay-frames LT 4.5 </test>
+      <test value="whirl/control/sensor/yaw-delay05-rad_sec"> whirl/control/sensor/delay-frames LT 5.5 </test>
+      <test value="whirl/control/sensor/yaw-delay06-rad_sec"> whirl/control/sensor/delay-frames LT 6.5 </test>
+      <test value="whirl/control/sensor/yaw-delay07-rad_sec"> whirl/control/sensor/delay-frames LT 7.5 </test>
+      <test value="whirl/control/sensor/yaw-delay08-rad_sec"> whirl/control/sensor/delay-frames LT 8.5 </test>
+      <test value="whirl/control/sensor/yaw-delay09-rad_sec"> whirl/control/sensor/delay-frames LT 9.5 </test>
+      <test value="whirl/control/sensor/yaw-delay10-rad_sec"> whirl/control/sensor/delay-frames LT 10.5 </test>
+      <test value="whirl/control/sensor/yaw-delay11-rad_sec"> whirl/control/sensor/delay-frames LT 11.5 </test>
+      <test value="whirl/control/sensor/yaw-delay12-rad_sec"> whirl/control/sensor/delay-frames LT 12.5 </test>
+      <test value="whirl/control/sensor/yaw-delay13-rad_sec"> whirl/control/sensor/delay-frames LT 13.5 </test>
+      <test value="whirl/control/sensor/yaw-delay14-rad_sec"> whirl/control/sensor/delay-frames LT 14.5 </test>
+      <test value="whirl/control/sensor/yaw-delay15-rad_sec"> whirl/control/sensor/delay-frames LT 15.5 </test>
+      <test value="whirl/control/sensor/yaw-delay16-rad_sec"> whirl/control/sensor/delay-frames LT 16.5 </test>
+      <test value="whirl/control/sensor/yaw-delay17-rad_sec"> whirl/control/sensor/delay-frames LT 17.5 </test>
+      <test value="whirl/control/sensor/yaw-delay18-rad_sec"> whirl/control/sensor/delay-frames LT 18.5 </test>
+      <test value="whirl/control/sensor/yaw-delay19-rad_sec"> whirl/control/sensor/delay-frames LT 19.5 </test>
+    </switch>
+
+    <fcs_function name="whirl/control/sensor/yaw-quantfn-rad_sec">
+      <function>
+        <roundmultiple>
+          <property>whirl/control/sensor/yaw-delayed-rad_sec</property>
+          <max>
+            <property>whirl/control/sensor/quantum-rad_sec</property>
+            <value>1.0e-12</value>
+          </max>
+        </roundmultiple>
+      </function>
+    </fcs_function>
+
+    <switch name="whirl/control/sensor/yaw-quantized-rad_sec">
+      <default value="whirl/control/sensor/yaw-delayed-rad_sec"/>
+      <test value="whirl/control/sensor/yaw-quantfn-rad_sec">
+        whirl/control/sensor/quantum-rad_sec GT 0
+      </test>
+    </switch>
+
+    <!-- sensed signal fed to the PID -->
+    <switch name="whirl/control/yaw-rate-rad_sec">
+      <default value="whirl/control/yaw-rate-raw-rad_sec"/>
+      <test value="whirl/control/sensor/yaw-quantized-rad_sec">
+        whirl/control/sensor-model GE 0.5
+      </test>
+    </switch>
+
+  </channel>
+
+  <channel name="Whirl PID">
+
+    <!-- 0 while enabled (integrate), -1 while disabled (integrator reset
+         to 0 and held). -->
+    <switch name="whirl/control/pid-trigger">
+      <default value="-1"/>
+      <test value="0">
+        whirl/control/enabled GE 0.5
+      </test>
+    </switch>
+
+    <!-- paper eq. 25 -->
+    <pid name="whirl/control/aileron-pid-rad">
+      <input>whirl/control/pitch-rate-rad_sec</input>
+      <kp>whirl/control/aileron/kp</kp>
+      <ki type="trap">whirl/control/aileron/ki</ki>
+      <kd>whirl/control/aileron/kd</kd>
+      <trigger>whirl/control/pid-trigger</trigger>
+    </pid>
+
+    <switch name="whirl/control/aileron-cmd-rad">
+      <default value="0"/>
+      <test value="whirl/control/aileron-pid-rad">
+        whirl/control/enabled GE 0.5
+      </test>
+    </switch>
+
+    <!-- paper eq. 26 -->
+    <pid name="whirl/control/rudder-pid-rad">
+      <input>whirl/control/yaw-rate-rad_sec</input>
+      <kp>whirl/control/rudder/kp</kp>
+      <ki type="trap">whirl/control/rudder/ki</ki>
+      <kd>whirl/control/rudder/kd</kd>
+      <trigger>whirl/control/pid-trigger</trigger>
+    </pid>
+
+    <switch name="whirl/control/rudder-cmd-rad">
+      <default value="0"/>
+      <test value="whirl/control/rudder-pid-rad">
+        whirl/control/enabled GE 0.5
+      </test>
+    </switch>
+
+  </channel>
+
+  <channel name="Roll">
+
+    <!-- pilot: cmd-norm -1..1 times the maximum deflection, 20 deg -->
+    <pure_gain name="fcs/aileron-cmd-pilot-rad">
+      <input>fcs/aileron-cmd-norm</input>
+      <gain>0.3490658503988659</gain>
+    </pure_gain>
+
+    <summer name="fcs/aileron-cmd-total-rad">
+      <input>fcs/aileron-cmd-pilot-rad</input>
+      <input>whirl/control/aileron-cmd-rad</input>
+    </summer>
+
+    <!-- clip BEFORE the actuator: FGActuator rate-limits before it clips, so
+         an unclipped command beyond the stop would wind the rate limiter up
+         past the stop and delay the return. -->
+    <pure_gain name="fcs/aileron-cmd-limited-rad">
+      <input>fcs/aileron-cmd-total-rad</input>
+      <gain>1.0</gain>
+      <clipto>
+        <min>-0.3490658503988659</min>
+        <max>0.3490658503988659</max>
+      </clipto>
+    </pure_gain>
+
+    <pure_gain name="whirl/control/rate-limit-rad_sec">
+      <input>whirl/control/rate-limit-deg_s</input>
+      <gain>0.017453292519943295</gain>
+    </pure_gain>
+
+    <!-- servo: rate limit from whirl/control/rate-limit-deg_s (property,
+         read every frame).  FGActuator applies no rate limit on its first
+         frame and during trim (it jumps to the command). -->
+    <actuator name="fcs/aileron-actuator">
+      <input>fcs/aileron-cmd-limited-rad</input>
+      <rate_limit>whirl/control/rate-limit-rad_sec</rate_limit>
+      <clipto>
+        <min>-0.3490658503988659</min>
+        <max>0.3490658503988659</max>
+      </clipto>
+      <output>fcs/aileron-actuator-pos-rad</output>
+    </actuator>
+
+    <pure_gain name="whirl/control/aileron/backlash-half-rad">
+      <input>whirl/control/aileron/backlash-deg</input>
+      <gain>0.008726646259971648</gain>
+    </pure_gain>
+
+    <!-- backlash = hysteresis of full width backlash-deg (same law as
+         FGActuator's hysteresis_width, but property-driven):
+           pos = clamp(previous pos, act - w/2, act + w/2)
+         It reads fcs/aileron-pos-rad before writing it (= last frame).
+         With width 0 it is exactly pos = act. -->
+    <fcs_function name="fcs/aileron-pos-rad">
+      <function>
+        <max>
+          <min>
+            <property>fcs/aileron-pos-rad</property>
+            <sum>
+              <property>fcs/aileron-actuator-pos-rad</property>
+              <property>whirl/control/aileron/backlash-half-rad</property>
+            </sum>
+          </min>
+          <difference>
+            <property>fcs/aileron-actuator-pos-rad</property>
+            <property>whirl/control/aileron/backlash-half-rad</property>
+          </difference>
+        </max>
+      </function>
+    </fcs_function>
+
+
+    <!-- fcs/aileron-pos-* are ours (FGFCS has no centre aileron). -->
+    <pure_gain name="fcs/aileron-pos-deg">
+      <input>fcs/aileron-pos-rad</input>
+      <gain>57.29577951308232</gain>
+    </pure_gain>
+
+    <pure_gain name="fcs/aileron-pos-norm">
+      <input>fcs/aileron-pos-rad</input>
+      <gain>2.864788975654116</gain>
+    </pure_gain>
+
+    <!-- c172x convention: left = +aileron, right = -aileron.  The -deg
+         of each side follows its -rad (tied in FGFCS, see the rudder). -->
+    <pure_gain name="fcs/left-aileron-pos-rad">
+      <input>fcs/aileron-pos-rad</input>
+      <gain>1.0</gain>
+    </pure_gain>
+    <pure_gain name="fcs/right-aileron-pos-rad">
+      <input>-fcs/aileron-pos-rad</input>
+      <gain>1.0</gain>
+    </pure_gain>
+    <pure_gain name="fcs/left-aileron-pos-norm">
+      <input>fcs/aileron-pos-norm</input>
+      <gain>1.0</gain>
+    </pure_gain>
+    <pure_gain name="fcs/right-aileron-pos-norm">
+      <input>-fcs/aileron-pos-norm</input>
+      <gain>1.0</gain>
+    </pure_gain>
+
+  </channel>
+
+  <channel name="Yaw">
+
+    <!-- pilot: cmd-norm -1..1 times the maximum deflection, 25 deg -->
+    <pure_gain name="fcs/rudder-cmd-pilot-rad">
+      <input>fcs/rudder-cmd-norm</input>
+      <gain>0.4363323129985824</gain>
+    </pure_gain>
+
+    <summer name="fcs/rudder-cmd-total-rad">
+      <input>fcs/rudder-cmd-pilot-rad</input>
+      <input>whirl/control/rudder-cmd-rad</input>
+    </summer>
+
+    <!-- clip BEFORE the actuator: FGActuator rate-limits before it clips, so
+         an unclipped command beyond the stop would wind the rate limiter up
+         past the stop and delay the return. -->
+    <pure_gain name="fcs/rudder-cmd-limited-rad">
+      <input>fcs/rudder-cmd-total-rad</input>
+      <gain>1.0</gain>
+      <clipto>
+        <min>-0.4363323129985824</min>
+        <max>0.4363323129985824</max>
+      </clipto>
+    </pure_gain>
+
+    <!-- servo: rate limit from whirl/control/rate-limit-deg_s (property,
+         read every frame).  FGActuator applies no rate limit on its first
+         frame and during trim (it jumps to the command). -->
+    <actuator name="fcs/rudder-actuator">
+      <input>fcs/rudder-cmd-limited-rad</input>
+      <rate_limit>whirl/control/rate-limit-rad_sec</rate_limit>
+      <clipto>
+        <min>-0.4363323129985824</min>
+        <max>0.4363323129985824</max>
+      </clipto>
+      <output>fcs/rudder-actuator-pos-rad</output>
+    </actuator>
+
+    <pure_gain name="whirl/control/rudder/backlash-half-rad">
+      <input>whirl/control/rudder/backlash-deg</input>
+      <gain>0.008726646259971648</gain>
+    </pure_gain>
+
+    <!-- backlash = hysteresis of full width backlash-deg (same law as
+         FGActuator's hysteresis_width, but property-driven):
+           pos = clamp(previous pos, act - w/2, act + w/2)
+         It reads fcs/rudder-pos-rad before writing it (= last frame).
+         With width 0 it is exactly pos = act. -->
+    <fcs_function name="fcs/rudder-pos-rad">
+      <function>
+        <max>
+          <min>
+            <property>fcs/rudder-pos-rad</property>
+            <sum>
+              <property>fcs/rudder-actuator-pos-rad</property>
+              <property>whirl/control/rudder/backlash-half-rad</property>
+            </sum>
+          </min>
+          <difference>
+            <property>fcs/rudder-actuator-pos-rad</property>
+            <property>whirl/control/rudder/backlash-half-rad</property>
+          </difference>
+        </max>
+      </function>
+    </fcs_function>
+
+
+    <!-- JSBSIM QUIRK: fcs/rudder-pos-rad, -deg, -norm (and left/right-
+         aileron-pos-*) are tied by FGFCS to ONE stored value per unit:
+         writing -rad also sets -deg (= rad*180/pi), but writing -deg would
+         overwrite -rad with deg*pi/180 (round-off).  So -deg is NOT written
+         here; it follows -rad.  -norm is not updated by FGFCS from -rad, so
+         it is written below. -->
+
+    <pure_gain name="fcs/rudder-pos-norm">
+      <input>fcs/rudder-pos-rad</input>
+      <gain>2.291831180523293</gain>
+    </pure_gain>
+
+  </channel>
+
+</system>

@@ -1,0 +1,486 @@
+"""Tests of systems/whirl-suppression.xml in stock JSBSim (no whirl coupling).
+
+The system is loaded on the test-only rig ``tests/fixtures/fcs_rig`` (a point
+mass, no aerodynamics, no engines); ``set_systems_path`` points JSBSim at the
+repo's real ``systems/`` folder, so the file under test is the one shipped.
+The nacelle rates are written to ``whirl/{left,right}/*-dot-rad_sec`` before
+every ``fdm.run()``, as the Python coupling does.
+"""
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+jsbsim = pytest.importorskip("jsbsim")
+
+REPO = Path(__file__).resolve().parents[1]
+RIG_ROOT = REPO / "tests" / "fixtures" / "fcs_rig"
+SYSTEMS = REPO / "systems"
+
+DT = 1.0 / 200.0
+D2R = np.pi / 180.0
+AIL_MAX = 20.0 * D2R
+RUD_MAX = 25.0 * D2R
+
+RATES = ("whirl/left/theta-dot-rad_sec", "whirl/right/theta-dot-rad_sec",
+         "whirl/left/psi-dot-rad_sec", "whirl/right/psi-dot-rad_sec")
+
+
+def make_fdm(dt=DT, **props):
+    """Load the rig with the real system; dt is set before load_model."""
+    fdm = jsbsim.FGFDMExec(str(RIG_ROOT), None)
+    fdm.set_debug_level(0)
+    fdm.set_systems_path(str(SYSTEMS))
+    fdm.set_dt(dt)
+    assert fdm.load_model("rig")
+    fdm["ic/h-sl-ft"] = 20000.0
+    assert fdm.run_ic()
+    for k, v in props.items():
+        fdm[k] = v
+    return fdm
+
+
+def set_rates(fdm, pitch_left=0.0, pitch_right=None, yaw_left=0.0,
+              yaw_right=None):
+    fdm["whirl/left/theta-dot-rad_sec"] = pitch_left
+    fdm["whirl/right/theta-dot-rad_sec"] = (
+        pitch_left if pitch_right is None else pitch_right)
+    fdm["whirl/left/psi-dot-rad_sec"] = yaw_left
+    fdm["whirl/right/psi-dot-rad_sec"] = (
+        yaw_left if yaw_right is None else yaw_right)
+
+
+def drive(fdm, u_pitch, u_yaw=None, record=("whirl/control/aileron-cmd-rad",),
+          pilot_ail=None, pilot_rud=None):
+    """Write inputs sample by sample, run one step each, record outputs."""
+    n = len(u_pitch)
+    u_yaw = np.zeros(n) if u_yaw is None else u_yaw
+    out = {name: np.empty(n) for name in record}
+    for i in range(n):
+        set_rates(fdm, u_pitch[i], None, u_yaw[i], None)
+        if pilot_ail is not None:
+            fdm["fcs/aileron-cmd-norm"] = pilot_ail[i]
+        if pilot_rud is not None:
+            fdm["fcs/rudder-cmd-norm"] = pilot_rud[i]
+        assert fdm.run()
+        for name in record:
+            out[name][i] = fdm[name]
+    return out
+
+
+def signal(n, dt=DT, freq_hz=3.0):
+    """A sine starting at 0 (so u[-1] = 0 = the PID's initial state)."""
+    t = dt * np.arange(n)
+    return t, 0.4 * np.sin(2 * np.pi * freq_hz * t)
+
+
+# ---------------------------------------------------------------- loading ---
+
+def test_defaults_declared():
+    fdm = make_fdm()
+    assert fdm["whirl/control/enabled"] == 0.0
+    assert fdm["whirl/control/source"] == 2.0
+    assert fdm["whirl/control/rate-limit-deg_s"] == 460.0
+    assert fdm["whirl/control/sensor-model"] == 0.0
+    for s in ("aileron", "rudder"):
+        for g in ("kp", "ki", "kd", "backlash-deg"):
+            assert fdm[f"whirl/control/{s}/{g}"] == 0.0
+    # FCS components captured the dt set before load_model
+    assert fdm["simulation/dt"] == pytest.approx(DT)
+
+
+# -------------------------------------------------------------------- PID ---
+
+@pytest.mark.parametrize("surf,axis", [("aileron", "pitch"), ("rudder", "yaw")])
+def test_proportional(surf, axis):
+    fdm = make_fdm(**{"whirl/control/enabled": 1,
+                      f"whirl/control/{surf}/kp": 0.7})
+    _, u = signal(300)
+    args = (u, None) if axis == "pitch" else (np.zeros_like(u), u)
+    y = drive(fdm, *args, record=(f"whirl/control/{surf}-cmd-rad",))
+    np.testing.assert_allclose(y[f"whirl/control/{surf}-cmd-rad"], 0.7 * u,
+                               rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("surf,axis", [("aileron", "pitch"), ("rudder", "yaw")])
+def test_integral_trapezoidal(surf, axis):
+    ki = 2.5
+    fdm = make_fdm(**{"whirl/control/enabled": 1,
+                      f"whirl/control/{surf}/ki": ki})
+    t, u = signal(400)
+    args = (u, None) if axis == "pitch" else (np.zeros_like(u), u)
+    y = drive(fdm, *args, record=(f"whirl/control/{surf}-cmd-rad",))
+    y = y[f"whirl/control/{surf}-cmd-rad"]
+    # FGPID <ki type="trap">: I[n] = I[n-1] + ki*dt*(u[n] + u[n-1])/2, u[-1]=0
+    u_prev = np.concatenate(([0.0], u[:-1]))
+    expected = np.cumsum(ki * DT * 0.5 * (u + u_prev))
+    np.testing.assert_allclose(y, expected, rtol=0, atol=1e-12)
+    # ... and it is the analytical integral ki*int(u) within O(dt^2)
+    w = 2 * np.pi * 3.0
+    analytic = ki * 0.4 * (1 - np.cos(w * t)) / w
+    assert np.max(np.abs(y - analytic)) < ki * 0.4 * w * DT**2
+
+
+@pytest.mark.parametrize("surf,axis", [("aileron", "pitch"), ("rudder", "yaw")])
+def test_derivative_backward_difference(surf, axis):
+    kd = 0.01
+    fdm = make_fdm(**{"whirl/control/enabled": 1,
+                      f"whirl/control/{surf}/kd": kd})
+    t, u = signal(300)
+    args = (u, None) if axis == "pitch" else (np.zeros_like(u), u)
+    y = drive(fdm, *args, record=(f"whirl/control/{surf}-cmd-rad",))
+    y = y[f"whirl/control/{surf}-cmd-rad"]
+    u_prev = np.concatenate(([0.0], u[:-1]))
+    np.testing.assert_allclose(y, kd * (u - u_prev) / DT, rtol=0, atol=1e-12)
+    # analytical derivative within the O(dt) of a backward difference
+    w = 2 * np.pi * 3.0
+    analytic = kd * 0.4 * w * np.cos(w * t)
+    assert np.max(np.abs(y - analytic)[1:]) < kd * 0.4 * w**2 * DT
+
+
+def test_pid_sum_and_total_command():
+    kp, ki, kd = 0.3, 1.2, 0.004
+    fdm = make_fdm(**{"whirl/control/enabled": 1,
+                      "whirl/control/aileron/kp": kp,
+                      "whirl/control/aileron/ki": ki,
+                      "whirl/control/aileron/kd": kd})
+    _, u = signal(200)
+    pilot = np.full(200, 0.1)
+    y = drive(fdm, u, pilot_ail=pilot,
+              record=("whirl/control/aileron-cmd-rad",
+                      "fcs/aileron-cmd-total-rad"))
+    u_prev = np.concatenate(([0.0], u[:-1]))
+    pid = (kp * u + np.cumsum(ki * DT * 0.5 * (u + u_prev))
+           + kd * (u - u_prev) / DT)
+    np.testing.assert_allclose(y["whirl/control/aileron-cmd-rad"], pid,
+                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(y["fcs/aileron-cmd-total-rad"],
+                               0.1 * AIL_MAX + pid, rtol=0, atol=1e-12)
+
+
+# ------------------------------------------------------- source selection ---
+
+def test_source_selection():
+    fdm = make_fdm()
+    n = 50
+    rng = np.random.default_rng(0)
+    vals = rng.normal(size=(n, 4))
+    for source, pick in ((0, lambda l, r: l), (1, lambda l, r: r),
+                         (2, lambda l, r: 0.5 * (l + r))):
+        fdm["whirl/control/source"] = source
+        for i in range(n):
+            pl, pr, yl, yr = vals[i]
+            set_rates(fdm, pl, pr, yl, yr)
+            fdm.run()
+            assert fdm["whirl/control/pitch-rate-rad_sec"] == pick(pl, pr)
+            assert fdm["whirl/control/yaw-rate-rad_sec"] == pick(yl, yr)
+
+
+def test_default_source_is_mean_and_feeds_pid():
+    fdm = make_fdm(**{"whirl/control/enabled": 1,
+                      "whirl/control/aileron/kp": 1.0,
+                      "whirl/control/rudder/kp": 1.0})
+    set_rates(fdm, 0.2, 0.6, -0.1, 0.3)
+    fdm.run()
+    assert fdm["whirl/control/aileron-cmd-rad"] == pytest.approx(0.4)
+    assert fdm["whirl/control/rudder-cmd-rad"] == pytest.approx(0.1)
+
+
+# ------------------------------------------------------ actuator limits ---
+
+@pytest.mark.parametrize("surf,maxrad", [("aileron", AIL_MAX),
+                                         ("rudder", RUD_MAX)])
+def test_rate_limit_and_clip(surf, maxrad):
+    fdm = make_fdm()
+    for _ in range(5):                       # past FGActuator's first frame
+        fdm.run()
+    fdm[f"fcs/{surf}-cmd-norm"] = 1.0        # full step
+    pos = [fdm[f"fcs/{surf}-pos-deg"]]
+    for _ in range(60):
+        fdm.run()
+        pos.append(fdm[f"fcs/{surf}-pos-deg"])
+    pos = np.array(pos)
+    step = np.diff(pos)
+    max_step = 460.0 * DT
+    assert np.all(step <= max_step + 1e-9)
+    slewing = pos[1:] < maxrad / D2R - 1e-9
+    np.testing.assert_allclose(step[slewing], max_step, rtol=0, atol=1e-9)
+    assert pos[-1] == pytest.approx(maxrad / D2R, abs=1e-12)
+    assert fdm[f"fcs/{surf}-pos-rad"] == pytest.approx(maxrad, abs=1e-15)
+    # way beyond the stop: clipped at the stop; return starts immediately
+    fdm[f"whirl/control/enabled"] = 1
+    fdm[f"whirl/control/{surf}/kp"] = 10.0
+    set_rates(fdm, 1.0, None, 1.0, None)
+    for _ in range(50):
+        fdm.run()
+    assert fdm[f"fcs/{surf}-cmd-total-rad"] > 5 * maxrad
+    assert fdm[f"fcs/{surf}-pos-rad"] == pytest.approx(maxrad, abs=1e-15)
+    set_rates(fdm, 0.0, None, 0.0, None)
+    fdm[f"fcs/{surf}-cmd-norm"] = -1.0
+    before = fdm[f"fcs/{surf}-pos-deg"]
+    fdm.run()
+    assert before - fdm[f"fcs/{surf}-pos-deg"] == pytest.approx(max_step,
+                                                                abs=1e-9)
+    for _ in range(60):
+        fdm.run()
+    assert fdm[f"fcs/{surf}-pos-rad"] == pytest.approx(-maxrad, abs=1e-15)
+
+
+def test_rate_limit_is_a_property():
+    fdm = make_fdm(**{"whirl/control/rate-limit-deg_s": 100.0})
+    for _ in range(3):
+        fdm.run()
+    fdm["fcs/aileron-cmd-norm"] = 0.5
+    p0 = fdm["fcs/aileron-pos-deg"]
+    fdm.run()
+    fdm.run()
+    assert fdm["fcs/aileron-pos-deg"] - p0 == pytest.approx(2 * 100.0 * DT,
+                                                            abs=1e-9)
+
+
+def test_surface_outputs_and_aileron_sides():
+    fdm = make_fdm()
+    fdm["fcs/aileron-cmd-norm"] = 0.25
+    fdm["fcs/rudder-cmd-norm"] = -0.5
+    for _ in range(100):
+        fdm.run()
+    a = fdm["fcs/aileron-pos-rad"]
+    assert a == pytest.approx(0.25 * AIL_MAX, abs=1e-15)
+    assert fdm["fcs/aileron-pos-deg"] == pytest.approx(5.0, abs=1e-12)
+    assert fdm["fcs/left-aileron-pos-rad"] == a
+    assert fdm["fcs/right-aileron-pos-rad"] == -a
+    assert fdm["fcs/rudder-pos-rad"] == pytest.approx(-0.5 * RUD_MAX, abs=1e-15)
+    assert fdm["fcs/rudder-pos-deg"] == pytest.approx(-12.5, abs=1e-12)
+    assert fdm["fcs/aileron-pos-norm"] == pytest.approx(0.25, abs=1e-15)
+    assert fdm["fcs/left-aileron-pos-norm"] == pytest.approx(0.25, abs=1e-15)
+    assert fdm["fcs/right-aileron-pos-norm"] == pytest.approx(-0.25, abs=1e-15)
+    assert fdm["fcs/rudder-pos-norm"] == pytest.approx(-0.5, abs=1e-15)
+    # FGFCS ties left/right-aileron-pos-deg and rudder-pos-deg to the -rad
+    assert fdm["fcs/left-aileron-pos-deg"] == pytest.approx(5.0, abs=1e-12)
+    assert fdm["fcs/right-aileron-pos-deg"] == pytest.approx(-5.0, abs=1e-12)
+
+
+# ------------------------------------------------- off = open loop exactly ---
+
+SURFACE_PROPS = ("fcs/aileron-pos-rad", "fcs/rudder-pos-rad",
+                 "fcs/aileron-cmd-total-rad", "fcs/rudder-cmd-total-rad",
+                 "whirl/control/aileron-cmd-rad", "whirl/control/rudder-cmd-rad")
+
+
+def test_disabled_is_pilot_pass_through_bit_for_bit():
+    n = 300
+    t = DT * np.arange(n)
+    pilot_a = 0.8 * np.sin(2 * np.pi * 1.3 * t)
+    pilot_r = 0.6 * np.cos(2 * np.pi * 0.7 * t)
+    rng = np.random.default_rng(1)
+    up, uy = rng.normal(size=n), rng.normal(size=n)
+
+    gains = {f"whirl/control/{s}/{g}": v for s in ("aileron", "rudder")
+             for g, v in (("kp", 0.5), ("ki", 3.0), ("kd", 0.02))}
+    off = make_fdm(**gains)                  # enabled defaults to 0
+    y_off = drive(off, up, uy, record=SURFACE_PROPS,
+                  pilot_ail=pilot_a, pilot_rud=pilot_r)
+    ref = make_fdm()                         # no gains, no rates
+    y_ref = drive(ref, np.zeros(n), np.zeros(n), record=SURFACE_PROPS,
+                  pilot_ail=pilot_a, pilot_rud=pilot_r)
+    for name in SURFACE_PROPS:
+        assert np.array_equal(y_off[name], y_ref[name]), name
+    assert np.all(y_off["whirl/control/aileron-cmd-rad"] == 0.0)
+    assert np.all(y_off["whirl/control/rudder-cmd-rad"] == 0.0)
+    np.testing.assert_array_equal(y_off["fcs/aileron-cmd-total-rad"],
+                                  pilot_a * AIL_MAX)
+
+
+def test_switch_on_later_has_no_windup_and_no_derivative_kick():
+    ki, kd = 4.0, 0.01
+    fdm = make_fdm(**{"whirl/control/aileron/ki": ki,
+                      "whirl/control/aileron/kd": kd})
+    slope = 2.0                               # u = 1 + slope*t, never zero
+    n_off, n_on = 200, 100
+    u = 1.0 + slope * DT * np.arange(n_off + n_on)
+    y_off = drive(fdm, u[:n_off])["whirl/control/aileron-cmd-rad"]
+    assert np.all(y_off == 0.0)
+    fdm["whirl/control/enabled"] = 1
+    y_on = drive(fdm, u[n_off:])["whirl/control/aileron-cmd-rad"]
+    # integral starts at 0 at the switch-on frame (trapezoid over the last
+    # interval), derivative uses the true previous sample (no kick)
+    up = u[n_off - 1:-1]
+    uc = u[n_off:]
+    expected = np.cumsum(ki * DT * 0.5 * (uc + up)) + kd * (uc - up) / DT
+    np.testing.assert_allclose(y_on, expected, rtol=0, atol=1e-12)
+    assert y_on[0] == pytest.approx(
+        ki * DT * 0.5 * (u[n_off - 1] + u[n_off]) + kd * slope, rel=1e-9)
+    # switching off again zeroes the output and resets the integrator
+    fdm["whirl/control/enabled"] = 0
+    y = drive(fdm, np.ones(5))["whirl/control/aileron-cmd-rad"]
+    assert np.all(y == 0.0)
+    fdm["whirl/control/enabled"] = 1
+    fdm["whirl/control/aileron/kd"] = 0.0
+    y = drive(fdm, np.ones(3))["whirl/control/aileron-cmd-rad"]
+    np.testing.assert_allclose(y, ki * DT * np.arange(1, 4), rtol=1e-12)
+
+
+# ---------------------------------------------------------------- backlash ---
+
+def test_backlash_is_hysteresis():
+    width = 2.0                               # deg, full width
+    fdm = make_fdm(**{"whirl/control/aileron/backlash-deg": width})
+    # slow triangle 0 -> 5 deg -> -5 deg (well under the rate limit)
+    up = np.linspace(0.0, 0.25, 101)
+    down = np.linspace(0.25, -0.25, 201)[1:]
+    pilot = np.concatenate((up, down))
+    y = drive(fdm, np.zeros(len(pilot)), pilot_ail=pilot,
+              record=("fcs/aileron-actuator-pos-rad", "fcs/aileron-pos-deg"))
+    act = y["fcs/aileron-actuator-pos-rad"] / D2R
+    pos = y["fcs/aileron-pos-deg"]
+    np.testing.assert_allclose(act, pilot * 20.0, atol=1e-9)
+    # reference: play operator of width `width`
+    ref = np.empty_like(act)
+    prev = 0.0
+    for i, a in enumerate(act):
+        prev = min(max(prev, a - width / 2), a + width / 2)
+        ref[i] = prev
+    np.testing.assert_allclose(pos, ref, atol=1e-9)
+    # on the way up pos lags by w/2, after reversal it stays put until the
+    # actuator has moved back by w, then leads by w/2
+    assert pos[100] == pytest.approx(5.0 - width / 2, abs=1e-9)
+    i_rev = 100 + int(np.ceil(width / (0.5 * 20.0 / 200))) - 1
+    assert np.all(pos[100:i_rev] == pos[100])
+    assert pos[-1] == pytest.approx(-5.0 + width / 2, abs=1e-9)
+
+
+def test_zero_backlash_is_exact():
+    fdm = make_fdm()
+    pilot = 0.3 * np.sin(np.linspace(0, 6, 200))
+    y = drive(fdm, np.zeros(200), pilot_ail=pilot, pilot_rud=pilot,
+              record=("fcs/aileron-actuator-pos-rad", "fcs/aileron-pos-rad",
+                      "fcs/rudder-actuator-pos-rad", "fcs/rudder-pos-rad"))
+    assert np.array_equal(y["fcs/aileron-actuator-pos-rad"],
+                          y["fcs/aileron-pos-rad"])
+    assert np.array_equal(y["fcs/rudder-actuator-pos-rad"],
+                          y["fcs/rudder-pos-rad"])
+
+
+# ------------------------------------------------------------ sensor model ---
+
+SENSED = ("whirl/control/pitch-rate-rad_sec", "whirl/control/yaw-rate-rad_sec")
+
+
+def _sensed(fdm, u):
+    y = drive(fdm, u, -u, record=SENSED)
+    return y[SENSED[0]], y[SENSED[1]]
+
+
+def test_sensor_off_by_default_is_exact_even_with_parameters_set():
+    params = {"whirl/control/sensor/lag-s": 0.01,
+              "whirl/control/sensor/noise-rad_sec": 0.1,
+              "whirl/control/sensor/delay-frames": 3,
+              "whirl/control/sensor/quantum-rad_sec": 0.01}
+    _, u = signal(100)
+    p, y = _sensed(make_fdm(**params), u)      # sensor-model defaults to 0
+    assert np.array_equal(p, u) and np.array_equal(y, -u)
+    p, y = _sensed(make_fdm(**{"whirl/control/sensor-model": 1}), u)
+    assert np.array_equal(p, u) and np.array_equal(y, -u)  # all effects 0
+
+
+@pytest.mark.parametrize("frames", [1, 4, 20])
+def test_sensor_delay_frames(frames):
+    fdm = make_fdm(**{"whirl/control/sensor-model": 1,
+                      "whirl/control/sensor/delay-frames": frames})
+    _, u = signal(120)
+    p, y = _sensed(fdm, u)
+    expected = np.concatenate((np.zeros(frames), u[:-frames]))
+    assert np.array_equal(p, expected)
+    assert np.array_equal(y, -expected)
+
+
+def test_sensor_lag_first_order():
+    tau = 0.02
+    fdm = make_fdm(**{"whirl/control/sensor-model": 1,
+                      "whirl/control/sensor/lag-s": tau})
+    n = 100
+    fdm.run()                         # FGFilter's first frame just initializes
+    p, _ = _sensed(fdm, np.ones(n))
+    # FGFilter lag = Tustin (bilinear) discretization of 1/(tau s + 1):
+    c = DT / tau
+    ca, cb = c / (2 + c), (2 - c) / (2 + c)
+    ref, y_prev, u_prev = np.empty(n), 0.0, 0.0
+    for i in range(n):
+        y_prev = ca * (1.0 + u_prev) + cb * y_prev
+        u_prev = 1.0
+        ref[i] = y_prev
+    np.testing.assert_allclose(p, ref, rtol=0, atol=1e-14)
+    # ~ analytical step response (Tustin sees the step at t = -dt/2)
+    t = DT * np.arange(n) + DT / 2
+    np.testing.assert_allclose(p, 1 - np.exp(-t / tau), atol=0.01)
+    assert p[-1] == pytest.approx(1.0, abs=1e-6)
+
+
+def test_sensor_quantization():
+    q = 0.05
+    fdm = make_fdm(**{"whirl/control/sensor-model": 1,
+                      "whirl/control/sensor/quantum-rad_sec": q})
+    _, u = signal(100)
+    p, _ = _sensed(fdm, u)
+    np.testing.assert_allclose(p, np.round(u / q) * q, atol=1e-15)
+
+
+def test_sensor_noise_gaussian_and_reproducible():
+    sigma = 0.05
+    props = {"whirl/control/sensor-model": 1,
+             "whirl/control/sensor/noise-rad_sec": sigma}
+    u = np.full(2000, 0.3)
+    p1, y1 = _sensed(make_fdm(**props), u)
+    p2, _ = _sensed(make_fdm(**props), u)
+    assert np.array_equal(p1, p2)              # fixed private seeds
+    e = p1 - u
+    assert abs(e.mean()) < 4 * sigma / np.sqrt(len(u))
+    assert np.std(e) == pytest.approx(sigma, rel=0.1)
+    assert not np.allclose(e, -(y1 + u))        # pitch, yaw independent
+
+
+def test_reset_restores_declared_defaults():
+    """JSBSim quirk: reset_to_initial_conditions() resets every property
+    declared in the system file to its XML default."""
+    fdm = make_fdm(**{"whirl/control/enabled": 1,
+                      "whirl/control/aileron/kp": 0.5})
+    fdm.run()
+    fdm.reset_to_initial_conditions(0)
+    assert fdm["whirl/control/enabled"] == 0.0
+    assert fdm["whirl/control/aileron/kp"] == 0.0
+
+
+# ---------------------------------------------------------- stock jsbsim ---
+
+CONTRACT = (
+    "whirl/control/enabled", "whirl/control/source",
+    "whirl/control/aileron/kp", "whirl/control/aileron/ki",
+    "whirl/control/aileron/kd", "whirl/control/rudder/kp",
+    "whirl/control/rudder/ki", "whirl/control/rudder/kd",
+    "whirl/control/rate-limit-deg_s", "whirl/control/aileron/backlash-deg",
+    "whirl/control/rudder/backlash-deg", "whirl/control/sensor-model",
+    "whirl/control/pitch-rate-rad_sec", "whirl/control/yaw-rate-rad_sec",
+    "whirl/control/aileron-cmd-rad", "whirl/control/rudder-cmd-rad",
+    "fcs/aileron-cmd-total-rad", "fcs/rudder-cmd-total-rad",
+    "fcs/aileron-pos-rad", "fcs/rudder-pos-rad", "fcs/aileron-pos-deg",
+    "fcs/rudder-pos-deg", "fcs/left-aileron-pos-rad",
+    "fcs/right-aileron-pos-rad")
+
+
+def test_stock_jsbsim_cli_loads_the_system(tmp_path):
+    exe = shutil.which("jsbsim", path=str(Path(sys.executable).parent))
+    if exe is None:
+        pytest.skip("jsbsim executable not installed")
+    shutil.copytree(RIG_ROOT / "aircraft", tmp_path / "aircraft")
+    shutil.copytree(SYSTEMS, tmp_path / "systems")
+    res = subprocess.run(
+        [exe, f"--root={tmp_path}", "--aircraft=rig", "--initfile=reset00",
+         "--end=0.1", "--catalog", "--nohighlight"],
+        capture_output=True, timeout=60, cwd=tmp_path)
+    assert res.returncode == 0
+    text = res.stdout.decode(errors="replace")
+    for name in CONTRACT:
+        assert name in text, name
