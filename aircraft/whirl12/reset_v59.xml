@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<!-- whirl12: level flight at 59 m/s true airspeed, 300 m (984.25 ft) altitude, wings level,
+     standard atmosphere (sea-level density differs from 1.225 by 3 % at 300 m).
+     Engines running; trim after loading sets alpha, throttle and elevator. -->
+<initialize name="reset_v59">
+  <ubody unit="FT/SEC"> 193.5696 </ubody>
+  <vbody unit="FT/SEC"> 0.0 </vbody>
+  <wbody unit="FT/SEC"> 0.0 </wbody>
+  <latitude unit="DEG"> 0.0 </latitude>
+  <longitude unit="DEG"> 0.0 </longitude>
+  <phi unit="DEG"> 0.0 </phi>
+  <theta unit="DEG"> 0.0 </theta>
+  <psi unit="DEG"> 0.0 </psi>
+  <altitude unit="FT"> 984.252 </altitude>
+  <running> -1 </running>
+</initialize>

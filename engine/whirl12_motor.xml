@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<!--
+  whirl12 prop-rotor drive, one per nacelle, used with the direct thruster
+  engine/whirl12_thrust.xml.
+
+  The paper (Table 1, eqs 19-20) models each prop-rotor as turning at a
+  constant Omega = 840 rad/s (8021.4 RPM) and delivering the trim thrust T0
+  along the nacelle axis.  It is modelled the same way here: JSBSim's
+  FGElectric output, passed to a direct thruster, IS the thrust:
+      thrust [lbf] = (power [W] / 745.7) * 550 * fcs/throttle-pos-norm[i]
+  so <power> below is not a shaft power but sets the maximum thrust:
+      T_max = 60 N = 13.4885 lbf  ->  power = 13.4885 * 745.7 / 550 = 18.288 W.
+  T0 = 60 N * throttle; JSBSim trim (tThrottle) finds it.  Level flight
+  needs 7.8 N (30 m/s) .. 46 N (80 m/s) per engine, throttle 0.13 .. 0.77.
+  A 16 in prop at 8021 RPM can give this (see engine/whirl12_prop.xml, BEM:
+  CT ~ 0.08 at J = 1.47 -> 47 N at 80 m/s).
+-->
+<electric_engine name="whirl12_motor">
+  <power unit="WATTS"> 18.288 </power>
+</electric_engine>
