@@ -12,8 +12,8 @@
       T_max = 60 N = 13.4885 lbf  ->  power = 13.4885 * 745.7 / 550 = 18.288 W.
   T0 = 60 N * throttle; JSBSim trim (tThrottle) finds it.  Level flight
   needs 7.8 N (30 m/s) .. 46 N (80 m/s) per engine, throttle 0.13 .. 0.77.
-  A 16 in prop at 8021 RPM can give this (see engine/whirl12_prop.xml, BEM:
-  CT ~ 0.08 at J = 1.47 -> 47 N at 80 m/s).
+  A 16 in prop at 8021 RPM can give this (blade-element estimate for the
+  Table 1 blade: CT ~ 0.08 at J = 1.47 -> 47 N at 80 m/s).
 -->
 <electric_engine name="whirl12_motor">
   <power unit="WATTS"> 18.288 </power>

@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
+from pathlib import Path
 
 from .errors import UserError
-from .params import NacelleParams, load_toml, nacelle_params, parse_set_options
 
 PROG = "pyjsb-whirl"
 
@@ -21,35 +22,47 @@ class _Parser(argparse.ArgumentParser):
         raise UserError(message)
 
 
-def _nacelle_from_args(args) -> NacelleParams:
-    table: dict = {}
-    if getattr(args, "params", None):
-        doc = load_toml(args.params)
-        unknown = set(doc) - {"nacelle"}
-        if unknown:
-            raise UserError(f"{args.params}: unknown table '{sorted(unknown)[0]}'; valid tables: nacelle")
-        table = dict(doc.get("nacelle", {}))
-    table.update(parse_set_options(getattr(args, "set", None)))
-    return nacelle_params(table)
+def _config(args, **overrides):
+    from .config import build_config
+    return build_config(getattr(args, "params", None), getattr(args, "set", None), **overrides)
+
+
+def jsonable(obj):
+    """Replace NaN/inf by None (JSON has no NaN) and tuples by lists, recursively."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [jsonable(v) for v in obj]
+    return obj
+
+
+def _print_json(doc) -> None:
+    print(json.dumps(jsonable(doc), allow_nan=False))
 
 
 def _cmd_flutter(args) -> int:
     from . import flutter
 
-    p = _nacelle_from_args(args)
-    if args.model != "isolated":
-        raise UserError(f"unknown model '{args.model}'; valid models: isolated")
-    res = flutter.critical_speed(p)
+    if args.model not in ("isolated", "coupled"):
+        raise UserError(f"unknown model '{args.model}'; valid models: isolated, coupled")
+    cfg = _config(args, control=args.control)
+    iso = flutter.critical_speed(cfg.nacelle)
+    if args.model == "coupled":
+        return _flutter_coupled(args, cfg, iso)
+    res = iso
     if args.json:
-        print(json.dumps({
+        _print_json({
             "model": "isolated",
             "critical_speed_mps": round(res.critical_speed_mps, 6),
             "frequency_rad_s": round(res.frequency_rad_s, 6),
-            "frequency_hz": round(res.frequency_rad_s / (2 * 3.141592653589793), 6),
+            "frequency_hz": round(res.frequency_rad_s / (2 * math.pi), 6),
             "mode": res.mode,
-            "params": p.as_dict(),
-        }))
+            "params": cfg.nacelle.as_dict(),
+        })
         return 0
+    p = cfg.nacelle
     print(f"isolated nacelle (aircraft held fixed): whirl flutter at "
           f"{res.critical_speed_mps:.4f} m/s, {res.frequency_rad_s:.3f} rad/s, {res.mode} whirl")
     print(f"{'V m/s':>8} {'backward zeta':>14} {'w rad/s':>9} {'forward zeta':>13} {'w rad/s':>9}")
@@ -62,19 +75,96 @@ def _cmd_flutter(args) -> int:
     return 0
 
 
+def _flutter_coupled(args, cfg, iso) -> int:
+    from .analysis import summarize
+    from .boundary import find_boundary
+    from .run import TRIM_SPEED_RANGE_MPS, simulate_speed
+
+    runs = {}
+
+    def evaluate(v):
+        res = simulate_speed(v, cfg.nacelle, cfg.options, cfg.gains)
+        s = summarize(res, omega_hint=iso.frequency_rad_s)
+        runs[v] = s
+        return s["zeta"], s["frequency_rad_s"]
+
+    lo, hi = TRIM_SPEED_RANGE_MPS
+    guess = iso.critical_speed_mps * (1.0 if cfg.options.control == "off" else 1.1)
+    b = find_boundary(evaluate, guess, lo, hi, tol=args.tol)
+    nearest = min(runs, key=lambda v: abs(v - b.critical_speed_mps))
+    doc = {
+        "model": "coupled",
+        "control": cfg.options.control,
+        "critical_speed_mps": round(b.critical_speed_mps, 4),
+        "frequency_rad_s": round(b.frequency_rad_s, 4),
+        "bracket_mps": [round(v, 4) for v in b.bracket],
+        "simulations": b.simulations,
+        "isolated_critical_speed_mps": round(iso.critical_speed_mps, 4),
+        "peak_actuator_rate_deg_s": runs[nearest]["peak_actuator_rate_deg_s"],
+        "history": [{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in b.history],
+    }
+    if args.json:
+        _print_json(doc)
+        return 0
+    print(f"coupled aircraft, control {cfg.options.control}: whirl flutter at {b.critical_speed_mps:.3f} m/s, "
+          f"{b.frequency_rad_s:.2f} rad/s ({b.simulations} simulations; isolated nacelle "
+          f"{iso.critical_speed_mps:.3f} m/s)")
+    print(f"{'V m/s':>8} {'zeta':>9} {'w rad/s':>9}")
+    for v, z, w in sorted(b.history):
+        print(f"{v:8.3f} {z:9.4f} {w:9.2f}")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from .analysis import summarize
+    from .flutter import critical_speed
+    from .run import simulate_script
+
+    cfg = _config(args, control=args.control)
+    res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains)
+    if args.csv:
+        res.write_csv(args.csv)
+    s = summarize(res, omega_hint=critical_speed(cfg.nacelle).frequency_rad_s)
+    if args.json:
+        _print_json(s)
+        return 0
+    state = "DIVERGED (" + res.reason + ")" if res.diverged else "completed"
+    print(f"{Path(args.script).name}: {res.speed_mps:.2f} m/s, control {cfg.options.control}, {state}, "
+          f"{s['duration_s']:.2f} s")
+    for key in ("left_theta", "left_psi", "right_theta", "right_psi"):
+        e = s[key]
+        print(f"  {key:12s} peak {e['peak_deg']:.4f} deg  zeta {e.get('zeta_pencil', math.nan):.4f} (pencil) "
+              f"{e.get('zeta_peak', math.nan):.4f} (peaks)  w {e.get('omega_pencil_rad_s', math.nan):.2f} rad/s")
+    r = s["peak_actuator_rate_deg_s"]
+    print(f"  peak actuator rate: aileron {r['aileron']:.1f} deg/s, rudder {r['rudder']:.1f} deg/s")
+    if args.csv:
+        print(f"  log: {args.csv}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Whirl flutter of a twin prop-rotor aircraft in JSBSim")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
 
     def common(sp):
-        sp.add_argument("--params", metavar="FILE", help="TOML file with a [nacelle] table of overrides")
+        sp.add_argument("--params", metavar="FILE", help="TOML file with [nacelle], [run], [control] tables")
         sp.add_argument("--set", action="append", metavar="NAME=VALUE", help="override one parameter (repeatable)")
         sp.add_argument("--json", action="store_true", help="print one JSON object")
 
     fl = sub.add_parser("flutter", help="critical whirl-flutter speed")
-    fl.add_argument("--model", default="isolated", help="isolated (aircraft held fixed)")
+    fl.add_argument("--model", default="isolated",
+                    help="isolated (aircraft held fixed, eigenvalues) or coupled (JSBSim runs)")
+    fl.add_argument("--control", choices=("off", "on"), default="off", help="active suppression (coupled)")
+    fl.add_argument("--tol", type=float, default=0.05, help="final bracket width, m/s (coupled)")
     common(fl)
     fl.set_defaults(func=_cmd_flutter)
+
+    rn = sub.add_parser("run", help="run a JSBSim script with the whirl dynamics")
+    rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml")
+    rn.add_argument("--csv", metavar="PATH", help="write the flight log")
+    rn.add_argument("--control", choices=("off", "on"), default="off")
+    common(rn)
+    rn.set_defaults(func=_cmd_run)
     return parser
 
 

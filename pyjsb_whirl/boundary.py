@@ -1,0 +1,88 @@
+"""Coupled critical whirl-flutter speed: bracket and refine on the identified damping.
+
+``zeta(V)`` of the whirl response is smooth and close to linear near its zero,
+so a secant step from the two latest runs lands near the root; two runs
+``tol`` apart around that estimate then prove the bracket. Typical cost:
+5-7 runs to 0.05 m/s.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+from .errors import UserError
+
+
+@dataclass
+class BoundaryResult:
+    critical_speed_mps: float
+    frequency_rad_s: float
+    bracket: tuple[float, float]
+    simulations: int
+    history: list = field(default_factory=list)   # (speed, zeta, omega)
+
+
+def find_boundary(evaluate: Callable[[float], tuple[float, float]], guess: float,
+                  lo: float, hi: float, tol: float = 0.05, step: float = 2.0,
+                  max_runs: int = 30) -> BoundaryResult:
+    """Root of ``zeta(V)`` (positive below, negative above) in [lo, hi].
+
+    Parameters
+    ----------
+    evaluate : callable
+        speed (m/s) -> (zeta, omega_rad_s) of one simulation.
+    guess : float
+        First speed to try, m/s.
+    tol : float
+        Width of the final bracket, m/s.
+    """
+    cache: dict[float, tuple[float, float]] = {}
+    hist = []
+
+    def f(v: float) -> float:
+        v = round(min(max(v, lo), hi), 6)
+        if v not in cache:
+            if len(cache) >= max_runs:
+                raise UserError(f"boundary search did not converge in {max_runs} runs")
+            z, w = evaluate(v)
+            if math.isnan(z):
+                raise UserError(f"damping could not be identified at {v:g} m/s")
+            cache[v] = (z, w)
+            hist.append((v, z, w))
+        return cache[v][0]
+
+    # 1. bracket
+    a = min(max(guess, lo), hi)
+    za = f(a)
+    b = a + step if za > 0 else a - step
+    zb = f(b)
+    while (za > 0) == (zb > 0):
+        if (b >= hi and zb > 0) or (b <= lo and zb <= 0):
+            raise UserError(f"no damping zero crossing between {lo:g} and {hi:g} m/s")
+        # secant extrapolation outward, between half a step and four steps
+        width = b - a
+        est = b - zb * width / (zb - za) if zb != za else b + width
+        reach = (est - b) / width
+        nxt = b + width * min(max(reach, 0.5), 4.0)
+        a, za = b, zb
+        b = min(max(nxt, lo), hi)
+        zb = f(b)
+    lo_v, hi_v = (a, b) if za > 0 else (b, a)        # zeta(lo_v) > 0 >= zeta(hi_v)
+    # 2. refine: secant estimate, then prove a bracket of width tol around it
+    while abs(hi_v - lo_v) > tol:
+        zl, zh = cache[round(lo_v, 6)][0], cache[round(hi_v, 6)][0]
+        est = lo_v + zl * (hi_v - lo_v) / (zl - zh)
+        half = tol / 2 * (1 if hi_v > lo_v else -1)
+        cands = [est - half * 0.98, est + half * 0.98]
+        for v in cands:
+            if (v - lo_v) * (v - hi_v) < 0:
+                if f(v) > 0:
+                    lo_v = v
+                else:
+                    hi_v = v
+    zl, zh = cache[round(lo_v, 6)][0], cache[round(hi_v, 6)][0]
+    vc = lo_v + zl * (hi_v - lo_v) / (zl - zh)
+    wl, wh = cache[round(lo_v, 6)][1], cache[round(hi_v, 6)][1]
+    freq = wl + (wh - wl) * (vc - lo_v) / (hi_v - lo_v) if hi_v != lo_v else wl
+    return BoundaryResult(vc, freq, (min(lo_v, hi_v), max(lo_v, hi_v)), len(cache), hist)

@@ -1,0 +1,86 @@
+"""One place that turns ``--params FILE`` and ``--set NAME=VALUE`` into typed settings.
+
+Names: the nacelle parameters (:func:`pyjsb_whirl.params.field_names`), the run
+options (:func:`pyjsb_whirl.options.option_names`) and the controller
+properties ``aileron.kp`` ... ``rudder.kd``, ``source`` (0 left, 1 right,
+2 mean) of the FCS system. A TOML file holds them in tables ``[nacelle]``,
+``[run]`` and ``[control]``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .errors import UserError
+from .options import RunOptions, coerce_option, option_names
+from .params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
+
+CONTROL_NAMES = [f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")] + ["source"]
+
+
+@dataclass
+class Config:
+    nacelle: NacelleParams = field(default_factory=NacelleParams)
+    options: RunOptions = field(default_factory=RunOptions)
+    gains: dict = field(default_factory=dict)   # property suffix under whirl/control/ -> value
+
+
+def valid_names() -> list[str]:
+    return field_names() + option_names() + CONTROL_NAMES
+
+
+def build_config(params_file: str | None = None, sets: list[str] | None = None,
+                 **option_overrides) -> Config:
+    """Merge defaults, the TOML file, then ``--set`` items (later wins)."""
+    nac: dict = {}
+    run: dict = {}
+    ctl: dict = {}
+    if params_file:
+        doc = load_toml(params_file)
+        unknown = set(doc) - {"nacelle", "run", "control"}
+        if unknown:
+            raise UserError(f"{params_file}: unknown table '{sorted(unknown)[0]}'; valid tables: nacelle, run, control")
+        nac.update(doc.get("nacelle", {}))
+        run.update(doc.get("run", {}))
+        ctl.update(doc.get("control", {}))
+        _flatten_control(ctl)
+    for name, value in parse_set_options(sets).items():
+        if name in field_names():
+            nac[name] = value
+        elif name in option_names():
+            run[name] = value
+        elif name in CONTROL_NAMES:
+            ctl[name] = value
+        else:
+            raise UserError(f"unknown parameter '{name}'; valid names: {', '.join(valid_names())}")
+    for name in nac:
+        if name not in field_names():
+            raise UserError(f"unknown parameter '{name}' in [nacelle]; valid names: {', '.join(field_names())}")
+    for name in run:
+        if name not in option_names():
+            raise UserError(f"unknown option '{name}' in [run]; valid names: {', '.join(option_names())}")
+    run.update(option_overrides)
+    options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
+    gains = {}
+    for name, value in ctl.items():
+        if name not in CONTROL_NAMES:
+            raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(CONTROL_NAMES)}")
+        try:
+            v = float(value)
+        except (TypeError, ValueError):
+            raise UserError(f"control setting '{name}' must be a number, got {value!r}") from None
+        if not math.isfinite(v):
+            raise UserError(f"control setting '{name}' must be finite, got {value!r}")
+        if name == "source" and v not in (0.0, 1.0, 2.0):
+            raise UserError(f"control setting 'source' must be 0 (left), 1 (right) or 2 (mean), got {value!r}")
+        gains[name.replace(".", "/")] = v
+    return Config(nacelle_params(nac), options, gains)
+
+
+def _flatten_control(ctl: dict) -> None:
+    """``[control.aileron] kp = 1`` -> ``aileron.kp``."""
+    for surf in ("aileron", "rudder"):
+        sub = ctl.pop(surf, None)
+        if isinstance(sub, dict):
+            for k, v in sub.items():
+                ctl[f"{surf}.{k}"] = v

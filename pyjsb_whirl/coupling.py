@@ -1,0 +1,275 @@
+"""The one module that touches both JSBSim and the physics core.
+
+One coupled step (explicit, one-step lag, see ``DESIGN.md``):
+
+1. read the airframe state at time t (alpha, beta, their rates, p q r, V, rho);
+2. from each nacelle's state at t, compute hub loads (eqs 11-14), write
+   ``whirl/<side>/*`` and the external reactions (eqs 19-24, in lbf and lbf*ft);
+3. ``fdm.run()`` takes the airframe (and the FCS, which reads the nacelle
+   rates) from t to t + dt;
+4. each nacelle is advanced from t to t + dt by RK4 with the base motion of t.
+
+Sign conventions (written down once, here):
+
+* JSBSim body axes: x forward, y right, z down; structural frame: inches,
+  x aft, y right, z up.
+* The core's paper frame: theta nose-up (= JSBSim pitch sense), psi nose-right
+  (= JSBSim yaw sense), hub F_z positive UP (so F_z,body = -F_z), F_y right.
+* JSBSim beta > 0 is wind from the right: the nacelle then sees the flow of a
+  nacelle yawed nose-LEFT by beta in still air, so the paper's beta of
+  eq 8 is ``beta_p = -beta_JSBSim`` (tested in tests/test_coupling.py).
+"""
+from __future__ import annotations
+
+import math
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import jsbsim
+import numpy as np
+
+from . import nacelle
+from .aero import hub_coefficients
+from .errors import UserError
+from .options import RunOptions
+from .params import NacelleParams
+
+LBF_PER_N = 1.0 / 4.4482216152605          # lbf per newton
+LBFFT_PER_NM = 1.0 / 1.3558179483314004    # lbf*ft per newton metre
+M_PER_FT = 0.3048
+KGM3_PER_SLUGFT3 = 515.378818
+ROOT = Path(__file__).resolve().parent.parent
+AIRCRAFT = "whirl12"
+SIDES = ("left", "right")
+
+# Nacelle pivots from the CG, body axes (x fwd, y right, z down), m (Table 1)
+PIVOT_FROM_CG_M = {"left": (0.19, -0.36, 0.0), "right": (0.19, 0.36, 0.0)}
+
+LOG_COLUMNS = [
+    "time_s", "speed_mps", "alpha_rad", "beta_rad", "alpha_dot_rad_s", "beta_dot_rad_s",
+    "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad", "theta_body_rad", "altitude_m",
+    *[f"{s}_{q}" for s in SIDES for q in (
+        "theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s",
+        "hub_fy_n", "hub_fz_n", "hub_my_nm", "hub_mz_nm", "pivot_m_theta_nm", "pivot_m_psi_nm",
+        "thrust_n")],
+    "elevator_pos_deg", "aileron_cmd_deg", "aileron_pos_deg", "rudder_cmd_deg", "rudder_pos_deg",
+]
+
+
+def rotation_matrix(theta: float, psi: float) -> np.ndarray:
+    """Nacelle-to-body rotation of eq 23: R = Rz(psi) Ry(theta), body axes x fwd, z down."""
+    ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    return np.array([[cp * ct, -sp, cp * st], [sp * ct, cp, sp * st], [-st, 0.0, ct]])
+
+
+def airframe_loads(theta: float, psi: float, fy: float, fz_up: float, m_theta: float, m_psi: float,
+                   thrust: float, thrust_tilt: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Force (N) and moment (N m) on the airframe at the pivot, body axes (eqs 19-24).
+
+    The hub force [T0, F_y, F_z] (eq 19) and the pivot moment [0, M_theta, M_psi]
+    (eq 20) are rotated by the nacelle angles (eq 23). JSBSim's propeller already
+    applies T0 along body x, so T0 x is subtracted; with ``thrust_tilt`` False
+    the thrust is left out altogether. The moment of the force about the CG
+    (r x F, eq 24) is added by JSBSim from the force's location.
+    """
+    rot = rotation_matrix(theta, psi)
+    t0 = thrust if thrust_tilt else 0.0
+    force = rot @ np.array([t0, fy, -fz_up])
+    force[0] -= t0
+    moment = rot @ np.array([0.0, m_theta, m_psi])
+    return force, moment
+
+
+def rotor_gyro_moment(p: NacelleParams, p_rate: float, q_rate: float, r_rate: float) -> np.ndarray:
+    """Gyroscopic moment of a spinning rotor on the airframe, body axes, N m.
+
+    M = -omega x h, h = h_x x_body. Sense +1 (the paper's) has the angular
+    momentum aft, h_x = -I_x Omega, so M = I_x Omega (0, r, -q); sense -1 the
+    opposite.
+    """
+    hx = -p.sense * p.i_x * p.omega
+    return np.array([0.0, -r_rate * hx, q_rate * hx])
+
+
+def flow_angles_paper(alpha: float, beta_jsbsim: float) -> tuple[float, float]:
+    """JSBSim (alpha, beta) -> the paper's (alpha, beta) of eqs 7-8."""
+    return alpha, -beta_jsbsim
+
+
+def make_fdm(dt: float, root: Path = ROOT) -> jsbsim.FGFDMExec:
+    """A silent FGFDMExec on the repository root with ``dt`` set before any model load."""
+    jsbsim.FGJSBBase().debug_lvl = 0     # no start-up banner
+    fdm = jsbsim.FGFDMExec(str(root), None)
+    fdm.set_debug_level(0)
+    fdm.set_output_path(os.devnull if os.name != "nt" else "NUL")
+    fdm.set_dt(dt)        # BEFORE load_model: FCS components capture dt at load
+    return fdm
+
+
+def load_aircraft(fdm: jsbsim.FGFDMExec, aircraft: str = AIRCRAFT) -> None:
+    root = Path(fdm.get_root_dir())
+    folder = root / "aircraft" / aircraft
+    if not (folder / f"{aircraft}.xml").is_file():
+        raise UserError(f"unknown aircraft '{aircraft}' (no {folder / (aircraft + '.xml')})")
+    _check_xml(folder / f"{aircraft}.xml")
+    if not fdm.load_model(aircraft):
+        raise UserError(f"JSBSim could not load aircraft '{aircraft}'")
+
+
+def _check_xml(path: Path) -> ET.Element:
+    try:
+        return ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise UserError(f"malformed XML in {path}: {exc}") from None
+    except OSError as exc:
+        raise UserError(f"cannot read {path}: {exc.strerror}") from None
+
+
+@dataclass
+class NacelleState:
+    params: NacelleParams
+    x: tuple = (0.0, 0.0, 0.0, 0.0)
+
+
+class WhirlCoupling:
+    """Both nacelles coupled to a loaded JSBSim aircraft.
+
+    Parameters
+    ----------
+    fdm : jsbsim.FGFDMExec
+        With the aircraft loaded (it must have external reactions ``hub-left``,
+        ``hub-right`` (forces) and ``pivot-left``, ``pivot-right`` (moments)).
+    params : NacelleParams
+        Left nacelle (and right, mirrored for counter-rotation).
+    options : RunOptions
+    """
+
+    def __init__(self, fdm, params: NacelleParams, options: RunOptions):
+        self.fdm = fdm
+        self.options = options
+        right = params.replace(sense=-params.sense) if options.rotation == "counter" else params
+        self.nacelles = {"left": NacelleState(params), "right": NacelleState(right)}
+        pm = fdm.get_property_manager()
+        node = lambda name: pm.get_node(name, True)
+        self._in = {k: node(n) for k, n in {
+            "vt": "velocities/vt-fps", "rho": "atmosphere/rho-slugs_ft3",
+            "alpha": "aero/alpha-rad", "beta": "aero/beta-rad",
+            "alphadot": "aero/alphadot-rad_sec", "betadot": "aero/betadot-rad_sec",
+            "pi": "velocities/p-rad_sec", "qi": "velocities/q-rad_sec", "ri": "velocities/r-rad_sec",
+            "p": "velocities/p-aero-rad_sec", "q": "velocities/q-aero-rad_sec", "r": "velocities/r-aero-rad_sec",
+            "pdot": "accelerations/pdot-rad_sec2", "qdot": "accelerations/qdot-rad_sec2",
+            "rdot": "accelerations/rdot-rad_sec2",
+            "phi": "attitude/phi-rad", "theta": "attitude/theta-rad", "h": "position/h-sl-ft",
+            "t": "simulation/sim-time-sec",
+            "elev": "fcs/elevator-pos-deg", "ail_cmd": "fcs/aileron-cmd-total-rad",
+            "ail": "fcs/aileron-pos-rad", "rud_cmd": "fcs/rudder-cmd-total-rad", "rud": "fcs/rudder-pos-rad",
+        }.items()}
+        self._thrust = {s: node(f"propulsion/engine[{i}]/thrust-lbs") for i, s in enumerate(SIDES)}
+        self._out = {}
+        for s in SIDES:
+            self._out[s] = {q: node(f"whirl/{s}/{q}") for q in (
+                "theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec",
+                "hub-fy-n", "hub-fz-n", "hub-my-nm", "hub-mz-nm")}
+            self._out[s]["force"] = [node(f"external_reactions/hub-{s}/{a}") for a in ("magnitude", "x", "y", "z")]
+            self._out[s]["moment"] = [node(f"external_reactions/pivot-{s}/{a}")
+                                      for a in ("magnitude-lbsft", "l", "m", "n")]
+        self._alphadot_prev = None
+        self._betadot_prev = None
+        self.loads = {s: (0.0,) * 6 for s in SIDES}
+
+    # ---- airframe state -------------------------------------------------
+    def base_motion(self) -> dict:
+        """Base motion (paper convention) of each nacelle from the JSBSim state at t."""
+        g = {k: n.get_double_value() for k, n in self._in.items()}
+        dt = self.options.dt
+        aldot, bedot = g["alphadot"], g["betadot"]
+        aldd = 0.0 if self._alphadot_prev is None else (aldot - self._alphadot_prev) / dt
+        bedd = 0.0 if self._betadot_prev is None else (bedot - self._betadot_prev) / dt
+        self._alphadot_prev, self._betadot_prev = aldot, bedot
+        speed = g["vt"] * M_PER_FT
+        al, be = flow_angles_paper(g["alpha"], g["beta"])
+        base = {}
+        for s in SIDES:
+            b = [al, aldot, aldd, be, -bedot, -bedd]
+            if self.options.flow == "local" and speed > 1.0:
+                # hub = pivot + aR forward; omega x r, linearised: d(alpha) = (p y - q x)/V,
+                # d(beta_JSBSim) = (r x - p z)/V  (body axes, z down)
+                p_ = self.nacelles[s].params
+                rx, ry, rz = PIVOT_FROM_CG_M[s]
+                rx += p_.pivot_ratio * p_.radius
+                b[0] += (g["p"] * ry - g["q"] * rx) / speed
+                b[1] += (g["pdot"] * ry - g["qdot"] * rx) / speed
+                b[3] -= (g["r"] * rx - g["p"] * rz) / speed
+                b[4] -= (g["rdot"] * rx - g["pdot"] * rz) / speed
+            base[s] = tuple(b)
+        return {"g": g, "speed": speed, "rho": g["rho"] * KGM3_PER_SLUGFT3, "base": base}
+
+    # ---- loads ----------------------------------------------------------
+    def apply_loads(self, state: dict) -> None:
+        """Compute hub loads at the current nacelle states, write properties and reactions."""
+        for s in SIDES:
+            nac = self.nacelles[s]
+            c = hub_coefficients(nac.params, state["speed"], state["rho"])
+            fy, fz, my, mz, mth, mps = nacelle.loads(nac.params, c, nac.x, state["base"][s])
+            th, ps, thd, psd = nac.x
+            if self.options.load_path == "mount":
+                mth = nac.params.k_theta * th + nac.params.c_theta * thd
+                mps = nac.params.k_psi * ps + nac.params.c_psi * psd
+            thrust = self._thrust[s].get_double_value() / LBF_PER_N
+            force, moment = airframe_loads(th, ps, fy, fz, mth, mps, thrust, self.options.thrust_tilt)
+            if self.options.rotor_gyro:
+                g = state["g"]
+                moment += rotor_gyro_moment(nac.params, g["pi"], g["qi"], g["ri"])
+            self.loads[s] = (fy, fz, my, mz, mth, mps, thrust)
+            out = self._out[s]
+            for name, v in zip(("theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec",
+                                "hub-fy-n", "hub-fz-n", "hub-my-nm", "hub-mz-nm"),
+                               (th, ps, thd, psd, fy, fz, my, mz)):
+                out[name].set_double_value(v)
+            _set_vector(out["force"], force * LBF_PER_N)
+            _set_vector(out["moment"], moment * LBFFT_PER_NM)
+
+    def advance(self, state: dict) -> None:
+        """RK4 step of both nacelles over dt with the base motion of ``state``."""
+        for s in SIDES:
+            nac = self.nacelles[s]
+            c = hub_coefficients(nac.params, state["speed"], state["rho"])
+            nac.x = nacelle.step(nac.params, c, nac.x, self.options.dt, state["base"][s])
+
+    def equilibrate(self, state: dict) -> None:
+        """Put each nacelle at its static equilibrium for the current flow angles."""
+        for s in SIDES:
+            nac = self.nacelles[s]
+            c = hub_coefficients(nac.params, state["speed"], state["rho"])
+            b = state["base"][s]
+            static = (b[0], 0.0, 0.0, b[3], 0.0, 0.0)
+            a = nacelle.state_matrix(nac.params, c)
+            g0 = np.array(nacelle.derivative(nac.params, c, (0.0,) * 4, static))[2:]
+            ang = np.linalg.solve(a[2:, :2], -g0)
+            nac.x = (float(ang[0]), float(ang[1]), 0.0, 0.0)
+        self._alphadot_prev = self._betadot_prev = None
+
+    def max_angle(self) -> float:
+        return max(max(abs(n.x[0]), abs(n.x[1])) for n in self.nacelles.values())
+
+    def log_row(self, state: dict) -> list:
+        g = state["g"]
+        row = [g["t"], state["speed"], g["alpha"], g["beta"], g["alphadot"], g["betadot"],
+               g["p"], g["q"], g["r"], g["phi"], g["theta"], g["h"] * M_PER_FT]
+        for s in SIDES:
+            fy, fz, my, mz, mth, mps, thrust = self.loads[s]
+            row += [*self.nacelles[s].x, fy, fz, my, mz, mth, mps, thrust]
+        row += [g["elev"], math.degrees(g["ail_cmd"]), math.degrees(g["ail"]),
+                math.degrees(g["rud_cmd"]), math.degrees(g["rud"])]
+        return row
+
+
+def _set_vector(nodes, vec) -> None:
+    """Set an external reaction as magnitude and unit direction (JSBSim does not normalise)."""
+    mag = math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
+    nodes[0].set_double_value(mag)
+    if mag > 0.0:
+        for n, v in zip(nodes[1:], vec):
+            n.set_double_value(v / mag)

@@ -1,0 +1,439 @@
+"""Damping ratio and frequency of one oscillatory mode from a sampled time response.
+
+Two independent estimators of the mode nearest a target frequency, e.g. the
+whirl mode (50-60 rad/s) in the nacelle pitch angle theta(t) after an elevator
+doublet:
+
+* :func:`peak_fit` - the paper's method: an exponential ``A exp(sigma t)``
+  fitted by Nelder-Mead (MATLAB's fminsearch) to the oscillation peaks.
+* :func:`matrix_pencil` - Hua & Sarkar's matrix pencil method (1990): the
+  signal is modelled as a sum of complex exponentials and the poles are the
+  eigenvalues of a pencil of shifted, SVD-truncated Hankel data matrices.
+
+Conventions: a pole is ``s = sigma + i omega_d`` (1/s, rad/s) with
+``omega_d > 0``; ``omega_n = |s|``, ``zeta = -sigma / omega_n``, so a decaying
+mode has zeta > 0 and a growing one zeta < 0. Neither estimator raises for a
+bad signal: it returns a :class:`DampingEstimate` with ``ok = False``, NaNs
+and a ``reason``.
+
+Both use only linear time-invariant pre-processing (zero-phase filters,
+decimation). Such a filter multiplies a pure mode ``exp(s t)`` by the constant
+complex gain ``H(s) H(-s)``, so it leaves sigma and omega_d unchanged; only the
+start and end transients differ, and those are trimmed.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from scipy import optimize, signal
+
+#: Lowest frequency searched when no ``omega_hint`` is given, rad/s. The
+#: aircraft motion lies below ~10 rad/s, the whirl modes well above.
+MIN_OSCILLATION_RAD_S = 20.0
+
+
+class DampingEstimate(NamedTuple):
+    """Result of one damping identification.
+
+    Attributes
+    ----------
+    zeta : float
+        Damping ratio -sigma/omega_n (dimensionless); negative = growing.
+    omega_d_rad_s : float
+        Damped frequency Im(s), rad/s.
+    omega_n_rad_s : float
+        Natural (undamped) frequency |s| = sqrt(sigma^2 + omega_d^2), rad/s.
+    sigma_1_s : float
+        Real part of the pole, the growth rate, 1/s (negative = decaying).
+    method : str
+        "peak_fit" or "matrix_pencil".
+    n_used : int
+        Number of peaks fitted (peak_fit) or model order (matrix_pencil).
+    ok : bool
+        False when no estimate could be made; the numbers are then NaN.
+    reason : str
+        Why ``ok`` is False ("" when ok).
+    """
+
+    zeta: float
+    omega_d_rad_s: float
+    omega_n_rad_s: float
+    sigma_1_s: float
+    method: str
+    n_used: int
+    ok: bool
+    reason: str = ""
+
+
+def _from_pole(sigma: float, omega_d: float, method: str, n_used: int) -> DampingEstimate:
+    wn = math.hypot(sigma, omega_d)
+    return DampingEstimate(-sigma / wn, omega_d, wn, sigma, method, n_used, True, "")
+
+
+def _fail(method: str, reason: str, n_used: int = 0) -> DampingEstimate:
+    nan = float("nan")
+    return DampingEstimate(nan, nan, nan, nan, method, n_used, False, reason)
+
+
+def _prepare(t, y, t_start, t_end):
+    """Validated, windowed (t, y, dt) or a reason string."""
+    t = np.asarray(t, dtype=float).ravel()
+    y = np.asarray(y, dtype=float).ravel()
+    if t.size != y.size:
+        return f"t and y differ in length ({t.size} vs {y.size})"
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
+        return "t or y contains NaN or inf"
+    keep = np.ones(t.size, dtype=bool)
+    if t_start is not None:
+        keep &= t >= t_start
+    if t_end is not None:
+        keep &= t <= t_end
+    t, y = t[keep], y[keep]
+    if t.size < 32:
+        return f"too short: {t.size} samples in the window (need >= 32)"
+    steps = np.diff(t)
+    dt = float(np.median(steps))
+    if dt <= 0 or np.max(np.abs(steps - dt)) > 0.01 * dt:
+        return "t is not uniformly increasing"
+    if np.ptp(y) == 0.0:
+        return "constant signal"
+    return t, y, dt
+
+
+def noise_std(y) -> float:
+    """Standard deviation of white noise in ``y``, robust to smooth content.
+
+    From the median absolute 4th difference (variance 70 sigma^2 for white
+    noise); an oscillation of ``omega dt`` rad per sample leaks in only as
+    ``(omega dt)^4`` of its amplitude (3.6e-4 for 55 rad/s at 0.0025 s).
+    """
+    d4 = np.diff(np.asarray(y, dtype=float), 4)
+    return float(1.4826 * np.median(np.abs(d4)) / math.sqrt(70.0))
+
+
+def dominant_frequency(t, y, min_rad_s: float = MIN_OSCILLATION_RAD_S) -> float:
+    """Frequency of the largest spectral peak above ``min_rad_s``, rad/s (NaN if none).
+
+    Hann-windowed FFT of the linearly detrended signal, refined by a parabola
+    through the log magnitudes of the three bins around the peak.
+    """
+    t = np.asarray(t, dtype=float)
+    y = signal.detrend(np.asarray(y, dtype=float))
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    n = 4 * t.size
+    mag = np.abs(np.fft.rfft(y * np.hanning(y.size), n))
+    w = 2 * np.pi * np.fft.rfftfreq(n, dt)
+    band = np.flatnonzero((w >= min_rad_s) & (w < 0.9 * np.pi / dt))
+    if band.size < 3 or not np.any(mag[band] > 0):
+        return float("nan")
+    k = band[np.argmax(mag[band])]
+    if k in (band[0], band[-1]):
+        return float("nan")       # the spectrum just falls off towards min_rad_s
+    a, b, c = np.log(mag[k - 1:k + 2] + 1e-300)
+    den = a - 2 * b + c
+    delta = 0.5 * (a - c) / den if den < 0 else 0.0
+    return float(w[k] + delta * (w[1] - w[0]))
+
+
+def _extrema(z, dt, period):
+    """Alternating maxima and minima of ``z``: times (s, from z[0]) and values, parabolic refinement."""
+    dist = max(1, int(0.7 * period / dt))
+    imax, _ = signal.find_peaks(z, distance=dist)
+    imin, _ = signal.find_peaks(-z, distance=dist)
+    idx = np.concatenate([imax, imin])
+    kind = np.concatenate([np.ones(imax.size), -np.ones(imin.size)])
+    order = np.argsort(idx)
+    out = []                          # alternate: keep the more extreme of two alike
+    for i, c in zip(idx[order], kind[order]):
+        if out and c == out[-1][1]:
+            if c * z[i] > c * z[out[-1][0]]:
+                out[-1] = (i, c)
+        else:
+            out.append((i, c))
+    out = [i for i, _ in out]
+    idx = np.array([i for i in out if 0 < i < z.size - 1], dtype=int)
+    if idx.size == 0:
+        return np.empty(0), np.empty(0)
+    a, b, c = z[idx - 1], z[idx], z[idx + 1]
+    den = a - 2 * b + c
+    delta = np.where(den != 0, 0.5 * (a - c) / np.where(den != 0, den, 1.0), 0.0)
+    delta = np.clip(delta, -0.5, 0.5)
+    return (idx + delta) * dt, b - 0.25 * (a - c) * delta
+
+
+def _longest_run(mask):
+    """Slice of the longest run of consecutive True in ``mask``."""
+    best, start = (0, 0), None
+    for i, m in enumerate(mask):
+        if not m:
+            start = None
+            continue
+        start = i if start is None else start
+        if i + 1 - start > best[1] - best[0]:
+            best = (start, i + 1)
+    return slice(*best)
+
+
+def peak_fit(t, y, *, omega_hint: float | None = None, t_start: float | None = None,
+             t_end: float | None = None, min_rad_s: float = MIN_OSCILLATION_RAD_S,
+             noise_factor: float = 5.0, min_peaks: int = 4) -> DampingEstimate:
+    """Damping from an exponential fitted to the oscillation peaks (the paper's method).
+
+    1. The linearly detrended signal is low-passed at 3 omega (2nd-order
+       Butterworth, zero phase: ``scipy.signal.sosfiltfilt``) against noise,
+       omega being ``omega_hint`` or else :func:`dominant_frequency`; 4 time
+       constants of the filter (~35 ms at 55 rad/s) are cut from each end.
+       No high-pass: its slow edge transients would swamp heavily damped or
+       fast-growing responses.
+    2. Positive and negative extrema, at least 0.7 period apart per sign,
+       alternating, refined by a parabola through three samples.
+    3. Offset and slow motion: the amplitude of extremum k is its distance
+       from the mean of its two neighbours, ``|p_k - (p_(k-1) + p_(k+1))/2|``.
+       For a pure mode ``exp(sigma t) cos(omega_d t)`` that is exactly the peak
+       magnitude times ``1 + cosh(sigma pi / omega_d)``, a constant, so the
+       exponential is unchanged; a constant or linearly varying baseline
+       cancels (slow motion of frequency w leaks in as ~ (w pi / omega_d)^2 / 2
+       of its amplitude).
+    4. Noise floor: only amplitudes above ``noise_factor`` times their noise
+       level (from :func:`noise_std` and the filter's noise gain), whose
+       extremum is 0.6-1.6 half periods from both neighbours, are kept; of those
+       the longest uninterrupted run. So the tail of a decaying response (or
+       the start of a growing one) sunk in noise is not fitted.
+    5. ``A exp(sigma t)`` fitted to these peak amplitudes by Nelder-Mead
+       (``scipy.optimize.minimize``, like fminsearch): least squares on the
+       magnitudes, started from a log-linear regression. Fitting magnitudes
+       (not their logarithms) weights each peak by its size, the
+       maximum-likelihood fit for additive white noise, and keeps the small
+       peaks, most affected by noise and slow-motion residue, from dragging
+       the fit.
+    6. ``omega_d = pi / spacing``, the spacing of consecutive extrema from a
+       least-squares line through peak time against peak number (weighted
+       like the fit); ``zeta = -sigma / sqrt(sigma^2 + omega_d^2)``.
+
+    Exact for one pure mode. With two modes of similar frequency (e.g. 55
+    and 60 rad/s) the peaks follow the beat envelope and the result is a
+    biased blend of the two; only a frequency between them is promised. Use
+    :func:`matrix_pencil` then.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Uniformly sampled time (s) and response (any unit).
+    omega_hint : float, optional
+        Expected frequency of the mode, rad/s (within a factor ~1.5).
+    t_start, t_end : float, optional
+        Window of ``t`` to analyse, s.
+    min_rad_s : float
+        Lowest frequency searched for the dominant peak without a hint, rad/s.
+    noise_factor : float
+        Peak amplitudes must exceed this many noise standard deviations.
+    min_peaks : int
+        Fewest extrema (positive and negative together) to fit.
+
+    Returns
+    -------
+    DampingEstimate
+        ``n_used`` is the number of extrema fitted.
+    """
+    method = "peak_fit"
+    prep = _prepare(t, y, t_start, t_end)
+    if isinstance(prep, str):
+        return _fail(method, prep)
+    t, y, dt = prep
+    nyq = np.pi / dt
+    w0 = float(omega_hint) if omega_hint else dominant_frequency(t, y, min_rad_s)
+    if not np.isfinite(w0) or w0 <= 0:
+        return _fail(method, "no spectral peak: no oscillation found")
+    if w0 > 0.3 * nyq:
+        return _fail(method, f"target frequency {w0:g} rad/s too close to Nyquist {nyq:g} rad/s")
+    sos = signal.butter(2, 3.0 * w0 / (2 * np.pi), output="sos", fs=1.0 / dt)
+    z = signal.sosfiltfilt(sos, signal.detrend(y))
+    _, poles, _ = signal.sos2zpk(sos)
+    trim = int(math.ceil(-4.0 / math.log(float(np.max(np.abs(poles))))))
+    half = np.pi / w0
+    if z.size - 2 * trim < 4.0 * half / dt:
+        return _fail(method, "window too short for two periods")
+    z = z[trim:z.size - trim]
+
+    tk, pk = _extrema(z, dt, 2.0 * half)
+    if tk.size < 3:
+        return _fail(method, f"too few extrema ({tk.size})", int(tk.size))
+    amp = np.abs(pk[1:-1] - 0.5 * (pk[:-2] + pk[2:]))
+    gap = np.diff(tk) / half                        # spacing in half periods
+    regular = (gap > 0.6) & (gap < 1.6)
+    tk = tk[1:-1]
+    _, h = signal.sosfreqz(sos, worN=4096)
+    gain = math.sqrt(float(np.mean(np.abs(h) ** 4)))   # filtfilt: |H|^2 in amplitude
+    floor = max(noise_factor * math.sqrt(1.5) * noise_std(y) * gain,
+                1e-9 * float(np.max(np.abs(y))))
+    run = _longest_run((amp > floor) & regular[:-1] & regular[1:])
+    tk, mag = tk[run], amp[run]
+    if tk.size < min_peaks:
+        return _fail(method, f"too few peaks above the noise floor ({tk.size} < {min_peaks})",
+                     int(tk.size))
+
+    tc = float(np.mean(tk))
+    k = np.arange(tk.size)
+    omega_d = np.pi / np.polyfit(k, tk, 1, w=mag)[0]
+    if not 0.5 * w0 <= omega_d <= 2.0 * w0:
+        return _fail(method, f"peak spacing gives {omega_d:g} rad/s, far from {w0:g} rad/s",
+                     int(tk.size))
+    slope, icpt = np.polyfit(tk - tc, np.log(mag), 1, w=mag)
+    scale = float(np.sum(mag ** 2))
+
+    def cost(q):
+        return float(np.sum((mag - np.exp(q[0] + q[1] * (tk - tc))) ** 2)) / scale
+
+    res = optimize.minimize(cost, [icpt, slope], method="Nelder-Mead",
+                            options={"xatol": 1e-10, "fatol": 1e-16, "maxiter": 4000})
+    sigma = float(res.x[1])
+    if not np.isfinite(sigma):
+        return _fail(method, "exponential fit failed", int(tk.size))
+    return _from_pole(sigma, float(omega_d), method, int(tk.size))
+
+
+def _decimate(y, q):
+    """Zero-phase FIR decimation by ``q`` with the edge transients (10 samples) dropped."""
+    if q <= 1:
+        return y
+    yd = signal.decimate(y, q, ftype="fir", zero_phase=True)
+    return yd[10:yd.size - 10]
+
+
+def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9,
+                 noise_level: float = 0.0, max_order: int = 30):
+    """Continuous-time poles and complex amplitudes by the matrix pencil method.
+
+    Hua & Sarkar (1990), SVD (total-least-squares) form: Hankel matrix
+    ``Y`` of size (N-L) x (L+1) with pencil parameter L = N/3; ``Y = U S V^T``;
+    keep M right singular vectors; ``V1``/``V2`` = V without its last/first
+    row; the discrete poles are the eigenvalues of ``pinv(V1) V2`` and
+    ``s = log(z) / dt``.
+
+    Parameters
+    ----------
+    y : array_like
+        Uniformly sampled signal.
+    dt : float
+        Sample interval, s.
+    order : int, optional
+        Model order M. By default the number of singular values above both
+        ``sv_tol * s_max`` and twice the white-noise singular value
+        ``noise_level * (sqrt(N-L) + sqrt(L+1))``, at most ``max_order``.
+    noise_level : float
+        Standard deviation of white noise in ``y`` (0 = unknown/none).
+
+    Returns
+    -------
+    s : ndarray of complex
+        Poles, 1/s.
+    b : ndarray of complex
+        Amplitudes at the first sample, least squares.
+    energy : ndarray of float
+        Sum of |b z^n|^2 over the samples: each pole's share of the signal.
+    """
+    y = np.asarray(y, dtype=float)
+    n = y.size
+    pencil = n // 3
+    rows = n - pencil
+    hank = np.lib.stride_tricks.sliding_window_view(y, pencil + 1)[:rows]
+    _, sv, vt = np.linalg.svd(hank, full_matrices=False)
+    if order is None:
+        thresh = max(sv_tol * sv[0], 2.0 * noise_level * (math.sqrt(rows) + math.sqrt(pencil + 1)))
+        order = int(np.count_nonzero(sv > thresh))
+        order = min(order, max_order)
+    order = max(1, min(int(order), pencil))
+    v = vt[:order].T                                # (L+1) x M
+    zs = np.linalg.eigvals(np.linalg.pinv(v[:-1]) @ v[1:])
+    zs = zs[np.abs(zs) > 0]
+    s = np.log(zs.astype(complex)) / dt
+    vander = zs[np.newaxis, :] ** np.arange(n)[:, np.newaxis]
+    b = np.linalg.lstsq(vander, y.astype(complex), rcond=None)[0]
+    energy = np.sum(np.abs(vander * b) ** 2, axis=0)
+    return s, b, energy
+
+
+def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = None,
+                  t_start: float | None = None, t_end: float | None = None,
+                  decimate: int | None = None, min_rad_s: float = MIN_OSCILLATION_RAD_S,
+                  sv_tol: float = 1e-9, max_order: int = 30,
+                  min_energy: float = 1e-2) -> DampingEstimate:
+    """Damping of the mode nearest ``omega_hint`` by the matrix pencil method.
+
+    The mean is removed (an offset, a slow motion or a trend become poles of
+    their own), the signal is decimated to >= 10 samples per period at 1.5
+    times the target frequency and at most ~500 samples, and
+    :func:`pencil_poles` gives the poles. Candidates are the oscillatory poles
+    (Im s > 0) in ``[omega_hint/2, 2 omega_hint]`` whose energy is at least
+    ``min_energy`` of the most energetic one there; the one nearest
+    ``omega_hint`` is returned. Without a hint: the most energetic pole above
+    ``min_rad_s``.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Uniformly sampled time (s) and response (any unit).
+    order : int, optional
+        Model order; default by singular-value threshold (see :func:`pencil_poles`).
+    omega_hint : float, optional
+        Expected frequency of the mode, rad/s.
+    t_start, t_end : float, optional
+        Window of ``t`` to analyse, s.
+    decimate : int, optional
+        Decimation factor (default automatic; 1 = none).
+    min_rad_s : float
+        Lowest frequency considered without a hint, rad/s.
+    sv_tol : float
+        Relative singular-value threshold for the model order.
+    max_order : int
+        Largest automatic model order.
+    min_energy : float
+        Relative energy below which a pole is treated as noise.
+
+    Returns
+    -------
+    DampingEstimate
+        ``n_used`` is the model order.
+    """
+    method = "matrix_pencil"
+    prep = _prepare(t, y, t_start, t_end)
+    if isinstance(prep, str):
+        return _fail(method, prep)
+    t, y, dt = prep
+    w_ref = float(omega_hint) if omega_hint else dominant_frequency(t, y, min_rad_s)
+    if decimate is None:
+        q_max = int(2 * np.pi / (1.5 * w_ref * dt * 10)) if np.isfinite(w_ref) and w_ref > 0 else 1
+        decimate = max(1, min(q_max, int(math.ceil(y.size / 500))))
+    q = int(decimate)
+    yd = _decimate(y - np.mean(y), q)
+    if yd.size < 32:
+        return _fail(method, f"too short after decimation by {q}: {yd.size} samples")
+    noise = noise_std(y) / math.sqrt(q)
+    s, _, energy = pencil_poles(yd, dt * q, order, sv_tol=sv_tol, noise_level=noise,
+                                max_order=max_order)
+    m = s.size
+    good = np.isfinite(s) & (s.imag > 0)
+    if omega_hint:
+        good &= (s.imag >= 0.5 * omega_hint) & (s.imag <= 2.0 * omega_hint)
+    else:
+        good &= s.imag >= min_rad_s
+    if not np.any(good):
+        return _fail(method, "no oscillatory pole" + (" near the hint" if omega_hint else ""), m)
+    idx = np.flatnonzero(good)
+    idx = idx[energy[idx] >= min_energy * np.max(energy[idx])]
+    if omega_hint:
+        pick = idx[np.argmin(np.abs(s.imag[idx] - omega_hint))]
+    else:
+        pick = idx[np.argmax(energy[idx])]
+    return _from_pole(float(s[pick].real), float(s[pick].imag), method, m)
+
+
+def estimate(t, y, omega_hint: float | None = None, **kwargs) -> dict:
+    """Both estimators: ``{"peak_fit": DampingEstimate, "matrix_pencil": DampingEstimate}``.
+
+    ``kwargs`` (``t_start``, ``t_end``) go to both.
+    """
+    return {"peak_fit": peak_fit(t, y, omega_hint=omega_hint, **kwargs),
+            "matrix_pencil": matrix_pencil(t, y, omega_hint=omega_hint, **kwargs)}

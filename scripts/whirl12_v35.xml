@@ -1,0 +1,31 @@
+<?xml version="1.0" encoding="utf-8"?>
+<runscript xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
+    xsi:noNamespaceSchemaLocation="http://jsbsim.sourceforge.net/JSBSimScript.xsd"
+    name="whirl12: trimmed level flight at 35 m/s, 0.25 deg elevator doublet">
+  <description>
+    Paper experiment at 35 m/s true airspeed, 300 m: trim in level flight, then a
+    0.25 deg elevator doublet, 0.1 s up and 0.1 s down, from t = 1.0 s; 6 s in all.
+    With the stock jsbsim command the whirl dynamics are absent (the nacelle
+    properties stay 0); "pyjsb-whirl run" adds them.
+  </description>
+  <use aircraft="whirl12" initialize="reset_v35"/>
+  <run start="0.0" end="6.0" dt="0.0025">
+    <event name="trim">
+      <description>Level-flight trim at the initial speed.</description>
+      <condition>simulation/sim-time-sec ge 0.0</condition>
+      <set name="simulation/do_simple_trim" value="1"/>
+    </event>
+    <event name="doublet up">
+      <condition>simulation/sim-time-sec ge 1.0</condition>
+      <set name="fcs/elevator-doublet-deg" value="0.25"/>
+    </event>
+    <event name="doublet down">
+      <condition>simulation/sim-time-sec ge 1.1</condition>
+      <set name="fcs/elevator-doublet-deg" value="-0.25"/>
+    </event>
+    <event name="doublet end">
+      <condition>simulation/sim-time-sec ge 1.2</condition>
+      <set name="fcs/elevator-doublet-deg" value="0.0"/>
+    </event>
+  </run>
+</runscript>

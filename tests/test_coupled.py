@@ -1,0 +1,98 @@
+"""Coupled JSBSim runs: consistency with the isolated nacelle, dt independence, scripts."""
+import math
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+from pyjsb_whirl import damping, flutter
+from pyjsb_whirl.coupling import ROOT
+from pyjsb_whirl.options import RunOptions
+from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.run import simulate_script, simulate_speed
+
+HEAVY = 1000.0
+
+
+def heavy_root(tmp_path, factor=HEAVY):
+    """A copy of the JSBSim root with the airframe made ``factor`` times heavier.
+
+    Mass, inertias, all reference areas and the engines' maximum thrust are
+    scaled together, so the airframe trims and moves exactly as before while
+    the nacelle loads become ``factor`` times less important.
+    """
+    for d in ("aircraft", "engine", "systems"):
+        shutil.copytree(ROOT / d, tmp_path / d)
+    ac = tmp_path / "aircraft" / "whirl12" / "whirl12.xml"
+    text = ac.read_text()
+    for tag in ("wingarea", "htailarea", "vtailarea", "ixx", "iyy", "izz", "ixz", "emptywt"):
+        text, n = re.subn(rf"(<{tag}[^>]*>)\s*([-0-9.eE+]+)\s*(</{tag}>)",
+                          lambda m: f"{m.group(1)} {float(m.group(2)) * factor!r} {m.group(3)}", text)
+        assert n == 1, tag
+    ac.write_text(text)
+    motor = tmp_path / "engine" / "whirl12_motor.xml"
+    mt, n = re.subn(r"(<power[^>]*>)\s*([-0-9.eE+]+)\s*(</power>)",
+                    lambda m: f"{m.group(1)} {float(m.group(2)) * factor!r} {m.group(3)}", motor.read_text())
+    assert n == 1
+    motor.write_text(mt)
+    return tmp_path
+
+
+def growth_and_frequency(res, t_from=1.4):
+    t = res.column("time_s")
+    keep = t > t_from
+    est = damping.matrix_pencil(t[keep], res.column("left_theta_rad")[keep], omega_hint=55.0)
+    assert est.ok, est
+    return est.sigma_1_s, est.omega_d_rad_s
+
+
+@pytest.mark.parametrize("speed", [33.0, 44.0])
+def test_heavy_airframe_reproduces_isolated_eigenvalue(tmp_path, speed):
+    root = heavy_root(tmp_path)
+    res = simulate_speed(speed, options=RunOptions(t_end=4.0), root=root)
+    assert res.trim["rho_kg_m3"] == pytest.approx(1.225, rel=1e-6)
+    sigma, omega = growth_and_frequency(res)
+    lam = flutter.modes(NacelleParams(), speed)[0].eigenvalue
+    assert omega == pytest.approx(lam.imag, rel=0.02)
+    assert sigma == pytest.approx(lam.real, rel=0.02, abs=0.02 * abs(lam))
+
+
+def test_real_airframe_starts_in_equilibrium():
+    """Trimmed start: before the doublet nothing moves (no start-up transient)."""
+    res = simulate_speed(35.0, options=RunOptions(t_end=0.9))   # below flutter: above it, round-off grows
+    for col in ("left_theta_rad", "left_psi_rad", "right_theta_rad", "q_rad_s", "alpha_rad"):
+        y = res.column(col)
+        assert np.max(np.abs(y - y[0])) < 1e-6, col     # trim tolerance drift only
+    assert not res.diverged
+
+
+def test_open_loop_divergence_stops_cleanly():
+    res = simulate_speed(60.0, options=RunOptions(t_end=6.0))
+    assert res.diverged and "beyond" in res.reason
+    assert np.all(np.isfinite(res.log))
+    last = max(abs(res.column("left_theta_rad")[-1]), abs(res.column("left_psi_rad")[-1]))
+    assert math.radians(10.0) < last < math.radians(20.0)
+    assert res.column("time_s")[-1] < 6.0
+
+
+def test_co_rotating_nacelles_respond_identically_counter_rotating_mirror():
+    co = simulate_speed(36.0, options=RunOptions(t_end=2.5))
+    np.testing.assert_allclose(co.column("left_theta_rad"), co.column("right_theta_rad"), atol=1e-12)
+    ctr = simulate_speed(36.0, options=RunOptions(t_end=2.5, rotation="counter"))
+    # the counter-rotating right nacelle is the mirror image: same pitch, opposite yaw
+    # (up to the airframe's own small asymmetric response)
+    th_l, th_r = ctr.column("left_theta_rad"), ctr.column("right_theta_rad")
+    ps_l, ps_r = ctr.column("left_psi_rad"), ctr.column("right_psi_rad")
+    scale = np.max(np.abs(th_l - th_l[0]))
+    assert np.max(np.abs((th_l - th_l[0]) - (th_r - th_r[0]))) < 0.05 * scale
+    assert np.max(np.abs((ps_l - ps_l[0]) + (ps_r - ps_r[0]))) < 0.05 * scale
+
+
+def test_script_run_matches_speed_run():
+    script = simulate_script(ROOT / "scripts" / "whirl12_v50.xml", options=RunOptions())
+    speed = simulate_speed(50.0, options=RunOptions(t_end=6.0))
+    assert script.log.shape == speed.log.shape
+    for col in ("left_theta_rad", "elevator_pos_deg", "q_rad_s"):
+        a, b = script.column(col), speed.column(col)
+        assert np.max(np.abs(a - b)) <= 1e-3 * np.max(np.abs(b - b[0])) + 1e-9, col

@@ -1,0 +1,163 @@
+"""Damping identification (peak fit, matrix pencil) on synthetic and simulated responses."""
+import math
+
+import numpy as np
+import pytest
+
+from pyjsb_whirl.aero import hub_coefficients
+from pyjsb_whirl.damping import DampingEstimate, estimate, matrix_pencil, peak_fit
+from pyjsb_whirl.flutter import modes
+from pyjsb_whirl.nacelle import state_matrix, step
+from pyjsb_whirl.params import NacelleParams
+
+DT = 0.0025
+T = np.arange(0.0, 4.0, DT)
+WN = 55.0
+METHODS = [peak_fit, matrix_pencil]
+
+
+def mode(zeta, wn=WN, amp=1.0, phi=0.3, t=T):
+    """amp exp(-zeta wn t) cos(wd t + phi) and its damped frequency wd."""
+    wd = wn * math.sqrt(1.0 - zeta * zeta)
+    return amp * np.exp(-zeta * wn * t) * np.cos(wd * t + phi), wd
+
+
+def slow(t=T):
+    """Offset plus aircraft-like slow motion at 2 rad/s."""
+    return 0.5 + 0.5 * np.sin(2.0 * t + 0.1)
+
+
+def check(r, zeta, wd, tol_zeta=0.005, tol_w=0.005):
+    assert isinstance(r, DampingEstimate)
+    assert r.ok, r.reason
+    assert r.zeta == pytest.approx(zeta, abs=tol_zeta)
+    assert r.omega_d_rad_s == pytest.approx(wd, rel=tol_w)
+    assert r.omega_n_rad_s == pytest.approx(math.hypot(r.sigma_1_s, r.omega_d_rad_s))
+    assert r.zeta == pytest.approx(-r.sigma_1_s / r.omega_n_rad_s)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("zeta", [0.05, 0.02, 0.0, -0.02, -0.05, 0.1])
+@pytest.mark.parametrize("hint", [55.0, None])
+def test_single_mode_with_offset_and_slow_motion(method, zeta, hint):
+    y, wd = mode(zeta)
+    r = method(T, y + slow(), omega_hint=hint)
+    check(r, zeta, wd)
+    assert r.method == method.__name__
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("zeta", [0.05, 0.0, -0.05, 0.1])
+def test_single_mode_with_noise_40db(method, zeta):
+    y, wd = mode(zeta)
+    noise = 0.01 * np.random.default_rng(7).standard_normal(T.size)   # 40 dB below amp 1
+    check(method(T, y + slow() + noise, omega_hint=55.0), zeta, wd)
+
+
+def test_pure_mode_is_recovered_very_accurately():
+    # tighter than the spec: both are exact for one noise-free mode
+    y, wd = mode(0.03)
+    for method in METHODS:
+        check(method(T, y, omega_hint=55.0), 0.03, wd, tol_zeta=2e-4, tol_w=1e-3)
+
+
+def test_two_close_modes():
+    y1, wd1 = mode(0.02, wn=55.0)
+    y2, wd2 = mode(0.06, wn=60.0, amp=0.6, phi=1.0)
+    y = y1 + y2 + slow()
+    check(matrix_pencil(T, y, omega_hint=55.0), 0.02, wd1)
+    check(matrix_pencil(T, y, omega_hint=60.0), 0.06, wd2)
+    # the peak fit follows the beat envelope: it promises only a frequency
+    # between the two modes, not either damping ratio
+    r = peak_fit(T, y, omega_hint=57.0)
+    assert r.ok, r.reason
+    assert wd1 - 1.0 < r.omega_d_rad_s < wd2 + 1.0
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_growing_to_large_amplitude(method):
+    # zeta -0.1: grows by exp(22) ~ 4e9 over 4 s from 1e-6
+    y, wd = mode(-0.1, amp=1e-6)
+    r = method(T, y + 1e-3 * slow(), omega_hint=55.0)
+    check(r, -0.1, wd)
+    assert r.sigma_1_s > 0
+
+
+@pytest.mark.parametrize("noise", [1e-3, 1e-2])
+def test_peak_fit_stops_at_noise_floor(noise):
+    # zeta 0.1 sinks below the noise at t_n = ln(1/noise)/sigma (1.3 s, 0.8 s);
+    # the rest of the 4 s (~140 extrema in all) is noise and must not be fitted
+    y, wd = mode(0.1, phi=0.0)
+    y = y + noise * np.random.default_rng(3).standard_normal(T.size)
+    r = peak_fit(T, y, omega_hint=55.0)
+    check(r, 0.1, wd)
+    t_noise = math.log(1.0 / noise) / (0.1 * WN)
+    assert 6 <= r.n_used <= t_noise * wd / math.pi   # extrema before t_noise at most
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("case", ["constant", "short", "slow_only", "noise_only", "decay_no_osc",
+                                  "nan", "length"])
+def test_degenerate_input_is_not_ok(method, case):
+    t, y = T, np.full(T.size, 0.3)
+    if case == "short":
+        t, y = T[:10], mode(0.02)[0][:10]
+    elif case == "slow_only":
+        y = slow()
+    elif case == "noise_only":
+        y = 1e-3 * np.random.default_rng(5).standard_normal(T.size)
+    elif case == "decay_no_osc":
+        y = 1.0 + np.exp(-3.0 * T)
+    elif case == "nan":
+        y = mode(0.02)[0].copy()
+        y[100] = np.nan
+    elif case == "length":
+        y = y[:-1]
+    r = method(t, y, omega_hint=55.0)
+    assert not r.ok
+    assert r.reason
+    assert math.isnan(r.zeta) and math.isnan(r.omega_d_rad_s) and math.isnan(r.sigma_1_s)
+
+
+def test_estimate_returns_both():
+    y, wd = mode(0.04)
+    out = estimate(T, y + slow(), omega_hint=55.0)
+    assert set(out) == {"peak_fit", "matrix_pencil"}
+    for r in out.values():
+        check(r, 0.04, wd)
+
+
+def test_time_window():
+    # 1 s of junk before the mode starts; t_start excludes it
+    y, wd = mode(0.03, t=T - 1.0)
+    y[T < 1.0] = 5.0 * np.sin(9.0 * T[T < 1.0])
+    for method in METHODS:
+        check(method(T, y, omega_hint=55.0, t_start=1.05), 0.03, wd)
+
+
+def simulate_theta(p, speed, dt=DT, duration=3.0):
+    c = hub_coefficients(p, speed)
+    x = (0.01, 0.0, 0.0, 0.0)
+    n = int(round(duration / dt))
+    theta = np.empty(n + 1)
+    theta[0] = x[0]
+    for k in range(n):
+        x = step(p, c, x, dt)
+        theta[k + 1] = x[0]
+    return np.arange(n + 1) * dt, theta
+
+
+@pytest.mark.parametrize("speed", [30.0, 45.0])
+def test_against_state_matrix_eigenvalue(speed):
+    p = NacelleParams()
+    backward = modes(p, speed)[0]
+    assert backward.direction == "backward"
+    # the simulated model is the one whose eigenvalues modes() reports
+    lam = np.linalg.eigvals(state_matrix(p, hub_coefficients(p, speed)))
+    assert np.min(np.abs(lam - backward.eigenvalue)) < 1e-9
+    t, theta = simulate_theta(p, speed)
+    for method in METHODS:
+        r = method(t, theta, omega_hint=backward.frequency_rad_s, t_start=0.2)
+        assert r.ok, r.reason
+        assert r.zeta == pytest.approx(backward.damping_ratio, abs=0.005)
+        assert r.omega_d_rad_s == pytest.approx(backward.frequency_rad_s, rel=0.005)
