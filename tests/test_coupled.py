@@ -61,9 +61,11 @@ def test_heavy_airframe_reproduces_isolated_eigenvalue(tmp_path, speed):
 def test_real_airframe_starts_in_equilibrium():
     """Trimmed start: before the doublet nothing moves (no start-up transient)."""
     res = simulate_speed(35.0, options=RunOptions(t_end=0.9))   # below flutter: above it, round-off grows
-    for col in ("left_theta_rad", "left_psi_rad", "right_theta_rad", "q_rad_s", "alpha_rad"):
+    # JSBSim's trim stops at |qdot| < 1e-4 rad/s^2, so a drift of that order is allowed
+    for col, tol in (("left_theta_rad", 1e-6), ("left_psi_rad", 1e-6), ("right_theta_rad", 1e-6),
+                     ("q_rad_s", 1e-4 * 0.9), ("alpha_rad", 1e-6)):
         y = res.column(col)
-        assert np.max(np.abs(y - y[0])) < 1e-6, col     # trim tolerance drift only
+        assert np.max(np.abs(y - y[0])) < tol, col
     assert not res.diverged
 
 
