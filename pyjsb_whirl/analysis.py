@@ -89,13 +89,17 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
                 entry["settling_time_s"] = settling_time(t, band, opt.doublet_start_s)
                 settle.append(entry["settling_time_s"])
             out[f"{side}_{ang}"] = entry
-    rates = {}
+    rates, cmd_rates = {}, {}
     for surf in ("aileron", "rudder"):
         pos = result.column(f"{surf}_pos_deg")
-        rate = actuator_rate_deg_s(t, pos)
-        rates[surf] = float(np.max(np.abs(rate))) if len(rate) else 0.0
+        rates[surf] = float(np.max(np.abs(actuator_rate_deg_s(t, pos)))) if len(pos) else 0.0
+        cmd = result.column(f"{surf}_cmd_deg")
+        cmd_rates[surf] = float(np.max(np.abs(actuator_rate_deg_s(t, cmd)))) if len(cmd) else 0.0
         out[f"peak_{surf}_deg"] = float(np.max(np.abs(pos - pos[0]))) if len(pos) else 0.0
+    # surface rates (the actuator holds them at or below its limit) and the rates the
+    # controller asked for: above the limit means the loop was saturated
     out["peak_actuator_rate_deg_s"] = rates
+    out["peak_command_rate_deg_s"] = cmd_rates
     out["settling_time_s"] = float(np.nanmax(settle)) if settle and not all(map(math.isnan, settle)) else math.nan
     z = [out["left_theta"].get("zeta_pencil", math.nan), out["left_theta"].get("zeta_peak", math.nan)]
     out["zeta"] = next((v for v in z if not math.isnan(v)), math.nan)

@@ -40,8 +40,11 @@ def find_boundary(evaluate: Callable[[float], tuple[float, float]], guess: float
     cache: dict[float, tuple[float, float]] = {}
     hist = []
 
+    def snap(v: float) -> float:
+        """Speeds are clipped to [lo, hi] and rounded to 1e-6 m/s, so the cache keys are exact."""
+        return round(min(max(v, lo), hi), 6)
+
     def f(v: float) -> float:
-        v = round(min(max(v, lo), hi), 6)
         if v not in cache:
             if len(cache) >= max_runs:
                 raise UserError(f"boundary search did not converge in {max_runs} runs")
@@ -53,9 +56,9 @@ def find_boundary(evaluate: Callable[[float], tuple[float, float]], guess: float
         return cache[v][0]
 
     # 1. bracket
-    a = min(max(guess, lo), hi)
+    a = snap(guess)
     za = f(a)
-    b = a + step if za > 0 else a - step
+    b = snap(a + step if za > 0 else a - step)
     zb = f(b)
     while (za > 0) == (zb > 0):
         if (b >= hi and zb > 0) or (b <= lo and zb <= 0):
@@ -66,23 +69,26 @@ def find_boundary(evaluate: Callable[[float], tuple[float, float]], guess: float
         reach = (est - b) / width
         nxt = b + width * min(max(reach, 0.5), 4.0)
         a, za = b, zb
-        b = min(max(nxt, lo), hi)
+        b = snap(nxt)
         zb = f(b)
     lo_v, hi_v = (a, b) if za > 0 else (b, a)        # zeta(lo_v) > 0 >= zeta(hi_v)
-    # 2. refine: secant estimate, then prove a bracket of width tol around it
+    # 2. refine: secant estimate, then prove a bracket of width tol around it;
+    #    bisect when a secant pass did not halve the bracket (zeta kinks, e.g. saturation)
+    use_secant = True
     while abs(hi_v - lo_v) > tol:
-        zl, zh = cache[round(lo_v, 6)][0], cache[round(hi_v, 6)][0]
-        est = lo_v + zl * (hi_v - lo_v) / (zl - zh)
+        width = abs(hi_v - lo_v)
+        zl, zh = cache[lo_v][0], cache[hi_v][0]
+        est = lo_v + zl * (hi_v - lo_v) / (zl - zh) if use_secant else 0.5 * (lo_v + hi_v)
         half = tol / 2 * (1 if hi_v > lo_v else -1)
-        cands = [est - half * 0.98, est + half * 0.98]
-        for v in cands:
+        probes = [est - half * 0.98, est + half * 0.98] if use_secant else [est]
+        for v in map(snap, probes):
             if (v - lo_v) * (v - hi_v) < 0:
                 if f(v) > 0:
                     lo_v = v
                 else:
                     hi_v = v
-    zl, zh = cache[round(lo_v, 6)][0], cache[round(hi_v, 6)][0]
+        use_secant = abs(hi_v - lo_v) <= 0.5 * width
+    (zl, wl), (zh, wh) = cache[lo_v], cache[hi_v]
     vc = lo_v + zl * (hi_v - lo_v) / (zl - zh)
-    wl, wh = cache[round(lo_v, 6)][1], cache[round(hi_v, 6)][1]
     freq = wl + (wh - wl) * (vc - lo_v) / (hi_v - lo_v) if hi_v != lo_v else wl
     return BoundaryResult(vc, freq, (min(lo_v, hi_v), max(lo_v, hi_v)), len(cache), hist)

@@ -76,42 +76,49 @@ def _cmd_flutter(args) -> int:
 
 
 def _flutter_coupled(args, cfg, iso) -> int:
-    from .analysis import summarize
-    from .boundary import find_boundary
-    from .run import TRIM_SPEED_RANGE_MPS, simulate_speed
+    from .experiment import coupled_boundary
 
-    runs = {}
-
-    def evaluate(v):
-        res = simulate_speed(v, cfg.nacelle, cfg.options, cfg.gains)
-        s = summarize(res, omega_hint=iso.frequency_rad_s)
-        runs[v] = s
-        return s["zeta"], s["frequency_rad_s"]
-
-    lo, hi = TRIM_SPEED_RANGE_MPS
-    guess = iso.critical_speed_mps * (1.0 if cfg.options.control == "off" else 1.1)
-    b = find_boundary(evaluate, guess, lo, hi, tol=args.tol)
-    nearest = min(runs, key=lambda v: abs(v - b.critical_speed_mps))
-    doc = {
-        "model": "coupled",
-        "control": cfg.options.control,
-        "critical_speed_mps": round(b.critical_speed_mps, 4),
-        "frequency_rad_s": round(b.frequency_rad_s, 4),
-        "bracket_mps": [round(v, 4) for v in b.bracket],
-        "simulations": b.simulations,
-        "isolated_critical_speed_mps": round(iso.critical_speed_mps, 4),
-        "peak_actuator_rate_deg_s": runs[nearest]["peak_actuator_rate_deg_s"],
-        "history": [{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in b.history],
-    }
+    doc = coupled_boundary(cfg, tol=args.tol)
     if args.json:
         _print_json(doc)
         return 0
-    print(f"coupled aircraft, control {cfg.options.control}: whirl flutter at {b.critical_speed_mps:.3f} m/s, "
-          f"{b.frequency_rad_s:.2f} rad/s ({b.simulations} simulations; isolated nacelle "
+    print(f"coupled aircraft, control {cfg.options.control}: whirl flutter at {doc['critical_speed_mps']:.3f} m/s, "
+          f"{doc['frequency_rad_s']:.2f} rad/s ({doc['simulations']} simulations; isolated nacelle "
           f"{iso.critical_speed_mps:.3f} m/s)")
+    r, c = doc["peak_actuator_rate_deg_s"], doc["peak_command_rate_deg_s"]
+    print(f"at that speed: peak actuator rate aileron {r['aileron']:.1f}, rudder {r['rudder']:.1f} deg/s "
+          f"(commanded {c['aileron']:.1f}, {c['rudder']:.1f})")
     print(f"{'V m/s':>8} {'zeta':>9} {'w rad/s':>9}")
-    for v, z, w in sorted(b.history):
-        print(f"{v:8.3f} {z:9.4f} {w:9.2f}")
+    for h in doc["history"]:
+        print(f"{h['speed_mps']:8.3f} {h['zeta']:9.4f} {h['frequency_rad_s']:9.2f}")
+    return 0
+
+
+def _cmd_tune(args) -> int:
+    from .experiment import write_default_gains
+    from .tune import tune
+
+    cfg = _config(args, control="on")
+
+    def progress(n, score, best):
+        if not args.json:
+            print(f"  evaluation {n:3d}: {score:8.3f} m/s (best {best:.3f})", file=sys.stderr, flush=True)
+
+    res = tune(cfg, max_evaluations=args.evaluations, progress=progress)
+    if not args.no_write:
+        write_default_gains(res["gains"])
+    doc = {"gains": res["gains"], "evaluations": res["evaluations"], "written": not args.no_write,
+           "critical_speed_mps": res["report"]["critical_speed_mps"],
+           "peak_actuator_rate_deg_s": res["report"]["peak_actuator_rate_deg_s"],
+           "peak_command_rate_deg_s": res["report"]["peak_command_rate_deg_s"]}
+    if args.json:
+        _print_json(doc)
+        return 0
+    print(f"best closed-loop critical speed {doc['critical_speed_mps']:.3f} m/s after {doc['evaluations']} evaluations")
+    for name, v in res["gains"].items():
+        print(f"  {name:12s} {v: .6g}")
+    if not args.no_write:
+        print("written as the defaults of systems/whirl-suppression.xml")
     return 0
 
 
@@ -165,6 +172,12 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--control", choices=("off", "on"), default="off")
     common(rn)
     rn.set_defaults(func=_cmd_run)
+
+    tu = sub.add_parser("tune", help="search the PID gains for the largest closed-loop critical speed")
+    tu.add_argument("--evaluations", type=int, default=60, help="objective evaluations (boundary searches)")
+    tu.add_argument("--no-write", action="store_true", help="do not write the gains into systems/")
+    common(tu)
+    tu.set_defaults(func=_cmd_tune)
     return parser
 
 

@@ -55,7 +55,12 @@ class RunResult:
         return pd.DataFrame(self.log, columns=self.columns)
 
     def write_csv(self, path: str | Path) -> None:
-        write_log_csv(path, self.columns, self.log)
+        """Write the flight log, with the actuator rates (deg/s, from positions) appended."""
+        from .analysis import actuator_rate_deg_s
+        t = self.column("time_s")
+        rates = [actuator_rate_deg_s(t, self.column(f"{s}_pos_deg")) for s in ("aileron", "rudder")]
+        write_log_csv(path, self.columns + ["aileron_rate_deg_s", "rudder_rate_deg_s"],
+                      np.column_stack([self.log, *rates]) if len(self.log) else self.log)
 
 
 def write_log_csv(path: str | Path, columns, log: np.ndarray) -> None:

@@ -1,0 +1,114 @@
+"""Experiments built from coupled runs: the critical-speed search and its report.
+
+Sits above :mod:`run` (JSBSim runs), :mod:`analysis` (log summaries) and
+:mod:`boundary` (the root search).
+"""
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+
+from .analysis import summarize
+from .boundary import find_boundary
+from .config import Config
+from .coupling import ROOT
+from .errors import UserError
+from .flutter import critical_speed
+from .run import TRIM_SPEED_RANGE_MPS, simulate_speed
+
+SYSTEM_FILE = ROOT / "systems" / "whirl-suppression.xml"
+RATE_LIMIT_DEG_S = 460.0        # actuator rate limit of the FCS system (whirl/control/rate-limit-deg_s)
+GAIN_NAMES = [f"{s}/{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")]
+_GAIN_RE = r'(<property value=")([^"]*)(">whirl/control/{name}</property>)'
+
+
+def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint: float | None = None) -> dict:
+    """Simulate at ``speed`` and summarise (damping, peaks, actuator rates, settling)."""
+    hint = omega_hint or critical_speed(cfg.nacelle).frequency_rad_s
+    res = simulate_speed(speed, cfg.nacelle, cfg.options, cfg.gains if gains is None else gains)
+    return summarize(res, omega_hint=hint)
+
+
+def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
+                     gains: dict | None = None, report_run: bool = True) -> dict:
+    """Coupled critical speed of ``cfg`` (open or closed loop per ``cfg.options.control``).
+
+    With ``report_run`` one more simulation at the critical speed gives the
+    peak actuator rates, deflections and settling time there.
+    """
+    iso = critical_speed(cfg.nacelle)
+    gains = cfg.gains if gains is None else gains
+    runs: dict[float, dict] = {}
+
+    def evaluate(v: float):
+        s = run_summary(cfg, v, gains, iso.frequency_rad_s)
+        runs[v] = s
+        return effective_zeta(s), s["frequency_rad_s"]
+
+    lo, hi = TRIM_SPEED_RANGE_MPS
+    if guess is None:
+        guess = iso.critical_speed_mps * (1.0 if cfg.options.control == "off" else 1.15)
+    b = find_boundary(evaluate, guess, lo, hi, tol=tol)
+    doc = {
+        "model": "coupled",
+        "control": cfg.options.control,
+        "critical_speed_mps": b.critical_speed_mps,
+        "frequency_rad_s": b.frequency_rad_s,
+        "bracket_mps": list(b.bracket),
+        "simulations": b.simulations,
+        "isolated_critical_speed_mps": iso.critical_speed_mps,
+        "history": [{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in sorted(b.history)],
+    }
+    if report_run:
+        at = run_summary(cfg, b.critical_speed_mps, gains, iso.frequency_rad_s)
+        doc["simulations"] += 1
+        doc["peak_actuator_rate_deg_s"] = at["peak_actuator_rate_deg_s"]
+        doc["peak_command_rate_deg_s"] = at["peak_command_rate_deg_s"]
+        doc["peak_deflection_deg"] = {"aileron": at["peak_aileron_deg"], "rudder": at["peak_rudder_deg"]}
+        doc["settling_time_s"] = at["settling_time_s"]
+    return doc
+
+
+def effective_zeta(summary: dict, rate_limit: float = RATE_LIMIT_DEG_S) -> float:
+    """Whirl damping, counted negative once the controller saturates its actuators.
+
+    A loop that commands more than the actuator rate limit settles into a
+    rate-limited limit cycle, whose identified damping is about zero whatever
+    the linear damping; such a run is past the usable boundary. Its damping is
+    taken as ``min(zeta, -(peak command rate / limit - 1))``, so the boundary
+    search finds the speed where the loop first saturates when that comes
+    before the linear zero crossing.
+    """
+    z = summary["zeta"]
+    over = max(summary.get("peak_command_rate_deg_s", {}).values(), default=0.0) / rate_limit - 1.0
+    return min(z, -over) if over > 0 else z
+
+
+def read_default_gains(path: Path = SYSTEM_FILE) -> dict:
+    """The PID gains declared as defaults in the FCS system file."""
+    text = path.read_text()
+    out = {}
+    for name in GAIN_NAMES:
+        m = re.search(_GAIN_RE.format(name=re.escape(name)), text)
+        if not m:
+            raise UserError(f"{path}: no default for whirl/control/{name}")
+        out[name] = float(m.group(2))
+    return out
+
+
+def write_default_gains(gains: dict, path: Path = SYSTEM_FILE) -> None:
+    """Write ``gains`` as the defaults of the FCS system file (stock JSBSim uses them too)."""
+    text = path.read_text()
+    for name, value in gains.items():
+        text, n = re.subn(_GAIN_RE.format(name=re.escape(name)),
+                          lambda m: f"{m.group(1)}{value:.6g}{m.group(3)}", text)
+        if n != 1:
+            raise UserError(f"{path}: cannot set default for whirl/control/{name}")
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def increase_percent(open_loop: float, closed_loop: float) -> float:
+    return 100.0 * (closed_loop / open_loop - 1.0) if open_loop and math.isfinite(closed_loop) else math.nan

@@ -1,0 +1,69 @@
+"""Gain search: largest closed-loop critical speed under the actuator limits.
+
+Objective: the coupled closed-loop critical speed (boundary search to
+``tol``), penalised when the peak actuator rate at that speed exceeds the
+rate limit (460 deg/s) or a deflection exceeds its stop (aileron 20 deg,
+rudder 25 deg). Optimiser: Nelder-Mead over the six PID gains of eqs 25-26,
+in scaled coordinates, from a start that is stable on both axes.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .config import Config
+from .errors import UserError
+from .experiment import GAIN_NAMES, RATE_LIMIT_DEG_S, coupled_boundary
+
+DEFLECTION_LIMIT_DEG = {"aileron": 20.0, "rudder": 25.0}
+# scale of each gain (rad per rad/s, rad per rad, rad per rad/s^2): kp, ki, kd
+SCALE = np.array([0.3, 3.0, 0.003, 0.3, 3.0, 0.003])
+START = np.array([-0.3, 0.0, 0.0, -0.3, 0.0, 0.0])
+
+
+def penalised_speed(doc: dict) -> float:
+    """Critical speed minus 1 m/s per 10 % over any actuator limit.
+
+    The rate is the one the controller commands: the actuator itself never
+    exceeds its limit, so a commanded rate above it means a saturated loop.
+    """
+    v = doc["critical_speed_mps"]
+    over = max(0.0, max(doc["peak_command_rate_deg_s"].values()) / RATE_LIMIT_DEG_S - 1.0)
+    for surf, lim in DEFLECTION_LIMIT_DEG.items():
+        over = max(over, doc["peak_deflection_deg"][surf] / lim - 1.0)
+    return v - 10.0 * over
+
+
+def tune(cfg: Config, max_evaluations: int = 60, tol: float = 0.1, start=None, progress=None) -> dict:
+    """Search the gains; returns the best gains, its boundary report and the trace."""
+    cfg = replace(cfg, options=cfg.options.replace(control="on"))
+    x0 = (np.asarray(start, float) if start is not None else START) / SCALE
+    trace = []
+    best = {"score": -math.inf}
+    guess = [None]
+
+    def objective(x):
+        gains = dict(zip(GAIN_NAMES, (x * SCALE).tolist()))
+        try:
+            doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=gains)
+        except UserError:
+            return 100.0          # no crossing in range or unidentifiable: reject
+        score = penalised_speed(doc)
+        trace.append({"gains": gains, "critical_speed_mps": doc["critical_speed_mps"], "score": score,
+                      "peak_command_rate_deg_s": doc["peak_command_rate_deg_s"]})
+        if score > best["score"]:
+            best.update(score=score, gains=gains, report=doc)
+            guess[0] = doc["critical_speed_mps"]
+        if progress:
+            progress(len(trace), score, best["score"])
+        return -score
+
+    simplex = [x0] + [x0 + np.eye(6)[i] * 0.5 for i in range(6)]
+    minimize(objective, x0, method="Nelder-Mead",
+             options={"maxfev": max_evaluations, "initial_simplex": np.array(simplex), "xatol": 0.02, "fatol": 0.05})
+    if "gains" not in best:
+        raise UserError("tuning found no gains with a closed-loop boundary in the trim range")
+    return {"gains": best["gains"], "report": best["report"], "evaluations": len(trace), "trace": trace}

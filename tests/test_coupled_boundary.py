@@ -1,0 +1,34 @@
+"""The coupled open-loop critical speed: near the isolated one, independent of dt."""
+import pytest
+
+from pyjsb_whirl.config import build_config
+from pyjsb_whirl.experiment import coupled_boundary, effective_zeta
+
+
+@pytest.fixture(scope="module")
+def open_loop():
+    return coupled_boundary(build_config(), tol=0.05, report_run=False)
+
+
+def test_open_loop_boundary_close_to_isolated_and_bracketed(open_loop):
+    d = open_loop
+    lo, hi = d["bracket_mps"]
+    assert hi - lo <= 0.05 + 1e-9 and lo <= d["critical_speed_mps"] <= hi
+    # the 12 kg airframe barely loads the 0.45 kg nacelles: within 1 % of the isolated 38.12 m/s
+    assert d["critical_speed_mps"] == pytest.approx(d["isolated_critical_speed_mps"], rel=0.01)
+    assert d["frequency_rad_s"] == pytest.approx(54.7, rel=0.01)
+    assert d["simulations"] <= 8
+    zs = {h["speed_mps"]: h["zeta"] for h in d["history"]}
+    assert zs[lo] > 0 > zs[hi]
+
+
+def test_halving_dt_moves_boundary_less_than_half_percent(open_loop):
+    half = coupled_boundary(build_config(sets=["dt=0.00125"]), tol=0.05, report_run=False)
+    assert half["critical_speed_mps"] == pytest.approx(open_loop["critical_speed_mps"], rel=0.005)
+
+
+def test_saturated_loop_counts_as_unstable():
+    s = {"zeta": 0.01, "peak_command_rate_deg_s": {"aileron": 920.0, "rudder": 10.0}}
+    assert effective_zeta(s) == pytest.approx(-1.0)
+    s = {"zeta": 0.01, "peak_command_rate_deg_s": {"aileron": 400.0, "rudder": 10.0}}
+    assert effective_zeta(s) == 0.01
