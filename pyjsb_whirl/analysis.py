@@ -54,9 +54,14 @@ def settling_time(t: np.ndarray, y_band: np.ndarray, t_from: float, fraction: fl
 
 
 def identify(t: np.ndarray, y: np.ndarray, omega_hint: float) -> dict:
-    """Damping ratio and frequency of the whirl mode in ``y`` by both methods."""
+    """Damping ratio and frequency of the whirl mode in ``y`` by both methods.
+
+    The pencil reports the least damped mode within a factor 2 of the
+    isolated whirl frequency (feedback can split the band into two modes);
+    the peak fit, the paper's method, the dominant oscillation.
+    """
     pk = damping.peak_fit(t, y, omega_hint=omega_hint)
-    mp = damping.matrix_pencil(t, y, omega_hint=omega_hint)
+    mp = damping.matrix_pencil(t, y, omega_hint=omega_hint, select="least_damped")
     return {
         "zeta_peak": pk.zeta if pk.ok else math.nan,
         "zeta_pencil": mp.zeta if mp.ok else math.nan,

@@ -51,6 +51,8 @@ def _cmd_flutter(args) -> int:
     iso = flutter.critical_speed(cfg.nacelle)
     if args.model == "coupled":
         return _flutter_coupled(args, cfg, iso)
+    if args.match_speed is not None:
+        return _match_speed(cfg.nacelle, iso, args.match_speed, args.json)
     res = iso
     if args.json:
         _print_json({
@@ -72,6 +74,30 @@ def _cmd_flutter(args) -> int:
         b, f = ms.get("backward"), ms.get("forward")
         cells = [f"{m.damping_ratio:14.4f} {m.frequency_rad_s:9.2f}" if m else f"{'-':>14} {'-':>9}" for m in (b, f)]
         print(f"{v:8.2f} {cells[0]} {cells[1]}")
+    return 0
+
+
+def _match_speed(p, iso, target: float, as_json: bool) -> int:
+    """Which single parameter change would move the isolated flutter speed to ``target``."""
+    from .flutter import MATCHABLE, parameter_for_speed
+
+    if not (math.isfinite(target) and target > 0):
+        raise UserError(f"--match-speed must be a positive speed in m/s, got {target}")
+    rows = []
+    for names in MATCHABLE:
+        base = getattr(p, names[0])
+        v = parameter_for_speed(p, names, target)
+        rows.append({"parameter": "+".join(names), "value": base, "value_for_target": v,
+                     "factor": v / base if base else math.nan})
+    if as_json:
+        _print_json({"model": "isolated", "critical_speed_mps": iso.critical_speed_mps,
+                     "target_speed_mps": target, "single_changes": rows})
+        return 0
+    print(f"isolated flutter at {iso.critical_speed_mps:.3f} m/s; to move it to {target:g} m/s, change ONE of:")
+    print(f"{'parameter':>18} {'now':>11} {'needed':>11} {'factor':>8}")
+    for r in rows:
+        need = "no value" if math.isnan(r["value_for_target"]) else f"{r['value_for_target']:11.4g}"
+        print(f"{r['parameter']:>18} {r['value']:11.4g} {need:>11} {r['factor']:8.3f}")
     return 0
 
 
@@ -149,6 +175,20 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_reproduce(args) -> int:
+    from .reproduce import reproduce
+
+    if args.workers < 1:
+        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    cfg = _config(args)
+    say = (lambda msg: print(msg, file=sys.stderr)) if args.json else print
+    summary = reproduce(cfg, args.out, workers=args.workers, log=say)
+    if args.json:
+        _print_json({k: summary[k] for k in ("open_loop_critical_speed_mps", "closed_loop_critical_speed_mps",
+                                             "increase_percent", "peak_actuator_rate_deg_s", "settling_time_s")})
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Whirl flutter of a twin prop-rotor aircraft in JSBSim")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
@@ -163,6 +203,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="isolated (aircraft held fixed, eigenvalues) or coupled (JSBSim runs)")
     fl.add_argument("--control", choices=("off", "on"), default="off", help="active suppression (coupled)")
     fl.add_argument("--tol", type=float, default=0.05, help="final bracket width, m/s (coupled)")
+    fl.add_argument("--match-speed", type=float, metavar="V",
+                    help="isolated: the single parameter changes that would put flutter at V m/s")
     common(fl)
     fl.set_defaults(func=_cmd_flutter)
 
@@ -178,6 +220,12 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--no-write", action="store_true", help="do not write the gains into systems/")
     common(tu)
     tu.set_defaults(func=_cmd_tune)
+
+    rp = sub.add_parser("reproduce", help="the paper's experiment: boundaries, sweep, figures, summary")
+    rp.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    rp.add_argument("--workers", type=int, default=2, help="processes for the sweep")
+    common(rp)
+    rp.set_defaults(func=_cmd_reproduce)
     return parser
 
 
@@ -194,6 +242,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:          # output piped into e.g. head
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

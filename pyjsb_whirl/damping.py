@@ -359,7 +359,7 @@ def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = 
                   t_start: float | None = None, t_end: float | None = None,
                   decimate: int | None = None, min_rad_s: float = MIN_OSCILLATION_RAD_S,
                   sv_tol: float = 1e-9, max_order: int = 30,
-                  min_energy: float = 1e-2) -> DampingEstimate:
+                  min_energy: float = 1e-2, select: str = "nearest") -> DampingEstimate:
     """Damping of the mode nearest ``omega_hint`` by the matrix pencil method.
 
     The mean is removed (an offset, a slow motion or a trend become poles of
@@ -391,6 +391,10 @@ def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = 
         Largest automatic model order.
     min_energy : float
         Relative energy below which a pole is treated as noise.
+    select : {"nearest", "least_damped"}
+        With a hint: return the candidate nearest ``omega_hint`` (default), or
+        the least damped candidate in the band (a stability margin: with
+        feedback, the whirl band may hold two modes).
 
     Returns
     -------
@@ -398,6 +402,8 @@ def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = 
         ``n_used`` is the model order.
     """
     method = "matrix_pencil"
+    if select not in ("nearest", "least_damped"):
+        raise ValueError(f"select must be 'nearest' or 'least_damped', got {select!r}")
     prep = _prepare(t, y, t_start, t_end)
     if isinstance(prep, str):
         return _fail(method, prep)
@@ -423,7 +429,9 @@ def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = 
         return _fail(method, "no oscillatory pole" + (" near the hint" if omega_hint else ""), m)
     idx = np.flatnonzero(good)
     idx = idx[energy[idx] >= min_energy * np.max(energy[idx])]
-    if omega_hint:
+    if omega_hint and select == "least_damped":
+        pick = idx[np.argmax(s.real[idx] / np.abs(s[idx]))]
+    elif omega_hint:
         pick = idx[np.argmin(np.abs(s.imag[idx] - omega_hint))]
     else:
         pick = idx[np.argmax(energy[idx])]

@@ -167,3 +167,39 @@ def gyroscopic_frequencies(p: NacelleParams) -> tuple[float, float]:
     h = p.i_x * p.omega
     root = math.sqrt(h * h + 4.0 * p.i_n * p.k_theta)
     return (root - h) / (2 * p.i_n), (root + h) / (2 * p.i_n)
+
+
+MATCHABLE = (("k_theta", "k_psi"), ("k_theta",), ("c_theta", "c_psi"), ("c_theta",), ("i_x",), ("i_n",),
+             ("omega",), ("pivot_ratio",), ("blade_chord",), ("radius",), ("rho",))
+
+
+def parameter_for_speed(p: NacelleParams, names: tuple[str, ...], target_mps: float,
+                        factor_range: tuple[float, float] = (0.05, 20.0)) -> float:
+    """Value of the parameter(s) ``names`` (set together, all others fixed) that puts
+    isolated flutter at ``target_mps``.
+
+    Scans the factor range geometrically (outwards from the current value) for a
+    sign change of V_crit(value) - target, then refines with Brent's method.
+    NaN when no value in range gives the target.
+    """
+    base = getattr(p, names[0])
+    if base == 0:
+        return math.nan
+
+    def g(value: float) -> float:
+        try:
+            return critical_speed(p.replace(**{n: value for n in names})).critical_speed_mps - target_mps
+        except UserError:
+            return math.inf
+
+    factors = np.geomspace(*factor_range, 41)
+    # start the scan at the factor nearest 1 and go outwards, so the nearest root wins
+    order = np.argsort(np.abs(np.log(factors)))
+    vals = {}
+    for i in order:
+        vals[i] = g(base * factors[i])
+        for j in (i - 1, i + 1):
+            if j in vals and np.isfinite(vals[i]) and np.isfinite(vals[j]) and vals[i] * vals[j] < 0:
+                lo, hi = sorted((base * factors[i], base * factors[j]))
+                return brentq(g, lo, hi, xtol=1e-9 * abs(base))
+    return math.nan

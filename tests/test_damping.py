@@ -161,3 +161,16 @@ def test_against_state_matrix_eigenvalue(speed):
         assert r.ok, r.reason
         assert r.zeta == pytest.approx(backward.damping_ratio, abs=0.005)
         assert r.omega_d_rad_s == pytest.approx(backward.frequency_rad_s, rel=0.005)
+
+
+def test_least_damped_selection_in_band():
+    """Two modes in the whirl band: 'least_damped' returns the less stable one."""
+    t = np.arange(0, 4, 0.0025)
+    y = (np.exp(-0.08 * 55 * t) * np.cos(55 * t) + 0.5 * np.exp(-0.01 * 42 * t) * np.cos(42 * t))
+    near = matrix_pencil(t, y, omega_hint=55.0)
+    least = matrix_pencil(t, y, omega_hint=55.0, select="least_damped")
+    assert near.omega_d_rad_s == pytest.approx(55 * np.sqrt(1 - 0.08 ** 2), rel=1e-3)
+    assert least.omega_d_rad_s == pytest.approx(42 * np.sqrt(1 - 0.01 ** 2), rel=1e-3)
+    assert least.zeta == pytest.approx(0.01, abs=1e-4)
+    with pytest.raises(ValueError):
+        matrix_pencil(t, y, omega_hint=55.0, select="best")

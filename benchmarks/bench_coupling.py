@@ -1,0 +1,76 @@
+"""Coupled step vs bare JSBSim step on the same aircraft, in one process run.
+
+Run: ``python benchmarks/bench_coupling.py [--steps N] [--json]``. Both loops
+fly the trimmed whirl12 at 35 m/s (below flutter) with the FCS system loaded;
+"bare" calls ``fdm.run()`` only, "coupled" adds both nacelles (properties,
+hub loads, external reactions, RK4). Prints microseconds per step and the ratio.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+from pyjsb_whirl.coupling import WhirlCoupling, load_aircraft, make_fdm
+from pyjsb_whirl.options import RunOptions
+from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.run import match_density, trim
+
+
+def trimmed(options: RunOptions):
+    fdm = make_fdm(options.dt)
+    load_aircraft(fdm)
+    fdm["ic/h-sl-ft"] = options.altitude_m / 0.3048
+    fdm["ic/vt-fps"] = 35.0 / 0.3048
+    fdm["propulsion/set-running"] = -1
+    fdm.run_ic()
+    match_density(fdm, NacelleParams().rho)
+    coupling = WhirlCoupling(fdm, NacelleParams(), options)
+    trim(fdm, coupling)
+    return fdm, coupling
+
+
+def per_step_us(loop, steps: int, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        loop(steps)
+        times.append((time.perf_counter() - t) / steps * 1e6)
+    return statistics.median(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    options = RunOptions()
+    fdm_b, _ = trimmed(options)
+    fdm_c, coupling = trimmed(options)
+
+    def bare(n):
+        for _ in range(n):
+            fdm_b.run()
+
+    def coupled(n):
+        for _ in range(n):
+            state = coupling.base_motion()
+            coupling.apply_loads(state)
+            fdm_c.run()
+            coupling.advance(state)
+
+    b = per_step_us(bare, args.steps, args.repeat)
+    c = per_step_us(coupled, args.steps, args.repeat)
+    res = {"bare_step_us": b, "coupled_step_us": c, "coupled_over_bare_step_ratio": c / b,
+           "bare_steps_per_s": 1e6 / b, "coupled_steps_per_s": 1e6 / c}
+    if args.json:
+        print(json.dumps(res))
+    else:
+        for k, v in res.items():
+            print(f"{k:32s} {v:10.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,148 @@
+"""The main job: the paper's experiment on this model, beside the paper's numbers.
+
+``pyjsb-whirl reproduce --out DIR`` writes
+
+* ``DIR/sweep.csv`` and ``DIR/figure11.png``: speed sweep, open and closed loop;
+* ``DIR/response_<speed>.png``: the paper's four-panel time responses at the
+  paper's speeds and at this model's own open- and closed-loop boundaries;
+* ``DIR/summary.json`` and ``DIR/summary.md``: critical speeds (coupled
+  boundary search), increase, actuator rates and settling times, beside the
+  paper's values.
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from .config import Config
+from .errors import UserError
+from .experiment import coupled_boundary, increase_percent
+from .flutter import critical_speed
+from .run import simulate_speed
+
+PAPER = {
+    "open_loop_critical_speed_mps": 58.3,
+    "closed_loop_critical_speed_mps": 66.8,
+    "increase_percent": 14.6,
+    "responses": {  # paper text, Results and Discussion
+        59.0: "settling 1.3 s; aileron within +-2 deg, rudder within +-0.5 deg; rates below 100 deg/s",
+        64.0: "settling 1.5 s; rates peak at 150 deg/s",
+        66.0: "aileron up to 7.5 deg, rudder up to 1.5 deg; rates peak at 210 deg/s",
+        66.8: "marginal stability with control; rates up to 310 deg/s",
+    },
+}
+PAPER_SPEEDS = (50.0, 58.3, 59.0, 64.0, 66.0, 66.8)
+
+
+def _with_control(cfg: Config, control: str) -> Config:
+    return replace(cfg, options=cfg.options.replace(control=control))
+
+
+def _response_entry(res) -> dict:
+    from .analysis import summarize
+    s = summarize(res)
+    return {"speed_mps": res.speed_mps, "control": res.options.control, "diverged": res.diverged,
+            "zeta": s["zeta"], "settling_time_s": s["settling_time_s"],
+            "peak_theta_deg": s["left_theta"]["peak_deg"], "peak_psi_deg": s["left_psi"]["peak_deg"],
+            "peak_aileron_deg": s["peak_aileron_deg"], "peak_rudder_deg": s["peak_rudder_deg"],
+            "peak_actuator_rate_deg_s": s["peak_actuator_rate_deg_s"]}
+
+
+def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, log=print) -> dict:
+    """Run the whole experiment; returns the summary (also written to ``out_dir``)."""
+    from . import plots
+    from .sweep import sweep
+
+    out = Path(out_dir)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create output folder {out}: {exc.strerror}") from None
+    t0 = time.time()
+    iso = critical_speed(cfg.nacelle)
+    log(f"isolated nacelle: {iso.critical_speed_mps:.3f} m/s")
+    ol = coupled_boundary(_with_control(cfg, "off"))
+    log(f"open-loop coupled boundary: {ol['critical_speed_mps']:.3f} m/s ({ol['simulations']} runs)")
+    cl = coupled_boundary(_with_control(cfg, "on"), guess=ol["critical_speed_mps"] * 1.2)
+    log(f"closed-loop coupled boundary: {cl['critical_speed_mps']:.3f} m/s ({cl['simulations']} runs)")
+
+    speeds = list(speeds) if speeds is not None else [30.0 + i for i in range(41)]
+    df = sweep(cfg, speeds, ("off", "on"), out, workers=workers, progress=False)
+    log(f"sweep: {len(df)} cases -> {out / 'sweep.csv'}")
+    plots.figure11(df, out / "figure11.png", ol["critical_speed_mps"], cl["critical_speed_mps"])
+
+    figures, responses = [], []
+    own = {"open-loop boundary": ol["critical_speed_mps"], "closed-loop boundary": cl["critical_speed_mps"]}
+    for label, v in [*((f"{v:g} m/s (paper)", v) for v in PAPER_SPEEDS), *own.items()]:
+        v = round(v, 2)
+        runs = {c: simulate_speed(v, cfg.nacelle, cfg.options.replace(control=c), cfg.gains) for c in ("off", "on")}
+        name = f"response_{v:g}".replace(".", "_") + ".png"
+        plots.time_response_figure({"open loop": runs["off"], "closed loop": runs["on"]}, out / name,
+                                   title=f"{label}: {v:g} m/s")
+        figures.append(name)
+        responses += [dict(_response_entry(r), label=label) for r in runs.values()]
+
+    summary = {
+        "open_loop_critical_speed_mps": ol["critical_speed_mps"],
+        "closed_loop_critical_speed_mps": cl["critical_speed_mps"],
+        "increase_percent": increase_percent(ol["critical_speed_mps"], cl["critical_speed_mps"]),
+        "isolated_critical_speed_mps": iso.critical_speed_mps,
+        "frequency_rad_s": {"open_loop": ol["frequency_rad_s"], "closed_loop": cl["frequency_rad_s"]},
+        "peak_actuator_rate_deg_s": cl["peak_actuator_rate_deg_s"],
+        "peak_command_rate_deg_s": cl["peak_command_rate_deg_s"],
+        "settling_time_s": cl["settling_time_s"],
+        "simulations": {"open_loop_search": ol["simulations"], "closed_loop_search": cl["simulations"],
+                        "sweep": len(df)},
+        "gains": cfg.gains or "defaults of systems/whirl-suppression.xml",
+        "responses": responses,
+        "paper": {k: v for k, v in PAPER.items() if k != "responses"},
+        "figures": ["figure11.png", *figures],
+        "wall_time_s": time.time() - t0,
+    }
+    (out / "summary.json").write_text(json.dumps(_clean(summary), indent=2) + "\n")
+    (out / "summary.md").write_text(summary_markdown(summary))
+    log(f"summary: {out / 'summary.json'}, {out / 'summary.md'} ({summary['wall_time_s']:.0f} s)")
+    return summary
+
+
+def _clean(obj):
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def summary_markdown(s: dict) -> str:
+    p = s["paper"]
+    r = s["peak_actuator_rate_deg_s"]
+    lines = [
+        "# pyjsb_whirl: this model beside the paper", "",
+        "| quantity | this model | paper |", "|---|---|---|",
+        f"| isolated nacelle critical speed (aircraft fixed) | {s['isolated_critical_speed_mps']:.2f} m/s | - |",
+        f"| open-loop critical speed | {s['open_loop_critical_speed_mps']:.2f} m/s | {p['open_loop_critical_speed_mps']} m/s |",
+        f"| closed-loop critical speed | {s['closed_loop_critical_speed_mps']:.2f} m/s | {p['closed_loop_critical_speed_mps']} m/s |",
+        f"| increase | {s['increase_percent']:.1f} % | {p['increase_percent']} % |",
+        f"| peak actuator rate at the closed-loop critical speed | aileron {r['aileron']:.0f}, rudder {r['rudder']:.0f} deg/s | 310 deg/s |",
+        "", "## Time responses (0.25 deg elevator doublet)", "",
+        "| case | speed m/s | control | diverged | zeta | settling s | peak theta deg | peak aileron deg | peak rudder deg | peak rates deg/s (ail, rud) | paper |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for e in s["responses"]:
+        note = PAPER["responses"].get(round(e["speed_mps"], 1), "") if e["control"] == "on" else ""
+        rr = e["peak_actuator_rate_deg_s"]
+        lines.append(f"| {e['label']} | {e['speed_mps']:.2f} | {e['control']} | {'yes' if e['diverged'] else 'no'} | "
+                     f"{_fmt(e['zeta'], 4)} | {_fmt(e['settling_time_s'], 2)} | {_fmt(e['peak_theta_deg'], 3)} | "
+                     f"{_fmt(e['peak_aileron_deg'], 2)} | {_fmt(e['peak_rudder_deg'], 2)} | "
+                     f"{rr['aileron']:.0f}, {rr['rudder']:.0f} | {note} |")
+    lines += ["", "Figures: " + ", ".join(s["figures"]), ""]
+    return "\n".join(lines)
+
+
+def _fmt(v, nd):
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else f"{v:.{nd}f}"

@@ -1,0 +1,514 @@
+"""Batch sweeps over airspeed: one coupled run per (speed, control) case, kept in a CSV.
+
+Every finished case is appended at once to ``OUT/sweep.csv`` (flushed and
+fsynced), so an interrupted sweep loses nothing; a rerun skips the cases
+already there for the same configuration and, at the end, rewrites the file
+sorted by (control, speed). A sweep killed halfway and rerun therefore leaves
+the same file, byte for byte, as one that ran through.
+
+Cases run in worker processes (:class:`concurrent.futures.ProcessPoolExecutor`)
+or on a Dask cluster (optional extra ``dask``). A case that raises is recorded
+with status ``error: <message>``; a case whose worker process dies is recorded
+as ``lost: worker died``. Both are retried by the next run.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Callable, Iterable
+
+from .config import Config
+from .errors import UserError
+from .run import TRIM_SPEED_RANGE_MPS
+
+CSV_NAME = "sweep.csv"
+CONTROLS = ("off", "on")
+COLUMNS = [
+    "speed_mps", "control", "diverged", "reason",
+    "zeta_peak", "zeta_pencil", "frequency_rad_s", "zeta_psi_peak", "zeta_psi_pencil",
+    "peak_theta_deg", "peak_psi_deg", "peak_aileron_deg", "peak_rudder_deg",
+    "peak_aileron_rate_deg_s", "peak_rudder_rate_deg_s", "settling_time_s",
+    "status", "config_hash",
+]
+TEXT_COLUMNS = ("control", "diverged", "reason", "status", "config_hash")
+DONE_STATUSES = ("ok", "diverged")     # rows a rerun keeps; "error: ..." and "lost: ..." are retried
+LOST_STATUS = "lost: worker died"
+FLOAT_FORMAT = "%.10g"
+DASK_TIMEOUT_S = 5.0
+
+
+# ---------------------------------------------------------------- speeds
+
+
+def parse_speeds(text: str) -> list[float]:
+    """Speeds, m/s, from ``START:STOP:STEP`` or a comma list ``50,55.5,60``.
+
+    A range includes STOP when it lands on the grid (to 1e-6 m/s). Values are
+    rounded to 1e-6, sorted and deduplicated; all must lie in the trim range
+    :data:`pyjsb_whirl.run.TRIM_SPEED_RANGE_MPS`.
+
+    Raises
+    ------
+    UserError
+        Empty text, a non-number, a reversed range, a step that is not
+        positive, or a speed outside the trim range.
+    """
+    s = (text or "").strip()
+    if not s:
+        raise UserError("empty speed list; give START:STOP:STEP (e.g. 50:70:0.5) or a comma list (e.g. 50,55.5,60)")
+    if ":" in s:
+        parts = s.split(":")
+        if len(parts) != 3:
+            raise UserError(f"speed range '{s}' must be START:STOP:STEP, e.g. 50:70:0.5")
+        start, stop, step = (_number(p, s) for p in parts)
+        if step <= 0:
+            raise UserError(f"speed range '{s}': step must be positive, got {step:g}")
+        if stop < start:
+            raise UserError(f"speed range '{s}' is reversed: stop {stop:g} is below start {start:g}")
+        n = int(math.floor((stop - start) / step + 1e-6 / step))
+        if n > 100_000:
+            raise UserError(f"speed range '{s}' has {n + 1} speeds; use a coarser step")
+        values = [round(start + i * step, 6) for i in range(n + 1)]
+    else:
+        values = [round(_number(p, s), 6) for p in s.split(",")]
+    lo, hi = TRIM_SPEED_RANGE_MPS
+    for v in values:
+        if not lo <= v <= hi:
+            raise UserError(f"speed {v:g} m/s is outside the trim range {lo:g}-{hi:g} m/s")
+    return sorted(set(values))
+
+
+def _number(part: str, whole: str) -> float:
+    try:
+        v = float(part)
+    except ValueError:
+        raise UserError(f"speed list '{whole}': '{part.strip()}' is not a number") from None
+    if not math.isfinite(v):
+        raise UserError(f"speed list '{whole}': '{part.strip()}' is not a finite number")
+    return v
+
+
+def parse_controls(text: str | Iterable[str]) -> list[str]:
+    """``"off,on"`` -> ``["off", "on"]`` (validated, order kept, duplicates dropped)."""
+    items = text.split(",") if isinstance(text, str) else list(text)
+    out = []
+    for c in (i.strip() for i in items):
+        if c not in CONTROLS:
+            raise UserError(f"unknown control '{c}'; valid controls: off, on (comma list, e.g. off,on)")
+        if c not in out:
+            out.append(c)
+    if not out:
+        raise UserError("empty control list; give off, on or off,on")
+    return out
+
+
+# ---------------------------------------------------------------- one case
+
+
+def config_hash(cfg: Config) -> str:
+    """Short sha1 of everything but ``control`` that decides a run's result.
+
+    Nacelle parameters, run options and the effective controller gains (the
+    defaults of ``systems/whirl-suppression.xml`` overlaid with the config's),
+    so that re-tuned default gains do not reuse old rows either.
+    """
+    from .experiment import read_default_gains
+
+    options = dataclasses.asdict(cfg.options)
+    options.pop("control")
+    gains = {**read_default_gains(), **cfg.gains}
+    doc = {"nacelle": cfg.nacelle.as_dict(), "options": options, "gains": gains}
+    return hashlib.sha1(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:12]
+
+
+def summary_row(summary: dict) -> dict:
+    """One sweep row (values, not yet formatted) from a :func:`pyjsb_whirl.experiment.run_summary` dict.
+
+    Damping ``zeta_*`` and ``frequency_rad_s`` are the left nacelle's (pitch,
+    and yaw for ``zeta_psi_*``); peak angles are the larger of both nacelles'
+    deviations from trim.
+    """
+    nan = math.nan
+    th, ps = summary.get("left_theta", {}), summary.get("left_psi", {})
+
+    def peak(ang):
+        vals = [summary.get(f"{side}_{ang}", {}).get("peak_deg", nan) for side in ("left", "right")]
+        vals = [v for v in vals if not math.isnan(v)]
+        return max(vals) if vals else nan
+
+    rates = summary.get("peak_actuator_rate_deg_s", {})
+    diverged = bool(summary.get("diverged"))
+    return {
+        "speed_mps": summary["speed_mps"], "control": summary["control"], "diverged": diverged,
+        "reason": summary.get("reason", ""),
+        "zeta_peak": th.get("zeta_peak", nan), "zeta_pencil": th.get("zeta_pencil", nan),
+        "frequency_rad_s": summary.get("frequency_rad_s", nan),
+        "zeta_psi_peak": ps.get("zeta_peak", nan), "zeta_psi_pencil": ps.get("zeta_pencil", nan),
+        "peak_theta_deg": peak("theta"), "peak_psi_deg": peak("psi"),
+        "peak_aileron_deg": summary.get("peak_aileron_deg", nan),
+        "peak_rudder_deg": summary.get("peak_rudder_deg", nan),
+        "peak_aileron_rate_deg_s": rates.get("aileron", nan), "peak_rudder_rate_deg_s": rates.get("rudder", nan),
+        "settling_time_s": summary.get("settling_time_s", nan),
+        "status": "diverged" if diverged else "ok",
+    }
+
+
+def failed_row(speed: float, control: str, status: str) -> dict:
+    row = {c: math.nan for c in COLUMNS}
+    row.update(speed_mps=speed, control=control, diverged="", reason="", status=" ".join(status.split()))
+    return row
+
+
+def run_case(case_runner: Callable, cfg: Config, speed: float, control: str) -> dict:
+    """Run one case (in a worker); any exception becomes an ``error: ...`` row.
+
+    ``case_runner(cfg, speed) -> summary dict`` is
+    :func:`pyjsb_whirl.experiment.run_summary` unless a caller injects another
+    (it must be a module-level function to reach worker processes).
+    """
+    case_cfg = dataclasses.replace(cfg, options=cfg.options.replace(control=control))
+    try:
+        row = summary_row(case_runner(case_cfg, speed))
+        row["speed_mps"], row["control"] = speed, control
+        return row
+    except Exception as exc:   # noqa: BLE001 - recorded in the row, the sweep goes on
+        msg = str(exc) if isinstance(exc, UserError) else f"{type(exc).__name__}: {exc}"
+        return failed_row(speed, control, f"error: {msg}")
+
+
+def _default_runner(cfg: Config, speed: float) -> dict:
+    from .experiment import run_summary
+    return run_summary(cfg, speed)
+
+
+# ---------------------------------------------------------------- the CSV
+
+
+def _fmt(value) -> str:
+    if isinstance(value, bool):
+        return "True" if value else "False"
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else FLOAT_FORMAT % value
+    if isinstance(value, int):
+        return FLOAT_FORMAT % value
+    return str(value)
+
+
+def format_row(row: dict, hash_: str) -> list[str]:
+    return [_fmt(row[c]) for c in COLUMNS[:-1]] + [hash_]
+
+
+def _csv_line(cells: list[str]) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow(cells)
+    return buf.getvalue()
+
+
+def _key(cells: list[str]) -> tuple:
+    """(speed rounded to 1e-6, control, config_hash) of a formatted row."""
+    return round(float(cells[0]), 6), cells[1], cells[-1]
+
+
+def _sort_key(cells: list[str]) -> tuple:
+    return cells[1], float(cells[0]), cells[-1]
+
+
+def read_rows(path: Path) -> dict[tuple, list[str]]:
+    """Rows of an existing sweep.csv by key, the last one of a key winning; torn lines are dropped."""
+    rows: dict[tuple, list[str]] = {}
+    if not path.exists():
+        return rows
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise UserError(f"cannot read {path}: {exc.strerror}") from None
+    reader = csv.reader(io.StringIO(text))
+    header = next(reader, None)
+    if header is None:
+        return rows
+    if header != COLUMNS:
+        raise UserError(f"{path} is not a sweep file of this version (other columns); "
+                        f"move it away or choose another --out")
+    for cells in reader:
+        if len(cells) != len(COLUMNS):
+            continue            # a line torn by a kill mid-write
+        try:
+            rows[_key(cells)] = cells
+        except ValueError:
+            continue
+    return rows
+
+
+def write_rows(path: Path, rows: Iterable[list[str]]) -> None:
+    """Rewrite ``path`` atomically (temporary file + os.replace), sorted by (control, speed)."""
+    tmp = path.with_name(path.name + ".part")
+    try:
+        with open(tmp, "w", newline="") as fh:
+            fh.write(_csv_line(COLUMNS))
+            for cells in sorted(rows, key=_sort_key):
+                fh.write(_csv_line(cells))
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise UserError(f"cannot write {path}: {exc.strerror}") from None
+
+
+class _Appender:
+    """Appends one formatted row at a time to sweep.csv, flushed and fsynced."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        try:
+            self.fh = open(path, "a", newline="")
+        except OSError as exc:
+            raise UserError(f"cannot write {path}: {exc.strerror}") from None
+
+    def append(self, cells: list[str]) -> None:
+        self.fh.write(_csv_line(cells))
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+
+    def close(self) -> None:
+        self.fh.close()
+
+
+# ---------------------------------------------------------------- progress
+
+
+class _Progress:
+    def __init__(self, total: int, enabled: bool, stream=None):
+        self.total, self.enabled = total, enabled
+        self.stream = stream or sys.stderr
+        self.tty = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.n, self.t0 = 0, time.monotonic()
+
+    def case(self, row: dict) -> None:
+        self.n += 1
+        if not self.enabled:
+            return
+        msg = (f"{self.n:{len(str(self.total))}d}/{self.total} cases  {float(row['speed_mps']):g} m/s "
+               f"control {row['control']}: {row['status']}  ({time.monotonic() - self.t0:.0f} s)")
+        if self.tty:
+            self.stream.write("\r  " + msg[:100].ljust(100))
+        else:
+            self.stream.write("  " + msg + "\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.tty and self.n:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+# ---------------------------------------------------------------- executors
+
+
+def _run_local(cases, cfg, runner, workers, record) -> None:
+    if workers == 1:
+        for speed, control in cases:
+            record(run_case(runner, cfg, speed, control))
+        return
+    pending = list(cases)       # not yet submitted
+    suspects: list = []         # in flight when a worker died: rerun alone to find the culprit
+    while pending or suspects:
+        alone = bool(suspects)
+        queue = suspects if alone else pending
+        pool = cf.ProcessPoolExecutor(max_workers=1 if alone else workers)
+        inflight: dict = {}
+        try:
+            while queue or inflight:
+                while queue and len(inflight) < (1 if alone else workers):
+                    case = queue.pop(0)
+                    inflight[pool.submit(run_case, runner, cfg, *case)] = case
+                done, _ = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
+                broken = []
+                for fut in done:
+                    case = inflight.pop(fut)
+                    try:
+                        record(fut.result())
+                    except cf.process.BrokenProcessPool:
+                        broken.append(case)
+                if broken:
+                    broken += list(inflight.values())
+                    inflight.clear()
+                    if alone:
+                        for case in broken:
+                            record(failed_row(*case, LOST_STATUS))
+                    else:
+                        suspects.extend(sorted(broken))
+                    break
+        finally:
+            pool.shutdown(wait=not inflight, cancel_futures=True)
+
+
+def _run_dask(cases, cfg, runner, address, timeout_s, record) -> None:
+    try:
+        import distributed
+    except ImportError:
+        raise UserError("Dask is not installed; install the optional extra with: pip install .[dask]") from None
+    try:
+        client = distributed.Client(address, timeout=timeout_s, set_as_default=False)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise UserError(f"cannot reach Dask scheduler at {address} ({type(exc).__name__})") from None
+    try:
+        futs = {client.submit(run_case, runner, cfg, speed, control, pure=False): (speed, control)
+                for speed, control in cases}
+        for fut in distributed.as_completed(futs):
+            try:
+                record(fut.result())
+            except distributed.KilledWorker:
+                record(failed_row(*futs[fut], LOST_STATUS))
+            except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot travel back
+                record(failed_row(*futs[fut], f"error: {exc}"))
+    finally:
+        client.close()
+
+
+# ---------------------------------------------------------------- the sweep
+
+
+def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTROLS,
+          out_dir: str | Path = ".", workers: int = 1, dask_address: str | None = None,
+          progress: bool = True, case_runner: Callable | None = None,
+          dask_timeout_s: float = DASK_TIMEOUT_S):
+    """Run every (speed, control) case not already in ``out_dir/sweep.csv``.
+
+    Parameters
+    ----------
+    cfg : Config
+        Configuration; its ``options.control`` is replaced per case.
+    speeds : iterable of float
+        True airspeeds, m/s (see :func:`parse_speeds`).
+    controls : iterable of {"off", "on"}
+    out_dir : path
+        Created if missing; holds ``sweep.csv``.
+    workers : int
+        Worker processes (1: in this process, so a case that kills its
+        process takes the sweep down; finished rows are kept all the same).
+        They start by the platform's default method; where that is spawn
+        (macOS, Windows), a calling script needs ``if __name__ == "__main__":``.
+    dask_address : str, optional
+        Scheduler address (``tcp://host:8786``); cases go to that cluster instead.
+    progress : bool
+        One progress line on stderr (a rewritten line on a terminal).
+    case_runner : callable, optional
+        ``(cfg, speed_mps) -> summary dict``; default
+        :func:`pyjsb_whirl.experiment.run_summary`. A test hook; must be a
+        module-level function when it goes to worker processes.
+    dask_timeout_s : float
+        How long to wait for the Dask scheduler to answer.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of the requested cases (this configuration), sorted by
+        (control, speed), columns :data:`COLUMNS`. ``df.attrs["sweep"]`` holds
+        n_cases, n_done (simulated now), n_skipped (reused), n_error (error or
+        lost) and path. Rows of other speeds or configurations already in the
+        file stay in the file.
+    """
+    import pandas as pd
+
+    speeds = sorted({round(float(v), 6) for v in speeds})
+    controls = parse_controls(controls)
+    lo, hi = TRIM_SPEED_RANGE_MPS
+    for v in speeds:
+        if not (math.isfinite(v) and lo <= v <= hi):
+            raise UserError(f"speed {v:g} m/s is outside the trim range {lo:g}-{hi:g} m/s")
+    if not speeds:
+        raise UserError("empty speed list")
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise UserError(f"workers must be a positive integer, got {workers!r}")
+    out_dir = Path(out_dir)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create output directory {out_dir}: {exc.strerror}") from None
+    path = out_dir / CSV_NAME
+    runner = case_runner or _default_runner
+    hash_ = config_hash(cfg)
+
+    rows = read_rows(path)
+    cases = [(v, c) for c in controls for v in speeds]
+    keep = {k for k, cells in rows.items() if cells[COLUMNS.index("status")] in DONE_STATUSES}
+    todo = [(v, c) for v, c in cases if (v, c, hash_) not in keep]
+    write_rows(path, rows.values())             # drop torn lines and duplicates; header once
+    bar = _Progress(len(todo), progress)
+    appender = _Appender(path)
+
+    def record(row: dict) -> None:
+        cells = format_row(row, hash_)
+        appender.append(cells)
+        rows[_key(cells)] = cells
+        bar.case(row)
+
+    try:
+        if todo and dask_address:
+            _run_dask(todo, cfg, runner, dask_address, dask_timeout_s, record)
+        elif todo:
+            _run_local(todo, cfg, runner, workers, record)
+    finally:
+        appender.close()
+        bar.close()
+    write_rows(path, rows.values())
+
+    wanted = [rows[(v, c, hash_)] for v, c in cases]
+    text = _csv_line(COLUMNS) + "".join(_csv_line(r) for r in sorted(wanted, key=_sort_key))
+    df = pd.read_csv(io.StringIO(text), keep_default_na=False, na_values=["nan"],
+                     dtype={c: (str if c in TEXT_COLUMNS else float) for c in COLUMNS})
+    df["diverged"] = df["diverged"].map({"True": True, "False": False}).astype(object)
+    status = df["status"].astype(str)
+    df.attrs["sweep"] = {
+        "n_cases": len(cases), "n_done": len(todo), "n_skipped": len(cases) - len(todo),
+        "n_error": int((~status.isin(DONE_STATUSES)).sum()), "path": str(path),
+    }
+    return df
+
+
+# ---------------------------------------------------------------- CLI
+
+
+def register_sweep_commands(sub, common) -> None:
+    """Add ``pyjsb-whirl sweep`` to the CLI's subparsers (``common`` adds --params/--set/--json)."""
+    sw = sub.add_parser("sweep", help="batch of coupled runs over airspeed, open and closed loop, to a CSV")
+    sw.add_argument("--speeds", required=True, metavar="SPEC",
+                    help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
+    sw.add_argument("--control", default="off,on", metavar="LIST", help="off, on or off,on (default off,on)")
+    sw.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
+    sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
+    common(sw)
+    sw.set_defaults(func=_cmd_sweep)
+
+
+def _cmd_sweep(args) -> int:
+    from .cli import _print_json
+    from .config import build_config
+
+    speeds = parse_speeds(args.speeds)
+    controls = parse_controls(args.control)
+    cfg = build_config(args.params, args.set)
+    df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True)
+    info = df.attrs["sweep"]
+    if args.json:
+        _print_json(info)
+        return 0
+    print(f"{'V m/s':>8} {'control':>7} {'zeta peak':>10} {'zeta pencil':>11} {'w rad/s':>8} {'theta deg':>10} "
+          f"{'psi deg':>9} {'ail deg/s':>9} {'rud deg/s':>9}  status")
+    for r in df.itertuples(index=False):
+        print(f"{r.speed_mps:8.3f} {r.control:>7} {r.zeta_peak:10.4f} {r.zeta_pencil:11.4f} {r.frequency_rad_s:8.2f} "
+              f"{r.peak_theta_deg:10.4f} {r.peak_psi_deg:9.4f} {r.peak_aileron_rate_deg_s:9.1f} "
+              f"{r.peak_rudder_rate_deg_s:9.1f}  {r.status}")
+    print(f"{info['n_cases']} cases: {info['n_done']} run, {info['n_skipped']} reused, "
+          f"{info['n_error']} failed; written {info['path']}")
+    return 0
