@@ -169,8 +169,8 @@ def test_least_damped_selection_in_band():
     y = (np.exp(-0.08 * 55 * t) * np.cos(55 * t) + 0.5 * np.exp(-0.01 * 42 * t) * np.cos(42 * t))
     near = matrix_pencil(t, y, omega_hint=55.0)
     least = matrix_pencil(t, y, omega_hint=55.0, select="least_damped")
-    assert near.omega_d_rad_s == pytest.approx(55 * np.sqrt(1 - 0.08 ** 2), rel=1e-3)
-    assert least.omega_d_rad_s == pytest.approx(42 * np.sqrt(1 - 0.01 ** 2), rel=1e-3)
+    assert near.omega_d_rad_s == pytest.approx(55.0, rel=1e-3)
+    assert least.omega_d_rad_s == pytest.approx(42.0, rel=1e-3)
     assert least.zeta == pytest.approx(0.01, abs=1e-4)
     with pytest.raises(ValueError):
         matrix_pencil(t, y, omega_hint=55.0, select="best")
