@@ -216,7 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     rn.set_defaults(func=_cmd_run)
 
     tu = sub.add_parser("tune", help="search the PID gains for the largest closed-loop critical speed")
-    tu.add_argument("--evaluations", type=int, default=60, help="objective evaluations (boundary searches)")
+    tu.add_argument("--evaluations", type=int, default=120, help="objective evaluations (boundary searches)")
     tu.add_argument("--no-write", action="store_true", help="do not write the gains into systems/")
     common(tu)
     tu.set_defaults(func=_cmd_tune)
@@ -226,6 +226,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--workers", type=int, default=2, help="processes for the sweep")
     common(rp)
     rp.set_defaults(func=_cmd_reproduce)
+
+    from .sweep import register_sweep_commands
+    register_sweep_commands(sub, common)
     return parser
 
 

@@ -14,12 +14,14 @@ as ``lost: worker died``. Both are retried by the next run.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import csv
 import dataclasses
 import hashlib
 import io
 import json
 import math
+import multiprocessing
 import os
 import sys
 import time
@@ -44,6 +46,7 @@ DONE_STATUSES = ("ok", "diverged")     # rows a rerun keeps; "error: ..." and "l
 LOST_STATUS = "lost: worker died"
 FLOAT_FORMAT = "%.10g"
 DASK_TIMEOUT_S = 5.0
+BLAS_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 # ---------------------------------------------------------------- speeds
@@ -313,17 +316,43 @@ class _Progress:
 # ---------------------------------------------------------------- executors
 
 
+@contextlib.contextmanager
+def _single_threaded_blas():
+    """Worker processes started meanwhile get one BLAS/OpenMP thread each (unless the user set it).
+
+    A case is a short JSBSim run and a few small SVDs (damping identification);
+    with every worker's BLAS using every core the workers thrash (seen: 7x slower).
+    """
+    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARS}
+    for k in BLAS_THREAD_VARS:
+        os.environ.setdefault(k, "1")
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def _run_local(cases, cfg, runner, workers, record) -> None:
     if workers == 1:
         for speed, control in cases:
             record(run_case(runner, cfg, speed, control))
         return
+    with _single_threaded_blas():
+        _run_pool(cases, cfg, runner, workers, record)
+
+
+def _run_pool(cases, cfg, runner, workers, record) -> None:
+    ctx = multiprocessing.get_context("spawn")     # fresh processes: they read the thread limits above
     pending = list(cases)       # not yet submitted
     suspects: list = []         # in flight when a worker died: rerun alone to find the culprit
     while pending or suspects:
         alone = bool(suspects)
         queue = suspects if alone else pending
-        pool = cf.ProcessPoolExecutor(max_workers=1 if alone else workers)
+        pool = cf.ProcessPoolExecutor(max_workers=1 if alone else workers, mp_context=ctx)
         inflight: dict = {}
         try:
             while queue or inflight:
@@ -357,7 +386,7 @@ def _run_dask(cases, cfg, runner, address, timeout_s, record) -> None:
     except ImportError:
         raise UserError("Dask is not installed; install the optional extra with: pip install .[dask]") from None
     try:
-        client = distributed.Client(address, timeout=timeout_s, set_as_default=False)
+        client = distributed.Client(address, timeout=timeout_s)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise UserError(f"cannot reach Dask scheduler at {address} ({type(exc).__name__})") from None
     try:
@@ -395,8 +424,8 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
     workers : int
         Worker processes (1: in this process, so a case that kills its
         process takes the sweep down; finished rows are kept all the same).
-        They start by the platform's default method; where that is spawn
-        (macOS, Windows), a calling script needs ``if __name__ == "__main__":``.
+        Workers are started by "spawn" with one BLAS thread each, so a
+        calling script needs the ``if __name__ == "__main__":`` guard.
     dask_address : str, optional
         Scheduler address (``tcp://host:8786``); cases go to that cluster instead.
     progress : bool

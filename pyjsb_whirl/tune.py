@@ -4,7 +4,9 @@ Objective: the coupled closed-loop critical speed (boundary search to
 ``tol``), penalised when the peak actuator rate at that speed exceeds the
 rate limit (460 deg/s) or a deflection exceeds its stop (aileron 20 deg,
 rudder 25 deg). Optimiser: Nelder-Mead over the six PID gains of eqs 25-26,
-in scaled coordinates, from a start that is stable on both axes.
+in scaled coordinates, from a start that is stable on both axes, restarted
+from the best point with a smaller simplex (Nelder-Mead's simplex collapses
+early on this kinked objective; a restart is the usual remedy).
 """
 from __future__ import annotations
 
@@ -37,8 +39,14 @@ def penalised_speed(doc: dict) -> float:
     return v - 10.0 * over
 
 
-def tune(cfg: Config, max_evaluations: int = 60, tol: float = 0.1, start=None, progress=None) -> dict:
-    """Search the gains; returns the best gains, its boundary report and the trace."""
+def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, progress=None,
+         restarts: int = 2) -> dict:
+    """Search the gains; returns the best gains, its boundary report and the trace.
+
+    ``max_evaluations`` (boundary searches) is shared by the first pass and
+    ``restarts`` restarts, each from the best point so far with a simplex half
+    the size of the previous one.
+    """
     cfg = replace(cfg, options=cfg.options.replace(control="on"))
     x0 = (np.asarray(start, float) if start is not None else START) / SCALE
     trace = []
@@ -61,9 +69,18 @@ def tune(cfg: Config, max_evaluations: int = 60, tol: float = 0.1, start=None, p
             progress(len(trace), score, best["score"])
         return -score
 
-    simplex = [x0] + [x0 + np.eye(6)[i] * 0.5 for i in range(6)]
-    minimize(objective, x0, method="Nelder-Mead",
-             options={"maxfev": max_evaluations, "initial_simplex": np.array(simplex), "xatol": 0.02, "fatol": 0.05})
+    size, x = 0.5, x0
+    for k in range(restarts + 1):
+        left = max_evaluations - len(trace)
+        if left <= 7:
+            break
+        budget = left if k == restarts else max(left // (restarts + 1 - k), 8)
+        simplex = [x] + [x + np.eye(6)[i] * size for i in range(6)]
+        minimize(objective, x, method="Nelder-Mead",
+                 options={"maxfev": budget, "initial_simplex": np.array(simplex), "xatol": 0.02, "fatol": 0.05})
+        if "gains" in best:
+            x = np.array([best["gains"][n] for n in GAIN_NAMES]) / SCALE
+        size *= 0.5
     if "gains" not in best:
         raise UserError("tuning found no gains with a closed-loop boundary in the trim range")
     return {"gains": best["gains"], "report": best["report"], "evaluations": len(trace), "trace": trace}

@@ -1,0 +1,41 @@
+"""Active suppression in the coupled aircraft: switch, rate limit, effect on damping."""
+import numpy as np
+import pytest
+
+from pyjsb_whirl.analysis import actuator_rate_deg_s, summarize
+from pyjsb_whirl.options import RunOptions
+from pyjsb_whirl.run import simulate_speed
+
+GAINS = {"aileron/kp": -0.3, "aileron/ki": -1.0, "aileron/kd": 1e-3,
+         "rudder/kp": -0.1, "rudder/ki": -1.0, "rudder/kd": 2e-3}
+
+
+def test_switch_off_gives_exactly_the_open_loop_run():
+    plain = simulate_speed(37.0, options=RunOptions(t_end=3.0, control="off"),
+                           gains={k: 0.0 for k in GAINS})
+    off = simulate_speed(37.0, options=RunOptions(t_end=3.0, control="off"), gains=GAINS)
+    assert np.array_equal(plain.log, off.log)
+    on = simulate_speed(37.0, options=RunOptions(t_end=3.0, control="on"), gains=GAINS)
+    assert not np.array_equal(plain.log, on.log)
+
+
+def test_rate_limit_holds_in_the_coupled_run():
+    """Gains far too high at a speed above the open-loop boundary: the surfaces slew at 460 deg/s."""
+    big = {"aileron/kp": -5.0, "rudder/kp": -5.0}
+    res = simulate_speed(45.0, options=RunOptions(t_end=3.0, control="on"), gains=big)
+    t = res.column("time_s")
+    for surf in ("aileron", "rudder"):
+        rate = actuator_rate_deg_s(t, res.column(f"{surf}_pos_deg"))
+        assert np.max(np.abs(rate)) <= 460.0 * (1 + 1e-9)
+        assert np.max(np.abs(rate)) > 400.0          # it did saturate
+        cmd_rate = actuator_rate_deg_s(t, res.column(f"{surf}_cmd_deg"))
+        assert np.max(np.abs(cmd_rate)) > 460.0
+
+
+@pytest.mark.parametrize("surface, kp", [("aileron", -0.3), ("rudder", -0.1)])
+def test_each_surface_adds_damping_at_the_open_loop_boundary(surface, kp):
+    """At 40 m/s (open loop growing), rate feedback of the right sign on either surface damps the whirl."""
+    opt = RunOptions(t_end=4.0, control="on")
+    base = summarize(simulate_speed(40.0, options=opt, gains={}))["zeta"]
+    fed = summarize(simulate_speed(40.0, options=opt, gains={f"{surface}/kp": kp}))["zeta"]
+    assert base < 0 < fed

@@ -1,0 +1,124 @@
+"""Report figures: the four-panel time response (Figs 5-10) and Figure 11, as PNG files."""
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pyjsb_whirl import plots
+from pyjsb_whirl.config import build_config
+from pyjsb_whirl.errors import UserError
+from pyjsb_whirl.experiment import RATE_LIMIT_DEG_S
+from pyjsb_whirl.run import simulate_speed
+from pyjsb_whirl.sweep import COLUMNS
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """Open loop next to the boundary and open loop well above it (diverges before t_end)."""
+    cfg = build_config(sets=["t_end=2.5"])
+    stable = simulate_speed(36.0, cfg.nacelle, cfg.options, cfg.gains)
+    diverging = simulate_speed(46.0, cfg.nacelle, cfg.options.replace(control="on"), cfg.gains)
+    return {"open loop": stable, "closed loop": diverging}
+
+
+def sweep_table():
+    rows = []
+    for control in ("off", "on"):
+        for v in (50.0, 55.0, 60.0, 65.0, 70.0):
+            vc = 58.0 if control == "off" else 66.0
+            z = 0.004 * (vc - v)
+            diverged = v > vc + 3
+            row = {c: math.nan for c in COLUMNS}
+            row.update(speed_mps=v, control=control, diverged=diverged, reason="", zeta_peak=z, zeta_pencil=z * 1.02,
+                       zeta_psi_peak=z, zeta_psi_pencil=z * 0.98, frequency_rad_s=55.0,
+                       peak_theta_deg=10.0 if diverged else 0.05 * math.exp(-20 * z),
+                       peak_psi_deg=10.0 if diverged else 0.06 * math.exp(-20 * z),
+                       status="diverged" if diverged else "ok", config_hash="h")
+            rows.append(row)
+    rows.append({**rows[0], "speed_mps": 52.0, "status": "lost: worker died", "peak_theta_deg": math.nan})
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def check_png(path):
+    data = path.read_bytes()
+    assert data[:8] == PNG_MAGIC and len(data) > 20_000
+    assert not path.with_name(path.name + ".part").exists()
+
+
+def legend_texts(ax):
+    leg = ax.get_legend()
+    return [t.get_text() for t in leg.get_texts()] if leg else []
+
+
+def test_time_response_figure(runs, tmp_path):
+    assert runs["closed loop"].diverged and not runs["open loop"].diverged
+    path = tmp_path / "response.png"
+    fig = plots.time_response_figure(runs, path, title="36 and 46 m/s")
+    check_png(path)
+    assert fig.get_dpi() > 0 and len(fig.axes) == 4
+    ax_th, ax_ps, ax_def, ax_rate = fig.axes
+    assert "deg" in ax_th.get_ylabel() and "\u03b8" in ax_th.get_ylabel()
+    assert "deg" in ax_ps.get_ylabel() and "\u03c8" in ax_ps.get_ylabel()
+    assert ax_def.get_ylabel() == "deflection, deg" and ax_rate.get_ylabel() == "rate, deg/s"
+    assert ax_def.get_xlabel() == ax_rate.get_xlabel() == "time, s"
+    assert fig.get_suptitle() == "36 and 46 m/s"
+    for ax in fig.axes:
+        assert ax.get_title() and legend_texts(ax)
+    assert "closed loop (diverged)" in legend_texts(ax_th) and "open loop" in legend_texts(ax_th)
+    assert any("aileron" in t for t in legend_texts(ax_def)) and any("rudder" in t for t in legend_texts(ax_def))
+    limits = sorted(line.get_ydata()[0] for line in ax_rate.lines if line.get_linestyle() == "--"
+                    and line.get_color() == "black")
+    assert limits == [-RATE_LIMIT_DEG_S, RATE_LIMIT_DEG_S]
+    # theta is drawn as the deviation from trim: starts at zero
+    first = ax_th.lines[0].get_ydata()
+    assert first[0] == 0.0 and np.max(np.abs(first)) > 0
+
+
+def test_figure11(tmp_path):
+    path = tmp_path / "figure11.png"
+    fig = plots.figure11(sweep_table(), path, open_loop_critical=58.3, closed_loop_critical=66.8)
+    check_png(path)
+    assert len(fig.axes) == 4
+    ax_pt, ax_pp, ax_zt, ax_zp = fig.axes
+    assert "deg" in ax_pt.get_ylabel() and "deg" in ax_pp.get_ylabel()
+    assert "damping" in ax_zt.get_ylabel() and "damping" in ax_zp.get_ylabel()
+    assert ax_zt.get_xlabel() == ax_zp.get_xlabel() == "airspeed, m/s"
+    assert ax_pt.get_yscale() == "log"
+    for ax in fig.axes:
+        texts = legend_texts(ax)
+        assert "open loop" in " ".join(texts) and "closed loop" in " ".join(texts)
+        assert "open loop, diverged" in texts
+        assert "open loop critical 58.3 m/s" in texts and "closed loop critical 66.8 m/s" in texts
+        verticals = {line.get_xdata()[0] for line in ax.lines if line.get_linestyle() == "--"}
+        assert {58.3, 66.8} <= verticals
+    assert "zero damping" in legend_texts(ax_zt)
+    # the lost row is left out: 52 m/s appears in no line
+    assert all(52.0 not in np.asarray(line.get_xdata(), float) for ax in fig.axes for line in ax.lines)
+
+
+def test_figure11_from_real_sweep_frame(tmp_path):
+    from pyjsb_whirl.sweep import sweep
+
+    def fake(cfg, speed):
+        e = {"peak_deg": 0.1, "zeta_peak": 0.01, "zeta_pencil": 0.01}
+        return {"speed_mps": speed, "diverged": False, "reason": "completed", "control": cfg.options.control,
+                "left_theta": e, "left_psi": e, "right_theta": e, "right_psi": e, "frequency_rad_s": 55.0}
+
+    df = sweep(build_config(), [50.0, 60.0], ["off"], tmp_path, progress=False, case_runner=fake)
+    fig = plots.figure11(df, tmp_path / "f.png")
+    check_png(tmp_path / "f.png")
+    assert len(fig.axes) == 4
+
+
+def test_bad_input(tmp_path, runs):
+    with pytest.raises(UserError, match="no runs"):
+        plots.time_response_figure({}, tmp_path / "x.png")
+    with pytest.raises(UserError, match="missing column"):
+        plots.figure11(pd.DataFrame({"speed_mps": [50.0]}), tmp_path / "x.png")
+    with pytest.raises(UserError, match="no finished sweep cases"):
+        plots.figure11(sweep_table().assign(status="error: x"), tmp_path / "x.png")
+    with pytest.raises(UserError, match="cannot write"):
+        plots.time_response_figure(runs, tmp_path / "missing-dir" / "x.png")
