@@ -189,6 +189,27 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_airframe(args) -> int:
+    from .airframe import airframe_modes
+    from .sweep import parse_speeds
+
+    rows = [airframe_modes(v) for v in parse_speeds(args.speeds)]
+    if args.json:
+        _print_json(rows)
+        return 0
+    names = ("short_period", "phugoid", "dutch_roll", "roll", "spiral")
+    print(f"{'V m/s':>6} {'alpha':>7} {'elev':>6} {'thr':>5} {'T N':>6}  " + "  ".join(f"{n:>19}" for n in names)
+          + "  stable")
+    for r in rows:
+        cells = []
+        for n in names:
+            m = r["modes"].get(n)
+            cells.append(f"{m['eigenvalue'][0]:8.3f}{m['eigenvalue'][1]:+8.3f}j " if m else f"{'-':>19}")
+        print(f"{r['speed_mps']:6.1f} {r['alpha_deg']:7.3f} {r['elevator_deg']:6.3f} {r['throttle']:5.3f} "
+              f"{r['thrust_per_engine_n']:6.2f}  " + "  ".join(cells) + f"  {'yes' if r['stable'] else 'NO'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Whirl flutter of a twin prop-rotor aircraft in JSBSim")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
@@ -226,6 +247,11 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--workers", type=int, default=2, help="processes for the sweep")
     common(rp)
     rp.set_defaults(func=_cmd_reproduce)
+
+    af = sub.add_parser("airframe", help="bare airframe: trim and rigid-body modes (JSBSim linearisation)")
+    af.add_argument("--speeds", default="30:80:10", help="speeds, m/s (START:STOP:STEP or a list)")
+    af.add_argument("--json", action="store_true")
+    af.set_defaults(func=_cmd_airframe)
 
     from .sweep import register_sweep_commands
     register_sweep_commands(sub, common)
