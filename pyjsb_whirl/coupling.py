@@ -65,24 +65,29 @@ def rotation_matrix(theta: float, psi: float) -> np.ndarray:
 
 
 def airframe_loads(theta: float, psi: float, fy: float, fz_up: float, m_theta: float, m_psi: float,
-                   thrust: float, thrust_tilt: bool = True) -> tuple[np.ndarray, np.ndarray]:
+                   thrust: float, thrust_tilt: bool = True) -> tuple[list, list]:
     """Force (N) and moment (N m) on the airframe at the pivot, body axes (eqs 19-24).
 
     The hub force [T0, F_y, F_z] (eq 19) and the pivot moment [0, M_theta, M_psi]
-    (eq 20) are rotated by the nacelle angles (eq 23). JSBSim's propeller already
+    (eq 20) are rotated by the nacelle angles (eq 23, :func:`rotation_matrix`,
+    written out here: this runs every step). The engine's thruster already
     applies T0 along body x, so T0 x is subtracted; with ``thrust_tilt`` False
     the thrust is left out altogether. The moment of the force about the CG
     (r x F, eq 24) is added by JSBSim from the force's location.
     """
-    rot = rotation_matrix(theta, psi)
+    ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
     t0 = thrust if thrust_tilt else 0.0
-    force = rot @ np.array([t0, fy, -fz_up])
-    force[0] -= t0
-    moment = rot @ np.array([0.0, m_theta, m_psi])
+    fz = -fz_up
+    force = [cp * ct * t0 - sp * fy + cp * st * fz - t0,
+             sp * ct * t0 + cp * fy + sp * st * fz,
+             -st * t0 + ct * fz]
+    moment = [-sp * m_theta + cp * st * m_psi,
+              cp * m_theta + sp * st * m_psi,
+              ct * m_psi]
     return force, moment
 
 
-def rotor_gyro_moment(p: NacelleParams, p_rate: float, q_rate: float, r_rate: float) -> np.ndarray:
+def rotor_gyro_moment(p: NacelleParams, p_rate: float, q_rate: float, r_rate: float) -> tuple:
     """Gyroscopic moment of a spinning rotor on the airframe, body axes, N m.
 
     M = -omega x h, h = h_x x_body. Sense +1 (the paper's) has the angular
@@ -90,7 +95,7 @@ def rotor_gyro_moment(p: NacelleParams, p_rate: float, q_rate: float, r_rate: fl
     opposite.
     """
     hx = -p.sense * p.i_x * p.omega
-    return np.array([0.0, -r_rate * hx, q_rate * hx])
+    return 0.0, -r_rate * hx, q_rate * hx
 
 
 def flow_angles_paper(alpha: float, beta_jsbsim: float) -> tuple[float, float]:
@@ -151,6 +156,7 @@ class WhirlCoupling:
         self.options = options
         right = params.replace(sense=-params.sense) if options.rotation == "counter" else params
         self.nacelles = {"left": NacelleState(params), "right": NacelleState(right)}
+        self._same_rotor = right.replace(sense=params.sense) == params   # same hub coefficients
         pm = fdm.get_property_manager()
         node = lambda name: pm.get_node(name, True)
         self._in = {k: node(n) for k, n in {
@@ -204,15 +210,18 @@ class WhirlCoupling:
                 b[3] -= (g["r"] * rx - g["p"] * rz) / speed
                 b[4] -= (g["rdot"] * rx - g["pdot"] * rz) / speed
             base[s] = tuple(b)
-        return {"g": g, "speed": speed, "rho": g["rho"] * KGM3_PER_SLUGFT3, "base": base}
+        rho = g["rho"] * KGM3_PER_SLUGFT3
+        # the hub coefficients do not depend on the rotation sense: one set per distinct nacelle
+        c_left = hub_coefficients(self.nacelles["left"].params, speed, rho)
+        c_right = c_left if self._same_rotor else hub_coefficients(self.nacelles["right"].params, speed, rho)
+        return {"g": g, "speed": speed, "rho": rho, "base": base, "coef": {"left": c_left, "right": c_right}}
 
     # ---- loads ----------------------------------------------------------
     def apply_loads(self, state: dict) -> None:
         """Compute hub loads at the current nacelle states, write properties and reactions."""
         for s in SIDES:
             nac = self.nacelles[s]
-            c = hub_coefficients(nac.params, state["speed"], state["rho"])
-            fy, fz, my, mz, mth, mps = nacelle.loads(nac.params, c, nac.x, state["base"][s])
+            fy, fz, my, mz, mth, mps = nacelle.loads(nac.params, state["coef"][s], nac.x, state["base"][s])
             th, ps, thd, psd = nac.x
             if self.options.load_path == "mount":
                 mth = nac.params.k_theta * th + nac.params.c_theta * thd
@@ -221,28 +230,28 @@ class WhirlCoupling:
             force, moment = airframe_loads(th, ps, fy, fz, mth, mps, thrust, self.options.thrust_tilt)
             if self.options.rotor_gyro:
                 g = state["g"]
-                moment += rotor_gyro_moment(nac.params, g["pi"], g["qi"], g["ri"])
+                gyro = rotor_gyro_moment(nac.params, g["pi"], g["qi"], g["ri"])
+                moment = [moment[0] + gyro[0], moment[1] + gyro[1], moment[2] + gyro[2]]
             self.loads[s] = (fy, fz, my, mz, mth, mps, thrust)
             out = self._out[s]
             for name, v in zip(("theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec",
                                 "hub-fy-n", "hub-fz-n", "hub-my-nm", "hub-mz-nm"),
                                (th, ps, thd, psd, fy, fz, my, mz)):
                 out[name].set_double_value(v)
-            _set_vector(out["force"], force * LBF_PER_N)
-            _set_vector(out["moment"], moment * LBFFT_PER_NM)
+            _set_vector(out["force"], force, LBF_PER_N)
+            _set_vector(out["moment"], moment, LBFFT_PER_NM)
 
     def advance(self, state: dict) -> None:
         """RK4 step of both nacelles over dt with the base motion of ``state``."""
         for s in SIDES:
             nac = self.nacelles[s]
-            c = hub_coefficients(nac.params, state["speed"], state["rho"])
-            nac.x = nacelle.step(nac.params, c, nac.x, self.options.dt, state["base"][s])
+            nac.x = nacelle.step(nac.params, state["coef"][s], nac.x, self.options.dt, state["base"][s])
 
     def equilibrate(self, state: dict) -> None:
         """Put each nacelle at its static equilibrium for the current flow angles."""
         for s in SIDES:
             nac = self.nacelles[s]
-            c = hub_coefficients(nac.params, state["speed"], state["rho"])
+            c = state["coef"][s]
             b = state["base"][s]
             static = (b[0], 0.0, 0.0, b[3], 0.0, 0.0)
             a = nacelle.state_matrix(nac.params, c)
@@ -266,10 +275,15 @@ class WhirlCoupling:
         return row
 
 
-def _set_vector(nodes, vec) -> None:
-    """Set an external reaction as magnitude and unit direction (JSBSim does not normalise)."""
-    mag = math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
-    nodes[0].set_double_value(mag)
-    if mag > 0.0:
-        for n, v in zip(nodes[1:], vec):
-            n.set_double_value(v / mag)
+def _set_vector(nodes, vec, unit: float) -> None:
+    """Set an external reaction as magnitude (``|vec|`` times ``unit``) and unit direction.
+
+    JSBSim does not normalise directions set at run time; a unit vector keeps
+    the magnitude property meaningful.
+    """
+    norm = math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
+    nodes[0].set_double_value(norm * unit)
+    if norm > 0.0:
+        nodes[1].set_double_value(vec[0] / norm)
+        nodes[2].set_double_value(vec[1] / norm)
+        nodes[3].set_double_value(vec[2] / norm)

@@ -83,6 +83,19 @@ def rk4_step(fun: Callable[[float, Sequence[float]], Sequence[float]],
     return tuple(x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) for i in range(n))
 
 
+def _rk4_4(fun, x, dt: float) -> tuple[float, float, float, float]:
+    """:func:`rk4_step` unrolled for the 4 nacelle states (same arithmetic, less overhead)."""
+    x0, x1, x2, x3 = x
+    h = 0.5 * dt
+    a0, a1, a2, a3 = fun(0.0, x)
+    b0, b1, b2, b3 = fun(h, (x0 + h * a0, x1 + h * a1, x2 + h * a2, x3 + h * a3))
+    c0, c1, c2, c3 = fun(h, (x0 + h * b0, x1 + h * b1, x2 + h * b2, x3 + h * b3))
+    d0, d1, d2, d3 = fun(dt, (x0 + dt * c0, x1 + dt * c1, x2 + dt * c2, x3 + dt * c3))
+    k = dt / 6.0
+    return (x0 + k * (a0 + 2.0 * b0 + 2.0 * c0 + d0), x1 + k * (a1 + 2.0 * b1 + 2.0 * c1 + d1),
+            x2 + k * (a2 + 2.0 * b2 + 2.0 * c2 + d2), x3 + k * (a3 + 2.0 * b3 + 2.0 * c3 + d3))
+
+
 def step(p: NacelleParams, c: HubCoefficients, x: Sequence[float], dt: float,
          base: Sequence[float] = ZERO_BASE) -> tuple[float, float, float, float]:
     """Advance the nacelle state by ``dt`` seconds with RK4.
@@ -99,7 +112,7 @@ def step(p: NacelleParams, c: HubCoefficients, x: Sequence[float], dt: float,
             b = (al + tau * (ald + 0.5 * tau * aldd), ald + tau * aldd, aldd,
                  be + tau * (bed + 0.5 * tau * bedd), bed + tau * bedd, bedd)
             return derivative(p, c, y, b)
-    return rk4_step(fun, x, dt)
+    return _rk4_4(fun, x, dt)
 
 
 def structural_matrices(p: NacelleParams, c: HubCoefficients):

@@ -140,7 +140,7 @@ def _loop(fdm, coupling: WhirlCoupling, options: RunOptions, n_steps: int, doubl
         state = coupling.base_motion()
         coupling.apply_loads(state)
         row = coupling.log_row(state)
-        if not all(math.isfinite(v) for v in row):
+        if not math.isfinite(math.fsum(row)):          # any NaN or inf makes the sum non-finite
             diverged, reason = True, "non-finite state"
             break
         rows[n] = row
