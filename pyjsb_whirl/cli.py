@@ -24,7 +24,8 @@ class _Parser(argparse.ArgumentParser):
 
 def _config(args, **overrides):
     from .config import build_config
-    return build_config(getattr(args, "params", None), getattr(args, "set", None), **overrides)
+    return build_config(getattr(args, "params", None), getattr(args, "set", None),
+                        root=getattr(args, "root", None), **overrides)
 
 
 def jsonable(obj):
@@ -154,7 +155,7 @@ def _cmd_run(args) -> int:
     from .run import simulate_script
 
     cfg = _config(args, control=args.control)
-    res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains)
+    res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
     if args.csv:
         res.write_csv(args.csv)
     s = summarize(res, omega_hint=critical_speed(cfg.nacelle).frequency_rad_s)
@@ -218,6 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--params", metavar="FILE", help="TOML file with [nacelle], [run], [control] tables")
         sp.add_argument("--set", action="append", metavar="NAME=VALUE", help="override one parameter (repeatable)")
         sp.add_argument("--json", action="store_true", help="print one JSON object")
+        sp.add_argument("--root", metavar="DIR", help="JSBSim root directory (default: this repository)")
 
     fl = sub.add_parser("flutter", help="critical whirl-flutter speed")
     fl.add_argument("--model", default="isolated",

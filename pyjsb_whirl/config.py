@@ -11,9 +11,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from pathlib import Path
+
 from .errors import UserError
 from .options import RunOptions, coerce_option, option_names
 from .params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
+from .paths import ROOT
 
 CONTROL_NAMES = [f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")] + ["source"]
 
@@ -23,6 +26,7 @@ class Config:
     nacelle: NacelleParams = field(default_factory=NacelleParams)
     options: RunOptions = field(default_factory=RunOptions)
     gains: dict = field(default_factory=dict)   # property suffix under whirl/control/ -> value
+    root: Path = ROOT                            # JSBSim root directory (aircraft/, engine/, systems/)
 
 
 def valid_names() -> list[str]:
@@ -30,8 +34,14 @@ def valid_names() -> list[str]:
 
 
 def build_config(params_file: str | None = None, sets: list[str] | None = None,
-                 **option_overrides) -> Config:
-    """Merge defaults, the TOML file, then ``--set`` items (later wins)."""
+                 root: str | Path | None = None, **option_overrides) -> Config:
+    """Merge defaults, the TOML file, then ``--set`` items (later wins).
+
+    ``root`` is the JSBSim root directory (default: this repository).
+    """
+    root = Path(root).resolve() if root else ROOT
+    if not (root / "aircraft").is_dir():
+        raise UserError(f"not a JSBSim root directory (no aircraft/ folder): {root}")
     nac: dict = {}
     run: dict = {}
     ctl: dict = {}
@@ -74,7 +84,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
         if name == "source" and v not in (0.0, 1.0, 2.0):
             raise UserError(f"control setting 'source' must be 0 (left), 1 (right) or 2 (mean), got {value!r}")
         gains[name.replace(".", "/")] = v
-    return Config(nacelle_params(nac), options, gains)
+    return Config(nacelle_params(nac), options, gains, root)
 
 
 def _flatten_control(ctl: dict) -> None:

@@ -35,12 +35,12 @@ from .aero import hub_coefficients
 from .errors import UserError
 from .options import RunOptions
 from .params import NacelleParams
+from .paths import ROOT
 
 LBF_PER_N = 1.0 / 4.4482216152605          # lbf per newton
 LBFFT_PER_NM = 1.0 / 1.3558179483314004    # lbf*ft per newton metre
 M_PER_FT = 0.3048
 KGM3_PER_SLUGFT3 = 515.378818
-ROOT = Path(__file__).resolve().parent.parent
 AIRCRAFT = "whirl12"
 SIDES = ("left", "right")
 

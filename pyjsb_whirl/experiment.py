@@ -12,12 +12,12 @@ from pathlib import Path
 from .analysis import summarize
 from .boundary import find_boundary
 from .config import Config
-from .coupling import ROOT
+from .paths import ROOT, SYSTEM_FILE_NAME
 from .errors import UserError
 from .flutter import critical_speed
 from .run import TRIM_SPEED_RANGE_MPS, simulate_speed
 
-SYSTEM_FILE = ROOT / "systems" / "whirl-suppression.xml"
+SYSTEM_FILE = ROOT / SYSTEM_FILE_NAME
 RATE_LIMIT_DEG_S = 460.0        # actuator rate limit of the FCS system (whirl/control/rate-limit-deg_s)
 GAIN_NAMES = [f"{s}/{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")]
 _GAIN_RE = r'(<property value=")([^"]*)(">whirl/control/{name}</property>)'
@@ -26,7 +26,7 @@ _GAIN_RE = r'(<property value=")([^"]*)(">whirl/control/{name}</property>)'
 def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint: float | None = None) -> dict:
     """Simulate at ``speed`` and summarise (damping, peaks, actuator rates, settling)."""
     hint = omega_hint or critical_speed(cfg.nacelle).frequency_rad_s
-    res = simulate_speed(speed, cfg.nacelle, cfg.options, cfg.gains if gains is None else gains)
+    res = simulate_speed(speed, cfg.nacelle, cfg.options, cfg.gains if gains is None else gains, root=cfg.root)
     return summarize(res, omega_hint=hint)
 
 

@@ -78,7 +78,8 @@ def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, l
     own = {"open-loop boundary": ol["critical_speed_mps"], "closed-loop boundary": cl["critical_speed_mps"]}
     for label, v in [*((f"{v:g} m/s (paper)", v) for v in PAPER_SPEEDS), *own.items()]:
         v = round(v, 2)
-        runs = {c: simulate_speed(v, cfg.nacelle, cfg.options.replace(control=c), cfg.gains) for c in ("off", "on")}
+        runs = {c: simulate_speed(v, cfg.nacelle, cfg.options.replace(control=c), cfg.gains, root=cfg.root)
+                for c in ("off", "on")}
         name = f"response_{v:g}".replace(".", "_") + ".png"
         plots.time_response_figure({"open loop": runs["off"], "closed loop": runs["on"]}, out / name,
                                    title=f"{label}: {v:g} m/s")

@@ -125,11 +125,12 @@ def config_hash(cfg: Config) -> str:
     so that re-tuned default gains do not reuse old rows either.
     """
     from .experiment import read_default_gains
+    from .paths import SYSTEM_FILE_NAME
 
     options = dataclasses.asdict(cfg.options)
     options.pop("control")
-    gains = {**read_default_gains(), **cfg.gains}
-    doc = {"nacelle": cfg.nacelle.as_dict(), "options": options, "gains": gains}
+    gains = {**read_default_gains(Path(cfg.root) / SYSTEM_FILE_NAME), **cfg.gains}
+    doc = {"nacelle": cfg.nacelle.as_dict(), "options": options, "gains": gains, "root": str(cfg.root)}
     return hashlib.sha1(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:12]
 
 
@@ -526,7 +527,7 @@ def _cmd_sweep(args) -> int:
 
     speeds = parse_speeds(args.speeds)
     controls = parse_controls(args.control)
-    cfg = build_config(args.params, args.set)
+    cfg = build_config(args.params, args.set, root=getattr(args, "root", None))
     df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True)
     info = df.attrs["sweep"]
     if args.json:
