@@ -73,12 +73,12 @@
   <property value="2">whirl/control/source</property>
 
   <!-- PID gains (rad of surface per rad/s, per rad, per rad/s^2). -->
-  <property value="0">whirl/control/aileron/kp</property>
-  <property value="0">whirl/control/aileron/ki</property>
-  <property value="0">whirl/control/aileron/kd</property>
-  <property value="0">whirl/control/rudder/kp</property>
-  <property value="0">whirl/control/rudder/ki</property>
-  <property value="0">whirl/control/rudder/kd</property>
+  <property value="-0.187645">whirl/control/aileron/kp</property>
+  <property value="0.173002">whirl/control/aileron/ki</property>
+  <property value="0.000547138">whirl/control/aileron/kd</property>
+  <property value="-0.0906887">whirl/control/rudder/kp</property>
+  <property value="-2.99726">whirl/control/rudder/ki</property>
+  <property value="0.00172987">whirl/control/rudder/kd</property>
 
   <!-- Actuator rate limit, deg/s (both surfaces; read every frame). -->
   <property value="460">whirl/control/rate-limit-deg_s</property>
