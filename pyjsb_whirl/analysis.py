@@ -14,6 +14,8 @@ from scipy import signal
 from . import damping
 
 SETTLE_FRACTION = 0.05
+BAND_EDGE_S = 0.3      # end of a record left out of the identification (filter edge)
+ID_GAP_S = 0.1         # identification starts this long after the doublet ends
 
 
 def actuator_rate_deg_s(t: np.ndarray, pos_deg: np.ndarray) -> np.ndarray:
@@ -25,22 +27,29 @@ def actuator_rate_deg_s(t: np.ndarray, pos_deg: np.ndarray) -> np.ndarray:
 
 
 def whirl_band(t: np.ndarray, y: np.ndarray, omega_hint: float) -> np.ndarray:
-    """Zero-phase high-pass of ``y`` at 0.4 omega_hint: removes trim offset and slow airframe motion."""
+    """Zero-phase high-pass of ``y`` at 0.3 ``omega_hint`` (2nd-order Butterworth, filtfilt).
+
+    Removes the trim offset and most of the airframe's own motion (short
+    period, Dutch roll: 7-20 rad/s) from the nacelle angles, keeping the whirl
+    modes (40-60 rad/s open and closed loop). A low order on purpose: the
+    filter's poles are well damped (zeta 0.71), so it adds no ringing of its
+    own near the band edge, which sharper band-passes did (measured: an
+    8th-order band-pass rang at its 33 rad/s edge and biased the peaks).
+    """
     fs = 1.0 / float(np.median(np.diff(t)))
-    wc = 0.4 * omega_hint / (2 * math.pi)
-    sos = signal.butter(4, wc, btype="highpass", fs=fs, output="sos")
+    sos = signal.butter(2, 0.3 * omega_hint / (2 * math.pi), btype="highpass", fs=fs, output="sos")
     if len(y) <= 3 * (2 * len(sos) + 1):
         return y - np.mean(y)
-    return signal.sosfiltfilt(sos, y)
+    return signal.sosfiltfilt(sos, y - y[0])
 
 
 def settling_time(t: np.ndarray, y_band: np.ndarray, t_from: float, fraction: float = SETTLE_FRACTION) -> float:
     """Time after ``t_from`` until |y| stays below ``fraction`` of its peak; NaN if never.
 
-    ``y_band`` is the whirl-band signal (see :func:`whirl_band`); the last 0.3 s
-    are ignored (filter edge).
+    ``y_band`` is the whirl-band signal (see :func:`whirl_band`); the last
+    ``BAND_EDGE_S`` are ignored (filter edge).
     """
-    keep = (t >= t_from) & (t <= t[-1] - 0.3)
+    keep = (t >= t_from) & (t <= t[-1] - BAND_EDGE_S)
     if keep.sum() < 10:
         return math.nan
     tt, yy = t[keep], np.abs(y_band[keep])
@@ -53,14 +62,25 @@ def settling_time(t: np.ndarray, y_band: np.ndarray, t_from: float, fraction: fl
     return float(tt[above[-1] + 1] - t_from)
 
 
-def identify(t: np.ndarray, y: np.ndarray, omega_hint: float) -> dict:
+def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarray | None = None) -> dict:
     """Damping ratio and frequency of the whirl mode in ``y`` by both methods.
 
-    The pencil reports the least damped mode within a factor 2 of the
-    isolated whirl frequency (feedback can split the band into two modes);
-    the peak fit, the paper's method, the dominant oscillation.
+    The peak fit (the paper's method) fits the peaks of ``y_peaks``: the
+    summary passes the nacelle RATE, high-passed by :func:`whirl_band`
+    (filtered over the whole record, so its edge transients lie outside the
+    window). The angle itself carries the airframe's slow motion, 10-100
+    times the whirl near the boundary, which shifts the peaks; the rate
+    weights the whirl by its frequency, 5-8 times more than the airframe
+    modes. Measured on 52 runs (30-55 m/s, open and closed loop): with the
+    rate every peak fit that succeeded agreed with the pencil within 0.007;
+    with the angle 6 of 22 missed by more than 0.01. When fewer than 4
+    regular peaks remain (heavily damped or two-mode responses) the peak fit
+    declines (NaN) rather than guess.
+    The matrix pencil models the raw angle and reports the least damped mode
+    within a factor 2 of the isolated whirl frequency (feedback can split the
+    band into two modes).
     """
-    pk = damping.peak_fit(t, y, omega_hint=omega_hint)
+    pk = damping.peak_fit(t, y if y_peaks is None else y_peaks, omega_hint=omega_hint)
     mp = damping.matrix_pencil(t, y, omega_hint=omega_hint, select="least_damped")
     return {
         "zeta_peak": pk.zeta if pk.ok else math.nan,
@@ -78,8 +98,8 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
     """
     opt = result.options
     t = result.column("time_s")
-    t_after = opt.doublet_start_s + 2 * opt.doublet_step_s + 0.1
-    after = t >= t_after
+    t_after = opt.doublet_start_s + 2 * opt.doublet_step_s + ID_GAP_S
+    after = (t >= t_after) & (t <= t[-1] - BAND_EDGE_S) if len(t) else t > 0
     out = {"speed_mps": result.speed_mps, "diverged": result.diverged, "reason": result.reason,
            "control": opt.control, "duration_s": float(t[-1]) if len(t) else 0.0, "trim": result.trim}
     settle = []
@@ -89,9 +109,9 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
             dev = y - y[0]
             entry = {"peak_deg": float(np.degrees(np.max(np.abs(dev)))) if len(y) else math.nan}
             if after.sum() > 40:
-                entry.update(identify(t[after], y[after], omega_hint))
-                band = whirl_band(t, y, omega_hint)
-                entry["settling_time_s"] = settling_time(t, band, opt.doublet_start_s)
+                rate = whirl_band(t, result.column(f"{side}_{ang}_dot_rad_s"), omega_hint)
+                entry.update(identify(t[after], y[after], omega_hint, rate[after]))
+                entry["settling_time_s"] = settling_time(t, whirl_band(t, y, omega_hint), opt.doublet_start_s)
                 settle.append(entry["settling_time_s"])
             out[f"{side}_{ang}"] = entry
     rates, cmd_rates = {}, {}

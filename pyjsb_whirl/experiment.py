@@ -78,10 +78,13 @@ def effective_zeta(summary: dict, rate_limit: float = RATE_LIMIT_DEG_S) -> float
     the linear damping; such a run is past the usable boundary. Its damping is
     taken as ``min(zeta, -(peak command rate / limit - 1))``, so the boundary
     search finds the speed where the loop first saturates when that comes
-    before the linear zero crossing.
+    before the linear zero crossing. A run that diverged or saturated and
+    whose damping could not be identified counts as unstable too.
     """
     z = summary["zeta"]
     over = max(summary.get("peak_command_rate_deg_s", {}).values(), default=0.0) / rate_limit - 1.0
+    if math.isnan(z) and (summary.get("diverged") or over > 0):
+        return -max(over, 1.0)       # grew to the amplitude bound, or saturated: unstable
     return min(z, -over) if over > 0 else z
 
 

@@ -36,6 +36,7 @@ def test_rate_limit_holds_in_the_coupled_run():
 def test_each_surface_adds_damping_at_the_open_loop_boundary(surface, kp):
     """At 40 m/s (open loop growing), rate feedback of the right sign on either surface damps the whirl."""
     opt = RunOptions(t_end=4.0, control="on")
-    base = summarize(simulate_speed(40.0, options=opt, gains={}))["zeta"]
-    fed = summarize(simulate_speed(40.0, options=opt, gains={f"{surface}/kp": kp}))["zeta"]
+    zero = {k: 0.0 for k in GAINS}          # the XML defaults are the tuned gains
+    base = summarize(simulate_speed(40.0, options=opt, gains=zero))["zeta"]
+    fed = summarize(simulate_speed(40.0, options=opt, gains={**zero, f"{surface}/kp": kp}))["zeta"]
     assert base < 0 < fed

@@ -32,3 +32,17 @@ def test_saturated_loop_counts_as_unstable():
     assert effective_zeta(s) == pytest.approx(-1.0)
     s = {"zeta": 0.01, "peak_command_rate_deg_s": {"aileron": 400.0, "rudder": 10.0}}
     assert effective_zeta(s) == 0.01
+    s = {"zeta": float("nan"), "diverged": True, "peak_command_rate_deg_s": {"aileron": 0.0, "rudder": 0.0}}
+    assert effective_zeta(s) < 0
+
+
+@pytest.mark.parametrize("speed, control", [(34.0, "off"), (37.0, "off"), (38.5, "off"), (52.0, "on"), (54.0, "on")])
+def test_both_damping_methods_agree_on_coupled_runs(speed, control):
+    """The paper's peak fit and the matrix pencil on the same coupled response."""
+    from pyjsb_whirl.experiment import run_summary
+    s = run_summary(build_config(control=control), speed)
+    assert not s["diverged"]
+    for key in ("left_theta", "left_psi"):
+        e = s[key]
+        assert e["zeta_peak"] == pytest.approx(e["zeta_pencil"], abs=0.01), key
+        assert e["omega_peak_rad_s"] == pytest.approx(e["omega_pencil_rad_s"], rel=0.02), key

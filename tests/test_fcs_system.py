@@ -29,8 +29,15 @@ RATES = ("whirl/left/theta-dot-rad_sec", "whirl/right/theta-dot-rad_sec",
          "whirl/left/psi-dot-rad_sec", "whirl/right/psi-dot-rad_sec")
 
 
-def make_fdm(dt=DT, **props):
-    """Load the rig with the real system; dt is set before load_model."""
+GAINS = [f"whirl/control/{s}/{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")]
+
+
+def make_fdm(dt=DT, defaults=False, **props):
+    """Load the rig with the real system; dt is set before load_model.
+
+    The six PID gains start at 0 (each test sets what it checks) unless
+    ``defaults``: then they keep the tuned defaults declared in the file.
+    """
     fdm = jsbsim.FGFDMExec(str(RIG_ROOT), None)
     fdm.set_debug_level(0)
     fdm.set_systems_path(str(SYSTEMS))
@@ -38,6 +45,9 @@ def make_fdm(dt=DT, **props):
     assert fdm.load_model("rig")
     fdm["ic/h-sl-ft"] = 20000.0
     assert fdm.run_ic()
+    if not defaults:
+        for k in GAINS:
+            fdm[k] = 0.0
     for k, v in props.items():
         fdm[k] = v
     return fdm
@@ -80,14 +90,19 @@ def signal(n, dt=DT, freq_hz=3.0):
 # ---------------------------------------------------------------- loading ---
 
 def test_defaults_declared():
-    fdm = make_fdm()
+    from pyjsb_whirl.experiment import read_default_gains
+    fdm = make_fdm(defaults=True)
     assert fdm["whirl/control/enabled"] == 0.0
     assert fdm["whirl/control/source"] == 2.0
     assert fdm["whirl/control/rate-limit-deg_s"] == 460.0
     assert fdm["whirl/control/sensor-model"] == 0.0
     for s in ("aileron", "rudder"):
-        for g in ("kp", "ki", "kd", "backlash-deg"):
-            assert fdm[f"whirl/control/{s}/{g}"] == 0.0
+        assert fdm[f"whirl/control/{s}/backlash-deg"] == 0.0
+    # the tuned gains written by 'pyjsb-whirl tune' are what JSBSim loads
+    tuned = read_default_gains(SYSTEMS / "whirl-suppression.xml")
+    assert any(v != 0.0 for v in tuned.values())
+    for name, value in tuned.items():
+        assert fdm[f"whirl/control/{name}"] == pytest.approx(value, rel=1e-12)
     # FCS components captured the dt set before load_model
     assert fdm["simulation/dt"] == pytest.approx(DT)
 
@@ -450,7 +465,9 @@ def test_reset_restores_declared_defaults():
     fdm.run()
     fdm.reset_to_initial_conditions(0)
     assert fdm["whirl/control/enabled"] == 0.0
-    assert fdm["whirl/control/aileron/kp"] == 0.0
+    from pyjsb_whirl.experiment import read_default_gains
+    assert fdm["whirl/control/aileron/kp"] == pytest.approx(
+        read_default_gains(SYSTEMS / "whirl-suppression.xml")["aileron/kp"])
 
 
 # ---------------------------------------------------------- stock jsbsim ---

@@ -17,11 +17,11 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def runs():
-    """Open loop next to the boundary and open loop well above it (diverges before t_end)."""
+    """Closed loop (tuned gains) at 46 m/s, stable, and open loop there, which diverges before t_end."""
     cfg = build_config(sets=["t_end=2.5"])
-    stable = simulate_speed(36.0, cfg.nacelle, cfg.options, cfg.gains)
-    diverging = simulate_speed(46.0, cfg.nacelle, cfg.options.replace(control="on"), cfg.gains)
-    return {"open loop": stable, "closed loop": diverging}
+    stable = simulate_speed(46.0, cfg.nacelle, cfg.options.replace(control="on"), cfg.gains)
+    diverging = simulate_speed(46.0, cfg.nacelle, cfg.options, cfg.gains)
+    return {"closed loop": stable, "open loop": diverging}
 
 
 def sweep_table():
@@ -54,7 +54,7 @@ def legend_texts(ax):
 
 
 def test_time_response_figure(runs, tmp_path):
-    assert runs["closed loop"].diverged and not runs["open loop"].diverged
+    assert runs["open loop"].diverged and not runs["closed loop"].diverged
     path = tmp_path / "response.png"
     fig = plots.time_response_figure(runs, path, title="36 and 46 m/s")
     check_png(path)
@@ -67,7 +67,7 @@ def test_time_response_figure(runs, tmp_path):
     assert fig.get_suptitle() == "36 and 46 m/s"
     for ax in fig.axes:
         assert ax.get_title() and legend_texts(ax)
-    assert "closed loop (diverged)" in legend_texts(ax_th) and "open loop" in legend_texts(ax_th)
+    assert "open loop (diverged)" in legend_texts(ax_th) and "closed loop" in legend_texts(ax_th)
     assert any("aileron" in t for t in legend_texts(ax_def)) and any("rudder" in t for t in legend_texts(ax_def))
     limits = sorted(line.get_ydata()[0] for line in ax_rate.lines if line.get_linestyle() == "--"
                     and line.get_color() == "black")

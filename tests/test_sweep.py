@@ -118,7 +118,7 @@ def test_sweep_rows_and_columns(reference):
     lines = data.decode().splitlines()
     assert lines[0] == ",".join(sw.COLUMNS) and len(lines) == 7
     on_disk = pd.read_csv(pd.io.common.StringIO(data.decode()))
-    assert on_disk.zeta_peak.tolist() == pytest.approx(df.zeta_peak.tolist(), rel=1e-9)
+    assert on_disk.zeta_peak.tolist() == pytest.approx(df.zeta_peak.tolist(), rel=1e-9, nan_ok=True)
 
 
 def test_rerun_skips_every_case(reference, cfg, tmp_path):
