@@ -40,12 +40,8 @@ def per_step_us(loop, steps: int, repeat: int) -> float:
     return statistics.median(times)
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=2000)
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--json", action="store_true")
-    args = ap.parse_args()
+def measure(steps: int = 2000, repeat: int = 5) -> dict:
+    """Median microseconds per step, bare and coupled, and their ratio."""
     options = RunOptions()
     fdm_b, _ = trimmed(options)
     fdm_c, coupling = trimmed(options)
@@ -55,16 +51,27 @@ def main() -> None:
             fdm_b.run()
 
     def coupled(n):
+        state = coupling.base_motion()
         for _ in range(n):
-            state = coupling.base_motion()
             coupling.apply_loads(state)
             fdm_c.run()
-            coupling.advance(state)
+            state_end = coupling.base_motion()
+            coupling.advance(state, state_end)
+            state = state_end
 
-    b = per_step_us(bare, args.steps, args.repeat)
-    c = per_step_us(coupled, args.steps, args.repeat)
-    res = {"bare_step_us": b, "coupled_step_us": c, "coupled_over_bare_step_ratio": c / b,
-           "bare_steps_per_s": 1e6 / b, "coupled_steps_per_s": 1e6 / c}
+    b = per_step_us(bare, steps, repeat)
+    c = per_step_us(coupled, steps, repeat)
+    return {"bare_step_us": b, "coupled_step_us": c, "coupled_over_bare_step_ratio": c / b,
+            "bare_steps_per_s": 1e6 / b, "coupled_steps_per_s": 1e6 / c}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=2000)
+    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    res = measure(args.steps, args.repeat)
     if args.json:
         print(json.dumps(res))
     else:

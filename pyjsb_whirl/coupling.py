@@ -2,12 +2,16 @@
 
 One coupled step (explicit, one-step lag, see ``DESIGN.md``):
 
-1. read the airframe state at time t (alpha, beta, their rates, p q r, V, rho);
+1. the airframe state at time t (alpha, beta, their rates, p q r, V, rho) is
+   at hand (read at the end of the previous step);
 2. from each nacelle's state at t, compute hub loads (eqs 11-14), write
    ``whirl/<side>/*`` and the external reactions (eqs 19-24, in lbf and lbf*ft);
 3. ``fdm.run()`` takes the airframe (and the FCS, which reads the nacelle
-   rates) from t to t + dt;
-4. each nacelle is advanced from t to t + dt by RK4 with the base motion of t.
+   rates) from t to t + dt, the loads held over the step;
+4. the airframe state at t + dt is read, and each nacelle is advanced from t
+   to t + dt by RK4 with the base motion interpolated between both ends
+   (cubic Hermite on alpha, alpha', beta, beta'; its second derivative gives
+   alpha'', beta'' of eqs 5-10 without finite differences).
 
 Sign conventions (written down once, here):
 
@@ -173,32 +177,27 @@ class WhirlCoupling:
             "ail": "fcs/aileron-pos-rad", "rud_cmd": "fcs/rudder-cmd-total-rad", "rud": "fcs/rudder-pos-rad",
         }.items()}
         self._thrust = {s: node(f"propulsion/engine[{i}]/thrust-lbs") for i, s in enumerate(SIDES)}
+        # setters, in this order: whirl/<side>/ theta, psi, their rates, hub loads (SI);
+        # then the hub force (magnitude lbf, x, y, z) and pivot moment (lbf ft, l, m, n)
         self._out = {}
         for s in SIDES:
-            self._out[s] = {q: node(f"whirl/{s}/{q}") for q in (
-                "theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec",
-                "hub-fy-n", "hub-fz-n", "hub-my-nm", "hub-mz-nm")}
-            self._out[s]["force"] = [node(f"external_reactions/hub-{s}/{a}") for a in ("magnitude", "x", "y", "z")]
-            self._out[s]["moment"] = [node(f"external_reactions/pivot-{s}/{a}")
-                                      for a in ("magnitude-lbsft", "l", "m", "n")]
-        self._alphadot_prev = None
-        self._betadot_prev = None
+            names = [f"whirl/{s}/{q}" for q in ("theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec",
+                                                  "hub-fy-n", "hub-fz-n", "hub-my-nm", "hub-mz-nm")]
+            names += [f"external_reactions/hub-{s}/{a}" for a in ("magnitude", "x", "y", "z")]
+            names += [f"external_reactions/pivot-{s}/{a}" for a in ("magnitude-lbsft", "l", "m", "n")]
+            self._out[s] = [node(n).set_double_value for n in names]
         self.loads = {s: (0.0,) * 6 for s in SIDES}
 
     # ---- airframe state -------------------------------------------------
     def base_motion(self) -> dict:
         """Base motion (paper convention) of each nacelle from the JSBSim state at t."""
         g = {k: n.get_double_value() for k, n in self._in.items()}
-        dt = self.options.dt
         aldot, bedot = g["alphadot"], g["betadot"]
-        aldd = 0.0 if self._alphadot_prev is None else (aldot - self._alphadot_prev) / dt
-        bedd = 0.0 if self._betadot_prev is None else (bedot - self._betadot_prev) / dt
-        self._alphadot_prev, self._betadot_prev = aldot, bedot
         speed = g["vt"] * M_PER_FT
         al, be = flow_angles_paper(g["alpha"], g["beta"])
         base = {}
         for s in SIDES:
-            b = [al, aldot, aldd, be, -bedot, -bedd]
+            b = [al, aldot, 0.0, be, -bedot, 0.0]    # accelerations: from the interpolation in advance()
             if self.options.flow == "local" and speed > 1.0:
                 # hub = pivot + aR forward; omega x r, linearised: d(alpha) = (p y - q x)/V,
                 # d(beta_JSBSim) = (r x - p z)/V  (body axes, z down)
@@ -233,19 +232,27 @@ class WhirlCoupling:
                 gyro = rotor_gyro_moment(nac.params, g["pi"], g["qi"], g["ri"])
                 moment = [moment[0] + gyro[0], moment[1] + gyro[1], moment[2] + gyro[2]]
             self.loads[s] = (fy, fz, my, mz, mth, mps, thrust)
-            out = self._out[s]
-            for name, v in zip(("theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec",
-                                "hub-fy-n", "hub-fz-n", "hub-my-nm", "hub-mz-nm"),
-                               (th, ps, thd, psd, fy, fz, my, mz)):
-                out[name].set_double_value(v)
-            _set_vector(out["force"], force, LBF_PER_N)
-            _set_vector(out["moment"], moment, LBFFT_PER_NM)
+            values = (th, ps, thd, psd, fy, fz, my, mz, *_magnitude_direction(force, LBF_PER_N),
+                      *_magnitude_direction(moment, LBFFT_PER_NM))
+            for setter, v in zip(self._out[s], values):
+                setter(v)
 
-    def advance(self, state: dict) -> None:
-        """RK4 step of both nacelles over dt with the base motion of ``state``."""
+    def advance(self, state: dict, state_end: dict) -> None:
+        """RK4 step of both nacelles from ``state`` (time t) to ``state_end`` (t + dt).
+
+        The airframe has already been advanced, so the base motion over the
+        step is interpolated between its two ends (cubic Hermite on the flow
+        angles and their rates, :func:`pyjsb_whirl.nacelle.step`); the hub
+        coefficients are those of time t.
+        """
+        done = {}      # both nacelles identical (co-rotating, aircraft-level flow): integrate once
         for s in SIDES:
             nac = self.nacelles[s]
-            nac.x = nacelle.step(nac.params, state["coef"][s], nac.x, self.options.dt, state["base"][s])
+            key = (nac.params, nac.x, state["base"][s], state_end["base"][s])
+            if key not in done:
+                done[key] = nacelle.step(nac.params, state["coef"][s], nac.x, self.options.dt,
+                                         state["base"][s], state_end["base"][s])
+            nac.x = done[key]
 
     def equilibrate(self, state: dict) -> None:
         """Put each nacelle at its static equilibrium for the current flow angles."""
@@ -258,7 +265,6 @@ class WhirlCoupling:
             g0 = np.array(nacelle.derivative(nac.params, c, (0.0,) * 4, static))[2:]
             ang = np.linalg.solve(a[2:, :2], -g0)
             nac.x = (float(ang[0]), float(ang[1]), 0.0, 0.0)
-        self._alphadot_prev = self._betadot_prev = None
 
     def max_angle(self) -> float:
         return max(max(abs(n.x[0]), abs(n.x[1])) for n in self.nacelles.values())
@@ -275,15 +281,13 @@ class WhirlCoupling:
         return row
 
 
-def _set_vector(nodes, vec, unit: float) -> None:
-    """Set an external reaction as magnitude (``|vec|`` times ``unit``) and unit direction.
+def _magnitude_direction(vec, unit: float) -> tuple[float, float, float, float]:
+    """An external reaction as magnitude (``|vec|`` times ``unit``) and unit direction.
 
     JSBSim does not normalise directions set at run time; a unit vector keeps
-    the magnitude property meaningful.
+    the magnitude property meaningful. A zero vector gets direction x.
     """
     norm = math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
-    nodes[0].set_double_value(norm * unit)
-    if norm > 0.0:
-        nodes[1].set_double_value(vec[0] / norm)
-        nodes[2].set_double_value(vec[1] / norm)
-        nodes[3].set_double_value(vec[2] / norm)
+    if norm == 0.0:
+        return 0.0, 1.0, 0.0, 0.0
+    return norm * unit, vec[0] / norm, vec[1] / norm, vec[2] / norm

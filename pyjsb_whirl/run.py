@@ -136,8 +136,8 @@ def _loop(fdm, coupling: WhirlCoupling, options: RunOptions, n_steps: int, doubl
     doublet_node = fdm.get_property_manager().get_node("fcs/elevator-doublet-deg", True)
     n = 0
     diverged, reason = False, "completed"
+    state = coupling.base_motion()
     for k in range(n_steps + 1):
-        state = coupling.base_motion()
         coupling.apply_loads(state)
         row = coupling.log_row(state)
         if not math.isfinite(math.fsum(row)):          # any NaN or inf makes the sum non-finite
@@ -157,7 +157,9 @@ def _loop(fdm, coupling: WhirlCoupling, options: RunOptions, n_steps: int, doubl
         if not fdm.run():
             reason = "JSBSim stopped the run"
             break
-        coupling.advance(state)
+        state_end = coupling.base_motion()
+        coupling.advance(state, state_end)
+        state = state_end
     return rows[:n], diverged, reason
 
 

@@ -43,11 +43,19 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
          restarts: int = 2) -> dict:
     """Search the gains; returns the best gains, its boundary report and the trace.
 
-    ``max_evaluations`` (boundary searches) is shared by the first pass and
+    ``max_evaluations`` (gain sets tried) is shared by the first pass and
     ``restarts`` restarts, each from the best point so far with a simplex half
     the size of the previous one.
+
+    Each gain set is scored at the run's ``dt`` and at ``dt/2``, and the lower
+    of the two counts. A loop closed around the nacelle rates at 40-60 rad/s
+    is sensitive to phase: a design tuned at one step size alone exploited the
+    step's own small delays and lost 5 % of its critical speed when dt was
+    halved. Scoring both keeps only designs whose boundary does not hinge on
+    the integration step (and so tolerate a millisecond of real delay).
     """
     cfg = replace(cfg, options=cfg.options.replace(control="on"))
+    fine = replace(cfg, options=cfg.options.replace(dt=cfg.options.dt / 2))
     x0 = (np.asarray(start, float) if start is not None else START) / SCALE
     trace = []
     best = {"score": -math.inf}
@@ -57,9 +65,10 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
         gains = dict(zip(GAIN_NAMES, (x * SCALE).tolist()))
         try:
             doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=gains)
+            doc_fine = coupled_boundary(fine, guess=doc["critical_speed_mps"], tol=tol, gains=gains)
         except UserError:
             return 100.0          # no crossing in range or unidentifiable: reject
-        score = penalised_speed(doc)
+        score = min(penalised_speed(doc), penalised_speed(doc_fine))
         trace.append({"gains": gains, "critical_speed_mps": doc["critical_speed_mps"], "score": score,
                       "peak_command_rate_deg_s": doc["peak_command_rate_deg_s"]})
         if score > best["score"]:

@@ -1,0 +1,74 @@
+"""The speed table of pyjsb_whirl, in one process run (ratios, not absolute times).
+
+Run: ``python benchmarks/bench.py [--json]``. Measures
+
+* the coupled step (both nacelles + FCS system) against the bare JSBSim step
+  of the same aircraft (see ``bench_coupling.py``);
+* the wall time of a 41-speed open-loop sweep with 1 and 2 worker processes;
+* the runs the boundary search needs to reach 0.05 m/s, open and closed loop;
+* the peak memory of the process running a 41-speed sweep case after case,
+  after 5 cases and after 41 (flat: no log is kept once its case is written).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import tempfile
+import time
+
+from pyjsb_whirl.config import build_config
+from pyjsb_whirl.experiment import coupled_boundary, run_summary
+from pyjsb_whirl.sweep import sweep
+
+SPEEDS = [30.0 + 0.5 * i for i in range(41)]      # 30 ... 50 m/s
+_RSS: list[float] = []
+
+
+def rss_recording_runner(cfg, speed):
+    """run_summary, then the process's peak resident memory (MiB) so far."""
+    out = run_summary(cfg, speed)
+    _RSS.append(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0)
+    return out
+
+
+def timed_sweep(workers: int, runner=None) -> float:
+    cfg = build_config()
+    with tempfile.TemporaryDirectory() as d:
+        t = time.perf_counter()
+        sweep(cfg, SPEEDS, ("off",), d, workers=workers, progress=False, case_runner=runner)
+        return time.perf_counter() - t
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    import bench_coupling                         # same folder
+
+    step = bench_coupling.measure(steps=2000, repeat=5)
+    t1 = timed_sweep(1, rss_recording_runner)
+    t2 = timed_sweep(2)
+    runs = {c: coupled_boundary(build_config(control=c), tol=0.05, report_run=False)["simulations"]
+            for c in ("off", "on")}
+    res = {
+        "bare_step_us": step["bare_step_us"],
+        "coupled_step_us": step["coupled_step_us"],
+        "coupled_over_bare_step_ratio": step["coupled_over_bare_step_ratio"],
+        "sweep_41_speeds_1_worker_s": t1,
+        "sweep_41_speeds_2_workers_s": t2,
+        "sweep_speedup_2_workers": t1 / t2,
+        "boundary_search_runs": runs["off"],
+        "boundary_search_runs_closed_loop": runs["on"],
+        "peak_rss_after_5_cases_mib": _RSS[4],
+        "peak_rss_after_41_cases_mib": _RSS[-1],
+    }
+    if args.json:
+        print(json.dumps(res))
+    else:
+        for k, v in res.items():
+            print(f"{k:36s} {v:10.2f}")
+
+
+if __name__ == "__main__":
+    main()
