@@ -12,19 +12,14 @@ import json
 import statistics
 import time
 
-from pyjsb_whirl.coupling import WhirlCoupling, load_aircraft, make_fdm
+from pyjsb_whirl.coupling import WhirlCoupling
 from pyjsb_whirl.options import RunOptions
 from pyjsb_whirl.params import NacelleParams
-from pyjsb_whirl.run import match_density, trim
+from pyjsb_whirl.run import level_flight, match_density, trim
 
 
 def trimmed(options: RunOptions):
-    fdm = make_fdm(options.dt)
-    load_aircraft(fdm)
-    fdm["ic/h-sl-ft"] = options.altitude_m / 0.3048
-    fdm["ic/vt-fps"] = 35.0 / 0.3048
-    fdm["propulsion/set-running"] = -1
-    fdm.run_ic()
+    fdm = level_flight(35.0, options.altitude_m, options.dt)
     match_density(fdm, NacelleParams().rho)
     coupling = WhirlCoupling(fdm, NacelleParams(), options)
     trim(fdm, coupling)

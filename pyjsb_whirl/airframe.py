@@ -10,8 +10,9 @@ import math
 import jsbsim
 import numpy as np
 
-from .coupling import M_PER_FT, ROOT, load_aircraft, make_fdm
 from .errors import UserError
+from .paths import ROOT
+from .run import level_flight
 
 LONGITUDINAL = ("Vt", "Alpha", "Theta", "Q")
 LATERAL = ("Beta", "Phi", "P", "R")
@@ -40,12 +41,7 @@ def airframe_modes(speed_mps: float, altitude_m: float = 300.0, dt: float = 0.00
     True when every eigenvalue of the full matrix has a real part < 1e-4
     (the heading, position and altitude states are neutral).
     """
-    fdm = make_fdm(dt, root)
-    load_aircraft(fdm)
-    fdm["ic/h-sl-ft"] = altitude_m / M_PER_FT
-    fdm["ic/vt-fps"] = speed_mps / M_PER_FT
-    fdm["propulsion/set-running"] = -1
-    fdm.run_ic()
+    fdm = level_flight(speed_mps, altitude_m, dt, root)
     try:
         fdm.do_trim(1)
     except (jsbsim.TrimFailureError, RuntimeError):

@@ -163,6 +163,28 @@ def _loop(fdm, coupling: WhirlCoupling, options: RunOptions, n_steps: int, doubl
     return rows[:n], diverged, reason
 
 
+def level_flight(speed_mps: float, altitude_m: float, dt: float, root: Path = ROOT,
+                 aircraft: str = AIRCRAFT, before_ic=None):
+    """A loaded FDM initialised (not yet trimmed) in wings-level flight at ``speed_mps``, engines running.
+
+    ``before_ic(fdm)``, if given, runs just before ``run_ic`` (e.g. to set FCS properties).
+    """
+    fdm = make_fdm(dt, root)
+    load_aircraft(fdm, aircraft)
+    fdm["ic/h-sl-ft"] = altitude_m / M_PER_FT
+    fdm["ic/vt-fps"] = speed_mps / M_PER_FT
+    fdm["ic/gamma-deg"] = 0.0
+    fdm["ic/phi-deg"] = 0.0
+    fdm["ic/psi-true-deg"] = 0.0
+    fdm["ic/beta-deg"] = 0.0
+    fdm["propulsion/set-running"] = -1
+    if before_ic:
+        before_ic(fdm)
+    if not fdm.run_ic():
+        raise UserError("JSBSim could not initialise the aircraft")
+    return fdm
+
+
 def simulate_speed(speed_mps: float, params: NacelleParams | None = None,
                    options: RunOptions | None = None, gains: dict | None = None,
                    root: Path = ROOT, aircraft: str = AIRCRAFT) -> RunResult:
@@ -172,18 +194,8 @@ def simulate_speed(speed_mps: float, params: NacelleParams | None = None,
     lo, hi = TRIM_SPEED_RANGE_MPS
     if not (math.isfinite(speed_mps) and lo <= speed_mps <= hi):
         raise UserError(f"speed {speed_mps:g} m/s is outside the trim range {lo:g}-{hi:g} m/s")
-    fdm = make_fdm(options.dt, root)
-    load_aircraft(fdm, aircraft)
-    fdm["ic/h-sl-ft"] = options.altitude_m / M_PER_FT
-    fdm["ic/vt-fps"] = speed_mps / M_PER_FT
-    fdm["ic/gamma-deg"] = 0.0
-    fdm["ic/phi-deg"] = 0.0
-    fdm["ic/psi-true-deg"] = 0.0
-    fdm["ic/beta-deg"] = 0.0
-    fdm["propulsion/set-running"] = -1
-    set_control(fdm, options, gains)
-    if not fdm.run_ic():
-        raise UserError("JSBSim could not initialise the aircraft")
+    fdm = level_flight(speed_mps, options.altitude_m, options.dt, root, aircraft,
+                       before_ic=lambda f: set_control(f, options, gains))
     if options.match_density:
         match_density(fdm, params.rho)
     coupling = WhirlCoupling(fdm, params, options)

@@ -126,3 +126,11 @@ def test_scripts_run_in_stock_jsbsim(script):
                           capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert "Trim Results" in proc.stdout and "Trim Failed" not in proc.stdout
+
+
+def test_flight_log_is_byte_identical_run_to_run(tmp_path, capsys):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    for path in (a, b):
+        code, _, err = run_cli(["run", SCRIPT, "--control", "on", "--csv", path], capsys)
+        assert code == 0, err
+    assert a.read_bytes() == b.read_bytes()
