@@ -186,7 +186,7 @@ class WhirlCoupling:
             names += [f"external_reactions/hub-{s}/{a}" for a in ("magnitude", "x", "y", "z")]
             names += [f"external_reactions/pivot-{s}/{a}" for a in ("magnitude-lbsft", "l", "m", "n")]
             self._out[s] = [node(n).set_double_value for n in names]
-        self.loads = {s: (0.0,) * 6 for s in SIDES}
+        self.loads = {s: (0.0,) * 7 for s in SIDES}   # F_y, F_z, M_y, M_z, M_theta, M_psi, T0
 
     # ---- airframe state -------------------------------------------------
     def base_motion(self) -> dict:

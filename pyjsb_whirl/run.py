@@ -151,8 +151,10 @@ def _loop(fdm, coupling: WhirlCoupling, options: RunOptions, n_steps: int, doubl
         if k == n_steps:
             break
         if doublet:
-            t = fdm["simulation/sim-time-sec"] - t0 + options.dt   # time at the end of this step
-            amp = options.doublet_deg if d0 < t <= d1 + 1e-12 else (-options.doublet_deg if d1 < t <= d2 + 1e-12 else 0.0)
+            # the rule of the scripts' events ("sim-time-sec ge 1.0" ...): JSBSim advances the
+            # clock before it runs the script, so an event sees the time at the END of the step
+            t = fdm["simulation/sim-time-sec"] - t0 + options.dt
+            amp = options.doublet_deg if d0 <= t < d1 else (-options.doublet_deg if d1 <= t < d2 else 0.0)
             doublet_node.set_double_value(amp)
         if not fdm.run():
             reason = "JSBSim stopped the run"
