@@ -14,6 +14,7 @@ from scipy import signal
 from . import damping
 
 SETTLE_FRACTION = 0.05
+RATE_LIMIT_DEG_S = 460.0      # actuator rate limit of the FCS system (whirl/control/rate-limit-deg_s)
 BAND_EDGE_S = 0.3      # end of a record left out of the identification (filter edge)
 ID_GAP_S = 0.1         # identification starts this long after the doublet ends
 
@@ -24,6 +25,21 @@ def actuator_rate_deg_s(t: np.ndarray, pos_deg: np.ndarray) -> np.ndarray:
     if len(t) > 1:
         rate[1:] = np.diff(pos_deg) / np.diff(t)
     return rate
+
+
+def rate_saturated_time(t: np.ndarray, pos_deg: np.ndarray, t_from: float,
+                        limit: float = RATE_LIMIT_DEG_S) -> float:
+    """Time (s) after ``t_from`` during which the surface moves at its rate limit (within 2 %).
+
+    A brief touch of the limit (a kick at a doublet edge) lasts milliseconds; a
+    loop that sustains it is in a rate-limited limit cycle. Unlike the peak
+    commanded rate, this does not grow as dt shrinks.
+    """
+    if len(t) < 2:
+        return 0.0
+    rate = actuator_rate_deg_s(t, pos_deg)
+    hit = (np.abs(rate) >= 0.98 * limit) & (t >= t_from)
+    return float(np.sum(np.diff(t, prepend=t[0])[hit]))
 
 
 def whirl_band(t: np.ndarray, y: np.ndarray, omega_hint: float) -> np.ndarray:
@@ -122,9 +138,11 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
         cmd_rates[surf] = float(np.max(np.abs(actuator_rate_deg_s(t, cmd)))) if len(cmd) else 0.0
         out[f"peak_{surf}_deg"] = float(np.max(np.abs(pos - pos[0]))) if len(pos) else 0.0
     # surface rates (the actuator holds them at or below its limit) and the rates the
-    # controller asked for: above the limit means the loop was saturated
+    # controller asked for (its D term makes these spike at the doublet's edges)
     out["peak_actuator_rate_deg_s"] = rates
     out["peak_command_rate_deg_s"] = cmd_rates
+    out["rate_saturated_s"] = {s: rate_saturated_time(t, result.column(f"{s}_pos_deg"), t_after)
+                               for s in ("aileron", "rudder")}
     out["settling_time_s"] = float(np.nanmax(settle)) if settle and not all(map(math.isnan, settle)) else math.nan
     z = [out["left_theta"].get("zeta_pencil", math.nan), out["left_theta"].get("zeta_peak", math.nan)]
     out["zeta"] = next((v for v in z if not math.isnan(v)), math.nan)

@@ -5,13 +5,23 @@ One coupled step (explicit, one-step lag, see ``DESIGN.md``):
 1. the airframe state at time t (alpha, beta, their rates, p q r, V, rho) is
    at hand (read at the end of the previous step);
 2. from each nacelle's state at t, compute hub loads (eqs 11-14), write
-   ``whirl/<side>/*`` and the external reactions (eqs 19-24, in lbf and lbf*ft);
+   ``whirl/<side>/*`` and the external reactions (eqs 19-24, in lbf and lbf*ft).
+   The angles and rates written are those of mid-step, t + dt/2 (one Taylor
+   term from the state derivative): the FCS holds its output over the step,
+   so a value of t would delay the loop by dt/2 (with the FCS system's
+   one-frame lead on the derivative, this makes the closed-loop boundary
+   independent of dt: measured 46.79, 46.77, 46.79 m/s at dt = 1/400,
+   1/800, 1/1600 s, where it was 45.53, 46.26, 46.57 without both);
 3. ``fdm.run()`` takes the airframe (and the FCS, which reads the nacelle
    rates) from t to t + dt, the loads held over the step;
 4. the airframe state at t + dt is read, and each nacelle is advanced from t
-   to t + dt by RK4 with the base motion interpolated between both ends
-   (cubic Hermite on alpha, alpha', beta, beta'; its second derivative gives
-   alpha'', beta'' of eqs 5-10 without finite differences).
+   to t + dt by RK4 with the base motion over the step a quadratic through
+   alpha(t), alpha(t + dt) with slope alpha'(t), same for beta (eqs 5-10 need
+   alpha'' and beta'' too: the quadratic's). JSBSim reports alpha' and beta'
+   (and p', q', r') one step late: they come from the accelerations of the
+   step just taken, so the rate read at t + dt is the rate at t (measured:
+   the reported alpha' matches the derivative of alpha one sample earlier).
+   The quadratic's end slope is the rate used for the loads at t + dt.
 
 Sign conventions (written down once, here):
 
@@ -125,6 +135,24 @@ def load_aircraft(fdm: jsbsim.FGFDMExec, aircraft: str = AIRCRAFT) -> None:
     _check_xml(folder / f"{aircraft}.xml")
     if not fdm.load_model(aircraft):
         raise UserError(f"JSBSim could not load aircraft '{aircraft}'")
+    set_integrators(fdm)
+
+
+# JSBSim's FGPropagate enum: 1 rectangular Euler, 2 trapezoidal, 3 Adams-Bashforth 2, 4 AB3
+AB2 = 3.0
+
+
+def set_integrators(fdm) -> None:
+    """Second-order integration of the body rates and attitude (JSBSim default: Euler).
+
+    JSBSim 1.3.3 integrates p, q, r and the attitude quaternion with rectangular
+    Euler by default (translational rates already use AB2). With the whirl
+    suppression on, the surfaces move the airframe at the whirl frequency and
+    that first-order error moved the closed-loop boundary by 2 % per halving
+    of dt; Adams-Bashforth 2 makes the whole coupled step second order.
+    """
+    fdm["simulation/integrator/rate/rotational"] = AB2
+    fdm["simulation/integrator/position/rotational"] = AB2
 
 
 def _check_xml(path: Path) -> ET.Element:
@@ -197,7 +225,7 @@ class WhirlCoupling:
         al, be = flow_angles_paper(g["alpha"], g["beta"])
         base = {}
         for s in SIDES:
-            b = [al, aldot, 0.0, be, -bedot, 0.0]    # accelerations: from the interpolation in advance()
+            b = [al, aldot, 0.0, be, -bedot, 0.0]    # rates one step late, see advance()
             if self.options.flow == "local" and speed > 1.0:
                 # hub = pivot + aR forward; omega x r, linearised: d(alpha) = (p y - q x)/V,
                 # d(beta_JSBSim) = (r x - p z)/V  (body axes, z down)
@@ -232,7 +260,11 @@ class WhirlCoupling:
                 gyro = rotor_gyro_moment(nac.params, g["pi"], g["qi"], g["ri"])
                 moment = [moment[0] + gyro[0], moment[1] + gyro[1], moment[2] + gyro[2]]
             self.loads[s] = (fy, fz, my, mz, mth, mps, thrust)
-            values = (th, ps, thd, psd, fy, fz, my, mz, *_magnitude_direction(force, LBF_PER_N),
+            # the FCS holds its output over the step: give it the rates at mid-step
+            _, _, thdd, psdd = nacelle.derivative(nac.params, state["coef"][s], nac.x, state["base"][s])
+            h = 0.5 * self.options.dt
+            values = (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz,
+                      *_magnitude_direction(force, LBF_PER_N),
                       *_magnitude_direction(moment, LBFFT_PER_NM))
             for setter, v in zip(self._out[s], values):
                 setter(v)
@@ -240,18 +272,26 @@ class WhirlCoupling:
     def advance(self, state: dict, state_end: dict) -> None:
         """RK4 step of both nacelles from ``state`` (time t) to ``state_end`` (t + dt).
 
-        The airframe has already been advanced, so the base motion over the
-        step is interpolated between its two ends (cubic Hermite on the flow
-        angles and their rates, :func:`pyjsb_whirl.nacelle.step`); the hub
-        coefficients are those of time t.
+        The base motion over the step is the quadratic through the flow angle
+        at both ends with the slope at t, which is the rate JSBSim reports at
+        t + dt (its rates lag one step); its second derivative is the alpha''
+        (beta'') of eqs 5-10. The quadratic's slope at t + dt replaces the
+        reported rate in ``state_end``, for the loads written at t + dt. The
+        hub coefficients are those of time t.
         """
+        dt = self.options.dt
         done = {}      # both nacelles identical (co-rotating, aircraft-level flow): integrate once
         for s in SIDES:
             nac = self.nacelles[s]
-            key = (nac.params, nac.x, state["base"][s], state_end["base"][s])
+            a0, _, _, b0, _, _ = state["base"][s]
+            a1, ad0, _, b1, bd0, _ = state_end["base"][s]
+            add = 2.0 * (a1 - a0 - ad0 * dt) / (dt * dt)
+            bdd = 2.0 * (b1 - b0 - bd0 * dt) / (dt * dt)
+            start = (a0, ad0, add, b0, bd0, bdd)
+            state_end["base"][s] = (a1, ad0 + add * dt, add, b1, bd0 + bdd * dt, bdd)
+            key = (nac.params, nac.x, start)
             if key not in done:
-                done[key] = nacelle.step(nac.params, state["coef"][s], nac.x, self.options.dt,
-                                         state["base"][s], state_end["base"][s])
+                done[key] = nacelle.step(nac.params, state["coef"][s], nac.x, dt, start)
             nac.x = done[key]
 
     def equilibrate(self, state: dict) -> None:

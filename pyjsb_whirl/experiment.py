@@ -9,7 +9,7 @@ import math
 import re
 from pathlib import Path
 
-from .analysis import summarize
+from .analysis import RATE_LIMIT_DEG_S, summarize
 from .boundary import find_boundary
 from .config import Config
 from .paths import ROOT, SYSTEM_FILE_NAME
@@ -18,7 +18,7 @@ from .flutter import critical_speed
 from .run import TRIM_SPEED_RANGE_MPS, simulate_speed
 
 SYSTEM_FILE = ROOT / SYSTEM_FILE_NAME
-RATE_LIMIT_DEG_S = 460.0        # actuator rate limit of the FCS system (whirl/control/rate-limit-deg_s)
+SATURATION_ALLOWANCE_S = 0.05   # rate-limited time a stable loop may spend (doublet-edge kicks)
 GAIN_NAMES = [f"{s}/{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")]
 _GAIN_RE = r'(<property value=")([^"]*)(">whirl/control/{name}</property>)'
 
@@ -65,24 +65,27 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         doc["simulations"] += 1
         doc["peak_actuator_rate_deg_s"] = at["peak_actuator_rate_deg_s"]
         doc["peak_command_rate_deg_s"] = at["peak_command_rate_deg_s"]
+        doc["rate_saturated_s"] = at["rate_saturated_s"]
         doc["peak_deflection_deg"] = {"aileron": at["peak_aileron_deg"], "rudder": at["peak_rudder_deg"]}
         doc["settling_time_s"] = at["settling_time_s"]
     return doc
 
 
-def effective_zeta(summary: dict, rate_limit: float = RATE_LIMIT_DEG_S) -> float:
+def effective_zeta(summary: dict, allowance_s: float = SATURATION_ALLOWANCE_S) -> float:
     """Whirl damping, counted negative once the controller saturates its actuators.
 
-    A loop that commands more than the actuator rate limit settles into a
-    rate-limited limit cycle, whose identified damping is about zero whatever
-    the linear damping; such a run is past the usable boundary. Its damping is
-    taken as ``min(zeta, -(peak command rate / limit - 1))``, so the boundary
-    search finds the speed where the loop first saturates when that comes
-    before the linear zero crossing. A run that diverged or saturated and
-    whose damping could not be identified counts as unstable too.
+    A loop whose surfaces move at the rate limit for longer than
+    ``allowance_s`` after the doublet (``rate_saturated_s`` of the summary)
+    is in a rate-limited limit cycle, whose identified damping is about zero
+    whatever the linear damping; such a run is past the usable boundary. Its
+    damping is taken as ``min(zeta, -saturated time / allowance)``, so the
+    boundary search finds the speed where the loop first saturates when that
+    comes before the linear zero crossing. A run that diverged or saturated
+    and whose damping could not be identified counts as unstable too.
     """
     z = summary["zeta"]
-    over = max(summary.get("peak_command_rate_deg_s", {}).values(), default=0.0) / rate_limit - 1.0
+    sat = max(summary.get("rate_saturated_s", {}).values(), default=0.0)
+    over = sat / allowance_s if sat > allowance_s else 0.0
     if math.isnan(z) and (summary.get("diverged") or over > 0):
         return -max(over, 1.0)       # grew to the amplitude bound, or saturated: unstable
     return min(z, -over) if over > 0 else z

@@ -96,47 +96,24 @@ def _rk4_4(fun, x, dt: float) -> tuple[float, float, float, float]:
             x2 + k * (a2 + 2.0 * b2 + 2.0 * c2 + d2), x3 + k * (a3 + 2.0 * b3 + 2.0 * c3 + d3))
 
 
-def hermite(y0: float, v0: float, y1: float, v1: float, h: float, tau: float) -> tuple[float, float, float]:
-    """Cubic Hermite interpolation on [0, h] of a signal with values y and rates v at both ends.
-
-    Returns (y, y', y'') at ``tau``. Exact for cubics; the second derivative
-    is linear in ``tau``.
-    """
-    d = (y1 - y0) / h
-    # y = y0 + v0 tau + c2 tau^2 + c3 tau^3 with the end conditions
-    c2 = (3.0 * d - 2.0 * v0 - v1) / h
-    c3 = (v0 + v1 - 2.0 * d) / (h * h)
-    return (y0 + tau * (v0 + tau * (c2 + tau * c3)),
-            v0 + tau * (2.0 * c2 + 3.0 * tau * c3),
-            2.0 * c2 + 6.0 * c3 * tau)
-
-
 def step(p: NacelleParams, c: HubCoefficients, x: Sequence[float], dt: float,
-         base: Sequence[float] = ZERO_BASE, base_end: Sequence[float] | None = None) -> tuple[float, float, float, float]:
+         base: Sequence[float] = ZERO_BASE) -> tuple[float, float, float, float]:
     """Advance the nacelle state by ``dt`` seconds with RK4.
 
-    Base motion over the step: with ``base_end`` (the flow angles and rates
-    at the end of the step, known after the airframe has been advanced) a
-    cubic Hermite interpolation of (alpha, alpha') and (beta, beta') between
-    the two ends, whose second derivative gives alpha'' and beta'' (no finite
-    differences); without it, extrapolation from ``base`` with its constant
-    second derivatives: alpha(tau) = alpha + alpha' tau + alpha'' tau^2/2.
+    Over the step the base motion is a quadratic with the constant second
+    derivatives of ``base``: alpha(tau) = alpha + alpha' tau + alpha'' tau^2/2,
+    same for beta (the coupling fits it to both ends of the airframe's step).
     The hub coefficients ``c`` (airspeed, density) are held over the step.
     """
     al, ald, aldd, be, bed, bedd = base
-    if base_end is not None:
-        al1, ald1, _, be1, bed1, _ = base_end
-        # RK4 samples the base motion at tau = 0, dt/2, dt only: interpolate once per node
-        nodes = {tau: (*hermite(al, ald, al1, ald1, dt, tau), *hermite(be, bed, be1, bed1, dt, tau))
-                 for tau in (0.0, 0.5 * dt, dt)}
-        fun = lambda tau, y: derivative(p, c, y, nodes[tau])
-    elif ald == 0.0 and aldd == 0.0 and bed == 0.0 and bedd == 0.0:
+    if ald == 0.0 and aldd == 0.0 and bed == 0.0 and bedd == 0.0:
         fun = lambda tau, y: derivative(p, c, y, base)
     else:
-        def fun(tau, y):
-            b = (al + tau * (ald + 0.5 * tau * aldd), ald + tau * aldd, aldd,
-                 be + tau * (bed + 0.5 * tau * bedd), bed + tau * bedd, bedd)
-            return derivative(p, c, y, b)
+        # RK4 samples the base motion at tau = 0, dt/2, dt only: evaluate it once per node
+        nodes = {tau: (al + tau * (ald + 0.5 * tau * aldd), ald + tau * aldd, aldd,
+                       be + tau * (bed + 0.5 * tau * bedd), bed + tau * bedd, bedd)
+                 for tau in (0.0, 0.5 * dt, dt)}
+        fun = lambda tau, y: derivative(p, c, y, nodes[tau])
     return _rk4_4(fun, x, dt)
 
 

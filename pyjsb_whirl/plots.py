@@ -17,7 +17,7 @@ from matplotlib.transforms import blended_transform_factory
 
 from .analysis import actuator_rate_deg_s
 from .errors import UserError
-from .experiment import RATE_LIMIT_DEG_S
+from .analysis import RATE_LIMIT_DEG_S
 
 DPI = 150
 LOOP_STYLE = {"off": ("open loop", "tab:red"), "on": ("closed loop", "tab:blue")}

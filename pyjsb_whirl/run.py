@@ -15,6 +15,7 @@ import jsbsim
 import numpy as np
 
 from .coupling import (AIRCRAFT, KGM3_PER_SLUGFT3, LOG_COLUMNS, M_PER_FT, ROOT, WhirlCoupling, load_aircraft,
+                       set_integrators,
                        make_fdm)
 from .errors import UserError
 from .options import RunOptions
@@ -239,6 +240,7 @@ def simulate_script(path: str | Path, params: NacelleParams | None = None,
     fdm = make_fdm(dt, root)
     if not fdm.load_script(str(path)):
         raise UserError(f"JSBSim could not load script {path}")
+    set_integrators(fdm)
     set_control(fdm, options, gains)
     fdm.run_ic()
     if options.match_density:

@@ -18,7 +18,7 @@ from scipy.optimize import minimize
 
 from .config import Config
 from .errors import UserError
-from .experiment import GAIN_NAMES, RATE_LIMIT_DEG_S, coupled_boundary
+from .experiment import GAIN_NAMES, coupled_boundary
 
 DEFLECTION_LIMIT_DEG = {"aileron": 20.0, "rudder": 25.0}
 # scale of each gain (rad per rad/s, rad per rad, rad per rad/s^2): kp, ki, kd
@@ -27,13 +27,14 @@ START = np.array([-0.3, 0.0, 0.0, -0.3, 0.0, 0.0])
 
 
 def penalised_speed(doc: dict) -> float:
-    """Critical speed minus 1 m/s per 10 % over any actuator limit.
+    """Critical speed minus 1 m/s per 10 % over a deflection limit at that speed.
 
-    The rate is the one the controller commands: the actuator itself never
-    exceeds its limit, so a commanded rate above it means a saturated loop.
+    Rate saturation needs no penalty here: the boundary search already counts
+    a loop that sustains the rate limit as unstable
+    (:func:`pyjsb_whirl.experiment.effective_zeta`).
     """
     v = doc["critical_speed_mps"]
-    over = max(0.0, max(doc["peak_command_rate_deg_s"].values()) / RATE_LIMIT_DEG_S - 1.0)
+    over = 0.0
     for surf, lim in DEFLECTION_LIMIT_DEG.items():
         over = max(over, doc["peak_deflection_deg"][surf] / lim - 1.0)
     return v - 10.0 * over
@@ -70,7 +71,7 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
             return 100.0          # no crossing in range or unidentifiable: reject
         score = min(penalised_speed(doc), penalised_speed(doc_fine))
         trace.append({"gains": gains, "critical_speed_mps": doc["critical_speed_mps"], "score": score,
-                      "peak_command_rate_deg_s": doc["peak_command_rate_deg_s"]})
+                      "peak_actuator_rate_deg_s": doc["peak_actuator_rate_deg_s"]})
         if score > best["score"]:
             best.update(score=score, gains=gains, report=doc)
             guess[0] = doc["critical_speed_mps"]

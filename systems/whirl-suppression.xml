@@ -73,12 +73,12 @@
   <property value="2">whirl/control/source</property>
 
   <!-- PID gains (rad of surface per rad/s, per rad, per rad/s^2). -->
-  <property value="-0.187645">whirl/control/aileron/kp</property>
-  <property value="0.173002">whirl/control/aileron/ki</property>
-  <property value="0.000547138">whirl/control/aileron/kd</property>
-  <property value="-0.0906887">whirl/control/rudder/kp</property>
-  <property value="-2.99726">whirl/control/rudder/ki</property>
-  <property value="0.00172987">whirl/control/rudder/kd</property>
+  <property value="-0.216013">whirl/control/aileron/kp</property>
+  <property value="1.44727">whirl/control/aileron/ki</property>
+  <property value="0.000840055">whirl/control/aileron/kd</property>
+  <property value="-0.0540415">whirl/control/rudder/kp</property>
+  <property value="-3.15105">whirl/control/rudder/ki</property>
+  <property value="0.00187313">whirl/control/rudder/kd</property>
 
   <!-- Actuator rate limit, deg/s (both surfaces; read every frame). -->
   <property value="460">whirl/control/rate-limit-deg_s</property>
@@ -109,6 +109,16 @@
          whirl/control/sensor/quantum-rad_sec  quantization step (LSB), rad/s;
                                              rounds to the nearest multiple.
        All may be changed at run time. -->
+  <!-- Derivative filter of the PID: D(s) = kd N s / (s + N), the form of
+       MATLAB/Simulink's PID Controller block (the paper's tool), whose default
+       filter coefficient is N = 100 rad/s. Without it the ideal derivative
+       closes an algebraic loop through the surfaces' direct effect on beta'
+       (rudder side force) and alpha', which in turn drive the nacelle through
+       the inertial terms of eqs 5-6: a fast real pole (~ 2000 1/s) that a
+       coarse step hides and a fine one shows. N in rad/s; 0 turns the filter
+       off (ideal derivative). -->
+  <property value="100">whirl/control/derivative-filter-rad_s</property>
+
   <property value="0">whirl/control/sensor-model</property>
   <property value="0">whirl/control/sensor/lag-s</property>
   <property value="0">whirl/control/sensor/noise-rad_sec</property>
@@ -395,14 +405,62 @@
       </test>
     </switch>
 
-    <!-- paper eq. 25 -->
-    <pid name="whirl/control/aileron-pid-rad">
+    <!-- derivative-filter bandwidth, guarded like the sensor lag (never 0 in the filter) -->
+    <fcs_function name="whirl/control/derivative-filter-c1-rad_s">
+      <function>
+        <max>
+          <property>whirl/control/derivative-filter-rad_s</property>
+          <value>1.0e-6</value>
+        </max>
+      </function>
+    </fcs_function>
+
+    <!-- paper eq. 25: P and I on the sensed rate, D on its filtered copy -->
+    <pid name="whirl/control/aileron-pi-rad">
       <input>whirl/control/pitch-rate-rad_sec</input>
       <kp>whirl/control/aileron/kp</kp>
       <ki type="trap">whirl/control/aileron/ki</ki>
-      <kd>whirl/control/aileron/kd</kd>
       <trigger>whirl/control/pid-trigger</trigger>
     </pid>
+
+    <lag_filter name="whirl/control/pitch-rate-dfilter-rad_sec">
+      <input>whirl/control/pitch-rate-rad_sec</input>
+      <c1>whirl/control/derivative-filter-c1-rad_s</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/pitch-rate-for-d-rad_sec">
+      <default value="whirl/control/pitch-rate-rad_sec"/>
+      <test value="whirl/control/pitch-rate-dfilter-rad_sec">
+        whirl/control/derivative-filter-rad_s GT 0
+      </test>
+    </switch>
+
+    <!-- previous frame's D output: read before it is recomputed below -->
+    <pure_gain name="whirl/control/aileron-d-prev-rad">
+      <input>whirl/control/aileron-d-rad</input>
+      <gain>1.0</gain>
+    </pure_gain>
+
+    <pid name="whirl/control/aileron-d-rad">
+      <input>whirl/control/pitch-rate-for-d-rad_sec</input>
+      <kd>whirl/control/aileron/kd</kd>
+    </pid>
+
+    <!-- a backward difference is the derivative half a frame back; the output is
+         held over the next frame: extrapolate by one frame (3/2 d - 1/2 d_prev) -->
+    <fcs_function name="whirl/control/aileron-d-lead-rad">
+      <function>
+        <difference>
+          <product><value>1.5</value><property>whirl/control/aileron-d-rad</property></product>
+          <product><value>0.5</value><property>whirl/control/aileron-d-prev-rad</property></product>
+        </difference>
+      </function>
+    </fcs_function>
+
+    <summer name="whirl/control/aileron-pid-rad">
+      <input>whirl/control/aileron-pi-rad</input>
+      <input>whirl/control/aileron-d-lead-rad</input>
+    </summer>
 
     <switch name="whirl/control/aileron-cmd-rad">
       <default value="0"/>
@@ -411,14 +469,52 @@
       </test>
     </switch>
 
-    <!-- paper eq. 26 -->
-    <pid name="whirl/control/rudder-pid-rad">
+    <!-- paper eq. 26: P and I on the sensed rate, D on its filtered copy -->
+    <pid name="whirl/control/rudder-pi-rad">
       <input>whirl/control/yaw-rate-rad_sec</input>
       <kp>whirl/control/rudder/kp</kp>
       <ki type="trap">whirl/control/rudder/ki</ki>
-      <kd>whirl/control/rudder/kd</kd>
       <trigger>whirl/control/pid-trigger</trigger>
     </pid>
+
+    <lag_filter name="whirl/control/yaw-rate-dfilter-rad_sec">
+      <input>whirl/control/yaw-rate-rad_sec</input>
+      <c1>whirl/control/derivative-filter-c1-rad_s</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/yaw-rate-for-d-rad_sec">
+      <default value="whirl/control/yaw-rate-rad_sec"/>
+      <test value="whirl/control/yaw-rate-dfilter-rad_sec">
+        whirl/control/derivative-filter-rad_s GT 0
+      </test>
+    </switch>
+
+    <!-- previous frame's D output: read before it is recomputed below -->
+    <pure_gain name="whirl/control/rudder-d-prev-rad">
+      <input>whirl/control/rudder-d-rad</input>
+      <gain>1.0</gain>
+    </pure_gain>
+
+    <pid name="whirl/control/rudder-d-rad">
+      <input>whirl/control/yaw-rate-for-d-rad_sec</input>
+      <kd>whirl/control/rudder/kd</kd>
+    </pid>
+
+    <!-- a backward difference is the derivative half a frame back; the output is
+         held over the next frame: extrapolate by one frame (3/2 d - 1/2 d_prev) -->
+    <fcs_function name="whirl/control/rudder-d-lead-rad">
+      <function>
+        <difference>
+          <product><value>1.5</value><property>whirl/control/rudder-d-rad</property></product>
+          <product><value>0.5</value><property>whirl/control/rudder-d-prev-rad</property></product>
+        </difference>
+      </function>
+    </fcs_function>
+
+    <summer name="whirl/control/rudder-pid-rad">
+      <input>whirl/control/rudder-pi-rad</input>
+      <input>whirl/control/rudder-d-lead-rad</input>
+    </summer>
 
     <switch name="whirl/control/rudder-cmd-rad">
       <default value="0"/>

@@ -28,12 +28,21 @@ def test_halving_dt_moves_boundary_less_than_half_percent(open_loop):
 
 
 def test_saturated_loop_counts_as_unstable():
-    s = {"zeta": 0.01, "peak_command_rate_deg_s": {"aileron": 920.0, "rudder": 10.0}}
-    assert effective_zeta(s) == pytest.approx(-1.0)
-    s = {"zeta": 0.01, "peak_command_rate_deg_s": {"aileron": 400.0, "rudder": 10.0}}
+    s = {"zeta": 0.01, "rate_saturated_s": {"aileron": 0.1, "rudder": 0.0}}
+    assert effective_zeta(s) == pytest.approx(-2.0)
+    s = {"zeta": 0.01, "rate_saturated_s": {"aileron": 0.01, "rudder": 0.0}}     # a kick, not a cycle
     assert effective_zeta(s) == 0.01
-    s = {"zeta": float("nan"), "diverged": True, "peak_command_rate_deg_s": {"aileron": 0.0, "rudder": 0.0}}
+    s = {"zeta": float("nan"), "diverged": True, "rate_saturated_s": {"aileron": 0.0, "rudder": 0.0}}
     assert effective_zeta(s) < 0
+
+
+def test_rate_saturated_time():
+    import numpy as np
+    from pyjsb_whirl.analysis import rate_saturated_time
+    t = np.arange(0, 1, 0.001)
+    pos = np.where(t < 0.5, 460.0 * t, 230.0)          # slews at the limit for 0.5 s, then holds
+    assert rate_saturated_time(t, pos, 0.0) == pytest.approx(0.5, abs=0.002)
+    assert rate_saturated_time(t, pos, 0.3) == pytest.approx(0.2, abs=0.002)
 
 
 @pytest.mark.parametrize("speed, control", [(34.0, "off"), (37.0, "off"), (38.5, "off"), (52.0, "on"), (54.0, "on")])

@@ -35,8 +35,9 @@ GAINS = [f"whirl/control/{s}/{g}" for s in ("aileron", "rudder") for g in ("kp",
 def make_fdm(dt=DT, defaults=False, **props):
     """Load the rig with the real system; dt is set before load_model.
 
-    The six PID gains start at 0 (each test sets what it checks) unless
-    ``defaults``: then they keep the tuned defaults declared in the file.
+    The six PID gains start at 0 and the derivative filter is off (ideal
+    derivative; each test sets what it checks) unless ``defaults``: then they
+    keep the defaults declared in the file.
     """
     fdm = jsbsim.FGFDMExec(str(RIG_ROOT), None)
     fdm.set_debug_level(0)
@@ -48,6 +49,7 @@ def make_fdm(dt=DT, defaults=False, **props):
     if not defaults:
         for k in GAINS:
             fdm[k] = 0.0
+        fdm["whirl/control/derivative-filter-rad_s"] = 0.0
     for k, v in props.items():
         fdm[k] = v
     return fdm
@@ -140,7 +142,8 @@ def test_integral_trapezoidal(surf, axis):
 
 
 @pytest.mark.parametrize("surf,axis", [("aileron", "pitch"), ("rudder", "yaw")])
-def test_derivative_backward_difference(surf, axis):
+def test_derivative_backward_difference_with_frame_lead(surf, axis):
+    """D = kd (3/2 du_k - 1/2 du_(k-1))/dt: the backward difference extrapolated by one frame."""
     kd = 0.01
     fdm = make_fdm(**{"whirl/control/enabled": 1,
                       f"whirl/control/{surf}/kd": kd})
@@ -148,12 +151,38 @@ def test_derivative_backward_difference(surf, axis):
     args = (u, None) if axis == "pitch" else (np.zeros_like(u), u)
     y = drive(fdm, *args, record=(f"whirl/control/{surf}-cmd-rad",))
     y = y[f"whirl/control/{surf}-cmd-rad"]
-    u_prev = np.concatenate(([0.0], u[:-1]))
-    np.testing.assert_allclose(y, kd * (u - u_prev) / DT, rtol=0, atol=1e-12)
-    # analytical derivative within the O(dt) of a backward difference
+    du = np.diff(np.concatenate(([0.0], u)))
+    du_prev = np.concatenate(([0.0], du[:-1]))
+    np.testing.assert_allclose(y, kd * (1.5 * du - 0.5 * du_prev) / DT, rtol=0, atol=1e-12)
+    # the analytical derivative at the frame's own time, to O(dt^2) (a bare
+    # backward difference is O(dt): it is the derivative half a frame back)
     w = 2 * np.pi * 3.0
     analytic = kd * 0.4 * w * np.cos(w * t)
-    assert np.max(np.abs(y - analytic)[1:]) < kd * 0.4 * w**2 * DT
+    assert np.max(np.abs(y - analytic)[2:]) < 0.5 * kd * 0.4 * w ** 3 * DT ** 2
+
+
+@pytest.mark.parametrize("surf,axis", [("aileron", "pitch"), ("rudder", "yaw")])
+def test_filtered_derivative_matches_continuous_response(surf, axis):
+    """D(s) = kd N s/(s + N): steady-state sine response against the closed form."""
+    kd, n_f = 0.01, 100.0
+    fdm = make_fdm(**{"whirl/control/enabled": 1, f"whirl/control/{surf}/kd": kd,
+                      "whirl/control/derivative-filter-rad_s": n_f})
+    t, u = signal(1200, freq_hz=8.0)          # 6 s at 8 Hz (50 rad/s, the whirl band)
+    args = (u, None) if axis == "pitch" else (np.zeros_like(u), u)
+    y = drive(fdm, *args, record=(f"whirl/control/{surf}-cmd-rad",))[f"whirl/control/{surf}-cmd-rad"]
+    w = 2 * np.pi * 8.0
+    gain = kd * 0.4 * w * n_f / np.hypot(n_f, w)
+    analytic = gain * np.cos(w * t - np.arctan2(w, n_f))
+    late = t > 1.0                             # the filter transient (10 ms) is long gone
+    assert np.max(np.abs(y - analytic)[late]) < 0.03 * gain
+    assert np.max(np.abs(y[late])) == pytest.approx(gain, rel=0.03)
+    # and clearly not the ideal derivative, whose amplitude is kd*0.4*w
+    assert np.max(np.abs(y[late])) < 0.95 * kd * 0.4 * w
+
+
+def test_defaults_filter_derivative_at_simulink_n():
+    fdm = make_fdm(defaults=True)
+    assert fdm["whirl/control/derivative-filter-rad_s"] == 100.0
 
 
 def test_pid_sum_and_total_command():
@@ -168,8 +197,10 @@ def test_pid_sum_and_total_command():
               record=("whirl/control/aileron-cmd-rad",
                       "fcs/aileron-cmd-total-rad"))
     u_prev = np.concatenate(([0.0], u[:-1]))
+    du = u - u_prev
+    du_prev = np.concatenate(([0.0], du[:-1]))
     pid = (kp * u + np.cumsum(ki * DT * 0.5 * (u + u_prev))
-           + kd * (u - u_prev) / DT)
+           + kd * (1.5 * du - 0.5 * du_prev) / DT)
     np.testing.assert_allclose(y["whirl/control/aileron-cmd-rad"], pid,
                                rtol=0, atol=1e-12)
     np.testing.assert_allclose(y["fcs/aileron-cmd-total-rad"],
