@@ -77,11 +77,20 @@ def write_log_csv(path: str | Path, columns, log: np.ndarray) -> None:
         raise UserError(f"cannot write {path}: {exc.strerror}") from None
 
 
-def set_control(fdm, options: RunOptions, gains: dict | None) -> None:
-    """Switch the FCS system's whirl suppression and set its gains (properties)."""
-    fdm["whirl/control/enabled"] = 1.0 if options.control == "on" else 0.0
+def set_gains(fdm, gains: dict | None) -> None:
+    """Set the FCS system's controller properties (``whirl/control/<name>``)."""
     for name, value in (gains or {}).items():
         fdm[f"whirl/control/{name}"] = float(value)
+
+
+def switch_control(fdm, options: RunOptions) -> None:
+    """Switch the whirl suppression on or off.
+
+    Called after the trim: trimming with the loop closed would let the PID
+    integrate the trim's residual rates (its integrator is held at 0 while the
+    switch is off), and the nacelles start at rest anyway.
+    """
+    fdm["whirl/control/enabled"] = 1.0 if options.control == "on" else 0.0
 
 
 def match_density(fdm, rho_target: float, iterations: int = 4) -> float:
@@ -198,11 +207,12 @@ def simulate_speed(speed_mps: float, params: NacelleParams | None = None,
     if not (math.isfinite(speed_mps) and lo <= speed_mps <= hi):
         raise UserError(f"speed {speed_mps:g} m/s is outside the trim range {lo:g}-{hi:g} m/s")
     fdm = level_flight(speed_mps, options.altitude_m, options.dt, root, aircraft,
-                       before_ic=lambda f: set_control(f, options, gains))
+                       before_ic=lambda f: set_gains(f, gains))
     if options.match_density:
         match_density(fdm, params.rho)
     coupling = WhirlCoupling(fdm, params, options)
     trim_info = trim(fdm, coupling)
+    switch_control(fdm, options)
     n_steps = int(round(options.t_end / options.dt))
     log, diverged, reason = _loop(fdm, coupling, options, n_steps, doublet=True)
     return RunResult(log, diverged, reason, speed_mps, options, trim_info)
@@ -241,12 +251,13 @@ def simulate_script(path: str | Path, params: NacelleParams | None = None,
     if not fdm.load_script(str(path)):
         raise UserError(f"JSBSim could not load script {path}")
     set_integrators(fdm)
-    set_control(fdm, options, gains)
+    set_gains(fdm, gains)
     fdm.run_ic()
     if options.match_density:
         match_density(fdm, params.rho)
     coupling = WhirlCoupling(fdm, params, options)
     trim_info = trim(fdm, coupling)
+    switch_control(fdm, options)
     speed = fdm["velocities/vt-fps"] * M_PER_FT
     lo, hi = TRIM_SPEED_RANGE_MPS
     if not lo - 0.5 <= speed <= hi + 0.5:
