@@ -8,10 +8,9 @@ One coupled step (explicit, one-step lag, see ``DESIGN.md``):
    ``whirl/<side>/*`` and the external reactions (eqs 19-24, in lbf and lbf*ft).
    The angles and rates written are those of mid-step, t + dt/2 (one Taylor
    term from the state derivative): the FCS holds its output over the step,
-   so a value of t would delay the loop by dt/2 (with the FCS system's
-   one-frame lead on the derivative, this makes the closed-loop boundary
-   independent of dt: measured 46.79, 46.77, 46.79 m/s at dt = 1/400,
-   1/800, 1/1600 s, where it was 45.53, 46.26, 46.57 without both);
+   so a value of t would delay the loop by dt/2 (this, and the FCS system's
+   half-frame lead on the derivative, removed the closed-loop boundary's
+   first-order dependence on dt; see README);
 3. ``fdm.run()`` takes the airframe (and the FCS, which reads the nacelle
    rates) from t to t + dt, the loads held over the step;
 4. the airframe state at t + dt is read, and each nacelle is advanced from t

@@ -23,7 +23,10 @@ from .experiment import GAIN_NAMES, coupled_boundary
 DEFLECTION_LIMIT_DEG = {"aileron": 20.0, "rudder": 25.0}
 # scale of each gain (rad per rad/s, rad per rad, rad per rad/s^2): kp, ki, kd
 SCALE = np.array([0.3, 3.0, 0.003, 0.3, 3.0, 0.003])
-START = np.array([-0.3, 0.0, 0.0, -0.3, 0.0, 0.0])
+# Start: the gains of an earlier 120-evaluation run of this search from
+# (-0.3, 0, 0, -0.3, 0, 0) (aileron kp, ki, kd, rudder kp, ki, kd), whose
+# boundary proved converged in dt; a warm start keeps the search short.
+START = np.array([-0.216013, 1.44727, 0.000840055, -0.0540415, -3.15105, 0.00187313])
 
 
 def penalised_speed(doc: dict) -> float:
@@ -48,15 +51,16 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
     ``restarts`` restarts, each from the best point so far with a simplex half
     the size of the previous one.
 
-    Each gain set is scored at the run's ``dt`` and at ``dt/2``, and the lower
-    of the two counts. A loop closed around the nacelle rates at 40-60 rad/s
-    is sensitive to phase: a design tuned at one step size alone exploited the
-    step's own small delays and lost 5 % of its critical speed when dt was
-    halved. Scoring both keeps only designs whose boundary does not hinge on
-    the integration step (and so tolerate a millisecond of real delay).
+    Each gain set is scored at the run's ``dt``, ``dt/2`` and ``dt/4``, and
+    the lowest counts. A loop closed around the nacelle rates at 40-60 rad/s
+    is sensitive to phase, and an optimiser drives the damping curve flat
+    along zero, where the crossing is ill-conditioned: designs scored at one
+    or two step sizes exploited the step's own small delays and moved by
+    1-5 % at a finer step. Scoring three keeps designs whose boundary does
+    not hinge on the integration step.
     """
     cfg = replace(cfg, options=cfg.options.replace(control="on"))
-    fine = replace(cfg, options=cfg.options.replace(dt=cfg.options.dt / 2))
+    finer = [replace(cfg, options=cfg.options.replace(dt=cfg.options.dt / k)) for k in (2, 4)]
     x0 = (np.asarray(start, float) if start is not None else START) / SCALE
     trace = []
     best = {"score": -math.inf}
@@ -66,10 +70,12 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
         gains = dict(zip(GAIN_NAMES, (x * SCALE).tolist()))
         try:
             doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=gains)
-            doc_fine = coupled_boundary(fine, guess=doc["critical_speed_mps"], tol=tol, gains=gains)
+            docs = [doc] + [coupled_boundary(f, guess=doc["critical_speed_mps"], tol=tol, gains=gains,
+                                             report_run=False) | {"peak_deflection_deg": doc["peak_deflection_deg"]}
+                            for f in finer]
         except UserError:
             return 100.0          # no crossing in range or unidentifiable: reject
-        score = min(penalised_speed(doc), penalised_speed(doc_fine))
+        score = min(penalised_speed(d) for d in docs)
         trace.append({"gains": gains, "critical_speed_mps": doc["critical_speed_mps"], "score": score,
                       "peak_actuator_rate_deg_s": doc["peak_actuator_rate_deg_s"]})
         if score > best["score"]:

@@ -447,7 +447,8 @@
     </pid>
 
     <!-- a backward difference is the derivative half a frame back; the output is
-         held over the next frame: extrapolate by one frame (3/2 d - 1/2 d_prev) -->
+         held over the next frame: extrapolate it half a frame, to the frame time
+         (3/2 d - 1/2 d_prev), like the second-order integrators around it -->
     <fcs_function name="whirl/control/aileron-d-lead-rad">
       <function>
         <difference>
@@ -501,7 +502,8 @@
     </pid>
 
     <!-- a backward difference is the derivative half a frame back; the output is
-         held over the next frame: extrapolate by one frame (3/2 d - 1/2 d_prev) -->
+         held over the next frame: extrapolate it half a frame, to the frame time
+         (3/2 d - 1/2 d_prev), like the second-order integrators around it -->
     <fcs_function name="whirl/control/rudder-d-lead-rad">
       <function>
         <difference>

@@ -27,6 +27,16 @@ def test_halving_dt_moves_boundary_less_than_half_percent(open_loop):
     assert half["critical_speed_mps"] == pytest.approx(open_loop["critical_speed_mps"], rel=0.005)
 
 
+def test_halving_dt_moves_closed_loop_boundary_less_than_half_percent():
+    """With the tuned default gains: the coupled step is second order in the control loop too."""
+    cfg = build_config(control="on")
+    a = coupled_boundary(cfg, tol=0.05, report_run=False)["critical_speed_mps"]
+    b = coupled_boundary(build_config(sets=["dt=0.00125"], control="on"), tol=0.05,
+                         guess=a, report_run=False)["critical_speed_mps"]
+    assert b == pytest.approx(a, rel=0.005)
+    assert a > 1.146 * 38.1          # at least the paper's +14.6 % over the open loop
+
+
 def test_saturated_loop_counts_as_unstable():
     s = {"zeta": 0.01, "rate_saturated_s": {"aileron": 0.1, "rudder": 0.0}}
     assert effective_zeta(s) == pytest.approx(-2.0)
@@ -45,7 +55,7 @@ def test_rate_saturated_time():
     assert rate_saturated_time(t, pos, 0.3) == pytest.approx(0.2, abs=0.002)
 
 
-@pytest.mark.parametrize("speed, control", [(34.0, "off"), (37.0, "off"), (38.5, "off"), (52.0, "on"), (54.0, "on")])
+@pytest.mark.parametrize("speed, control", [(34.0, "off"), (37.0, "off"), (38.0, "off"), (44.0, "on"), (46.0, "on")])
 def test_both_damping_methods_agree_on_coupled_runs(speed, control):
     """The paper's peak fit and the matrix pencil on the same coupled response."""
     from pyjsb_whirl.experiment import run_summary

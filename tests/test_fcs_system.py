@@ -143,7 +143,7 @@ def test_integral_trapezoidal(surf, axis):
 
 @pytest.mark.parametrize("surf,axis", [("aileron", "pitch"), ("rudder", "yaw")])
 def test_derivative_backward_difference_with_frame_lead(surf, axis):
-    """D = kd (3/2 du_k - 1/2 du_(k-1))/dt: the backward difference extrapolated by one frame."""
+    """D = kd (3/2 du_k - 1/2 du_(k-1))/dt: the backward difference extrapolated half a frame."""
     kd = 0.01
     fdm = make_fdm(**{"whirl/control/enabled": 1,
                       f"whirl/control/{surf}/kd": kd})
