@@ -97,9 +97,12 @@ def _prepare(t, y, t_start, t_end):
     dt = float(np.median(steps))
     if dt <= 0 or np.max(np.abs(steps - dt)) > 0.01 * dt:
         return "t is not uniformly increasing"
-    if np.ptp(y) == 0.0:
+    # both methods are scale-invariant; unit scale keeps a diverging record's
+    # squares (SVD, least squares) clear of overflow
+    scale = float(np.max(np.abs(y)))
+    if scale == 0.0 or np.ptp(y / scale) == 0.0:
         return "constant signal"
-    return t, y, dt
+    return t, y / scale, dt
 
 
 def noise_std(y) -> float:
