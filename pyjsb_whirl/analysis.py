@@ -148,9 +148,3 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
     out["zeta"] = next((v for v in z if not math.isnan(v)), math.nan)
     out["frequency_rad_s"] = out["left_theta"].get("omega_pencil_rad_s", math.nan)
     return out
-
-
-def whirl_damping(result, omega_hint: float = 55.0) -> tuple[float, float]:
-    """(zeta, omega_d) of the left nacelle's pitch response after the doublet (pencil, else peaks)."""
-    s = summarize(result, omega_hint)
-    return s["zeta"], s["frequency_rad_s"]

@@ -80,3 +80,13 @@ def test_airframe_loads_components_and_thrust_tilt():
 def test_unit_conversions():
     assert 1.0 / LBF_PER_N == pytest.approx(0.45359237 * 9.80665)            # 1 lbf in N
     assert 1.0 / LBFFT_PER_NM == pytest.approx(0.45359237 * 9.80665 * 0.3048)  # 1 lbf ft in N m
+
+
+def test_written_out_loads_equal_the_eq23_matrix():
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        th, ps, fy, fz, mth, mps, t0 = rng.normal(size=7) * [0.2, 0.2, 3, 3, 0.5, 0.5, 20]
+        f, m = airframe_loads(th, ps, fy, fz, mth, mps, t0)
+        r = rotation_matrix(th, ps)
+        np.testing.assert_allclose(f, r @ [t0, fy, -fz] - [t0, 0, 0], atol=1e-12)
+        np.testing.assert_allclose(m, r @ [0, mth, mps], atol=1e-12)

@@ -89,3 +89,13 @@ def test_base_rates_enter_like_nacelle_rates():
     # eq 7: alpha'' is an inertial base excitation, theta'' = theta*'' - alpha''
     d_acc = derivative(p, c, (0.0,) * 4, (0.0, 0.0, 3.0, 0.0, 0.0, 0.0))
     assert d_acc[2] == pytest.approx(-3.0)
+
+
+def test_unrolled_rk4_equals_generic_rk4():
+    from pyjsb_whirl.nacelle import _rk4_4
+    p = NacelleParams()
+    c = hub_coefficients(p, 41.0)
+    base = (0.02, 0.3, -2.0, -0.01, 0.1, 4.0)
+    fun = lambda tau, y: derivative(p, c, y, base)
+    x = (0.01, -0.02, 0.3, -0.1)
+    np.testing.assert_allclose(_rk4_4(fun, x, 0.0025), rk4_step(fun, x, 0.0025), rtol=1e-14, atol=1e-16)
