@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from .errors import UserError
+from .jsonout import jsonable
 
 PROG = "pyjsb-whirl"
 
@@ -26,17 +27,6 @@ def _config(args, **overrides):
     from .config import build_config
     return build_config(getattr(args, "params", None), getattr(args, "set", None),
                         root=getattr(args, "root", None), **overrides)
-
-
-def jsonable(obj):
-    """Replace NaN/inf by None (JSON has no NaN) and tuples by lists, recursively."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    return obj
 
 
 def _print_json(doc) -> None:

@@ -39,11 +39,9 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     """
     iso = critical_speed(cfg.nacelle)
     gains = cfg.gains if gains is None else gains
-    runs: dict[float, dict] = {}
 
     def evaluate(v: float):
         s = run_summary(cfg, v, gains, iso.frequency_rad_s)
-        runs[v] = s
         return effective_zeta(s), s["frequency_rad_s"]
 
     lo, hi = TRIM_SPEED_RANGE_MPS

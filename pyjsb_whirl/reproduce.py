@@ -21,6 +21,7 @@ from .config import Config
 from .errors import UserError
 from .experiment import coupled_boundary, increase_percent
 from .flutter import critical_speed
+from .jsonout import jsonable
 from .run import simulate_speed
 
 PAPER = {
@@ -103,20 +104,10 @@ def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, l
         "figures": ["figure11.png", *figures],
         "wall_time_s": time.time() - t0,
     }
-    (out / "summary.json").write_text(json.dumps(_clean(summary), indent=2) + "\n")
+    (out / "summary.json").write_text(json.dumps(jsonable(summary), indent=2, allow_nan=False) + "\n")
     (out / "summary.md").write_text(summary_markdown(summary))
     log(f"summary: {out / 'summary.json'}, {out / 'summary.md'} ({summary['wall_time_s']:.0f} s)")
     return summary
-
-
-def _clean(obj):
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    return obj
 
 
 def summary_markdown(s: dict) -> str:

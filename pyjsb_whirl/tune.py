@@ -56,8 +56,10 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
     is sensitive to phase, and an optimiser drives the damping curve flat
     along zero, where the crossing is ill-conditioned: designs scored at one
     or two step sizes exploited the step's own small delays and moved by
-    1-5 % at a finer step. Scoring three keeps designs whose boundary does
-    not hinge on the integration step.
+    1-5 % at a finer step. Scoring three is meant to keep only designs whose
+    boundary does not hinge on the integration step. It is costly: one
+    evaluation is three boundary searches, the finest at 4x the steps, about
+    20 s on this machine.
     """
     cfg = replace(cfg, options=cfg.options.replace(control="on"))
     finer = [replace(cfg, options=cfg.options.replace(dt=cfg.options.dt / k)) for k in (2, 4)]
