@@ -10,8 +10,8 @@ import math
 import jsbsim
 import numpy as np
 
-from .errors import UserError
 from .paths import ROOT
+from .coupling import full_trim
 from .run import level_flight
 
 LONGITUDINAL = ("Vt", "Alpha", "Theta", "Q")
@@ -42,10 +42,7 @@ def airframe_modes(speed_mps: float, altitude_m: float = 300.0, dt: float = 0.00
     (the heading, position and altitude states are neutral).
     """
     fdm = level_flight(speed_mps, altitude_m, dt, root)
-    try:
-        fdm.do_trim(1)
-    except (jsbsim.TrimFailureError, RuntimeError):
-        raise UserError(f"the airframe cannot trim at {speed_mps:g} m/s") from None
+    full_trim(fdm)
     lin = jsbsim.FGLinearization(fdm)
     names = list(lin.x_names)
     a = np.asarray(lin.system_matrix)

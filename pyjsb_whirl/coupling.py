@@ -137,6 +137,14 @@ def load_aircraft(fdm: jsbsim.FGFDMExec, aircraft: str = AIRCRAFT) -> None:
     set_integrators(fdm)
 
 
+def full_trim(fdm) -> None:
+    """JSBSim's full trim in level flight; a failure is a :class:`UserError` (an untrimmed start is an error)."""
+    try:
+        fdm.do_trim(1)
+    except (jsbsim.TrimFailureError, RuntimeError) as exc:
+        raise UserError(f"cannot trim at {fdm['velocities/vt-fps'] * M_PER_FT:.2f} m/s: {exc}".strip()) from None
+
+
 # JSBSim's FGPropagate enum: 1 rectangular Euler, 2 trapezoidal, 3 Adams-Bashforth 2, 4 AB3
 AB2 = 3.0
 

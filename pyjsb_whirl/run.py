@@ -11,11 +11,10 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import jsbsim
 import numpy as np
 
 from .coupling import (AIRCRAFT, KGM3_PER_SLUGFT3, LOG_COLUMNS, M_PER_FT, ROOT, WhirlCoupling, load_aircraft,
-                       set_integrators,
+                       full_trim, set_integrators,
                        make_fdm)
 from .errors import UserError
 from .options import RunOptions
@@ -116,10 +115,7 @@ def trim(fdm, coupling: WhirlCoupling, iterations: int = 6) -> dict:
     """
     alpha_prev = None
     for _ in range(iterations):
-        try:
-            fdm.do_trim(1)
-        except (jsbsim.TrimFailureError, RuntimeError) as exc:  # pragma: no cover - message varies
-            raise UserError(f"cannot trim at {fdm['velocities/vt-fps'] * M_PER_FT:.2f} m/s: {exc}".strip()) from None
+        full_trim(fdm)
         state = coupling.base_motion()
         coupling.equilibrate(state)
         coupling.apply_loads(state)
