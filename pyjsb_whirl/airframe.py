@@ -11,7 +11,7 @@ import jsbsim
 import numpy as np
 
 from .paths import ROOT
-from .coupling import full_trim
+from .coupling import N_PER_LBF, full_trim
 from .run import level_flight
 
 LONGITUDINAL = ("Vt", "Alpha", "Theta", "Q")
@@ -56,7 +56,7 @@ def airframe_modes(speed_mps: float, altitude_m: float = 300.0, dt: float = 0.00
         "alpha_deg": math.degrees(fdm["aero/alpha-rad"]),
         "elevator_deg": fdm["fcs/elevator-pos-deg"],
         "throttle": fdm["fcs/throttle-pos-norm[0]"],
-        "thrust_per_engine_n": fdm["propulsion/engine[0]/thrust-lbs"] * 4.4482216152605,
+        "thrust_per_engine_n": fdm["propulsion/engine[0]/thrust-lbs"] * N_PER_LBF,
         "modes": modes,
         "max_real_part": float(np.max(full.real)),
         "stable": bool(np.all(full.real < 1e-4)),

@@ -27,7 +27,7 @@ def actuator_rate_deg_s(t: np.ndarray, pos_deg: np.ndarray) -> np.ndarray:
     return rate
 
 
-def rate_saturated_time(t: np.ndarray, pos_deg: np.ndarray, t_from: float,
+def rate_saturated_time(t: np.ndarray, rate_deg_s: np.ndarray, t_from: float,
                         limit: float = RATE_LIMIT_DEG_S) -> float:
     """Time (s) after ``t_from`` during which the surface moves at its rate limit (within 2 %).
 
@@ -37,8 +37,7 @@ def rate_saturated_time(t: np.ndarray, pos_deg: np.ndarray, t_from: float,
     """
     if len(t) < 2:
         return 0.0
-    rate = actuator_rate_deg_s(t, pos_deg)
-    hit = (np.abs(rate) >= 0.98 * limit) & (t >= t_from)
+    hit = (np.abs(rate_deg_s) >= 0.98 * limit) & (t >= t_from)
     return float(np.sum(np.diff(t, prepend=t[0])[hit]))
 
 
@@ -130,10 +129,12 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
                 entry["settling_time_s"] = settling_time(t, whirl_band(t, y, omega_hint), opt.doublet_start_s)
                 settle.append(entry["settling_time_s"])
             out[f"{side}_{ang}"] = entry
-    rates, cmd_rates = {}, {}
+    rates, cmd_rates, saturated = {}, {}, {}
     for surf in ("aileron", "rudder"):
         pos = result.column(f"{surf}_pos_deg")
-        rates[surf] = float(np.max(np.abs(actuator_rate_deg_s(t, pos)))) if len(pos) else 0.0
+        rate = actuator_rate_deg_s(t, pos)
+        rates[surf] = float(np.max(np.abs(rate))) if len(pos) else 0.0
+        saturated[surf] = rate_saturated_time(t, rate, t_after)
         cmd = result.column(f"{surf}_cmd_deg")
         cmd_rates[surf] = float(np.max(np.abs(actuator_rate_deg_s(t, cmd)))) if len(cmd) else 0.0
         out[f"peak_{surf}_deg"] = float(np.max(np.abs(pos - pos[0]))) if len(pos) else 0.0
@@ -141,8 +142,7 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
     # controller asked for (its D term makes these spike at the doublet's edges)
     out["peak_actuator_rate_deg_s"] = rates
     out["peak_command_rate_deg_s"] = cmd_rates
-    out["rate_saturated_s"] = {s: rate_saturated_time(t, result.column(f"{s}_pos_deg"), t_after)
-                               for s in ("aileron", "rudder")}
+    out["rate_saturated_s"] = saturated
     out["settling_time_s"] = float(np.nanmax(settle)) if settle and not all(map(math.isnan, settle)) else math.nan
     z = [out["left_theta"].get("zeta_pencil", math.nan), out["left_theta"].get("zeta_peak", math.nan)]
     out["zeta"] = next((v for v in z if not math.isnan(v)), math.nan)

@@ -50,7 +50,8 @@ from .options import RunOptions
 from .params import NacelleParams
 from .paths import ROOT
 
-LBF_PER_N = 1.0 / 4.4482216152605          # lbf per newton
+N_PER_LBF = 4.4482216152605                # newtons per lbf
+LBF_PER_N = 1.0 / N_PER_LBF                # lbf per newton
 LBFFT_PER_NM = 1.0 / 1.3558179483314004    # lbf*ft per newton metre
 M_PER_FT = 0.3048
 KGM3_PER_SLUGFT3 = 515.378818
@@ -126,12 +127,16 @@ def make_fdm(dt: float, root: Path = ROOT) -> jsbsim.FGFDMExec:
     return fdm
 
 
+def check_aircraft(root: Path, aircraft: str) -> None:
+    """An aircraft definition exists under ``root`` and parses as XML, else :class:`UserError`."""
+    path = Path(root) / "aircraft" / aircraft / f"{aircraft}.xml"
+    if not path.is_file():
+        raise UserError(f"unknown aircraft '{aircraft}' (no {path})")
+    _check_xml(path)
+
+
 def load_aircraft(fdm: jsbsim.FGFDMExec, aircraft: str = AIRCRAFT) -> None:
-    root = Path(fdm.get_root_dir())
-    folder = root / "aircraft" / aircraft
-    if not (folder / f"{aircraft}.xml").is_file():
-        raise UserError(f"unknown aircraft '{aircraft}' (no {folder / (aircraft + '.xml')})")
-    _check_xml(folder / f"{aircraft}.xml")
+    check_aircraft(Path(fdm.get_root_dir()), aircraft)
     if not fdm.load_model(aircraft):
         raise UserError(f"JSBSim could not load aircraft '{aircraft}'")
     set_integrators(fdm)
@@ -191,7 +196,6 @@ class WhirlCoupling:
     """
 
     def __init__(self, fdm, params: NacelleParams, options: RunOptions):
-        self.fdm = fdm
         self.options = options
         right = params.replace(sense=-params.sense) if options.rotation == "counter" else params
         self.nacelles = {"left": NacelleState(params), "right": NacelleState(right)}
@@ -260,7 +264,7 @@ class WhirlCoupling:
             if self.options.load_path == "mount":
                 mth = nac.params.k_theta * th + nac.params.c_theta * thd
                 mps = nac.params.k_psi * ps + nac.params.c_psi * psd
-            thrust = self._thrust[s].get_double_value() / LBF_PER_N
+            thrust = self._thrust[s].get_double_value() * N_PER_LBF
             force, moment = airframe_loads(th, ps, fy, fz, mth, mps, thrust, self.options.thrust_tilt)
             if self.options.rotor_gyro:
                 g = state["g"]

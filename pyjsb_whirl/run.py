@@ -13,9 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .coupling import (AIRCRAFT, KGM3_PER_SLUGFT3, LOG_COLUMNS, M_PER_FT, ROOT, WhirlCoupling, load_aircraft,
-                       full_trim, set_integrators,
-                       make_fdm)
+from .coupling import (AIRCRAFT, KGM3_PER_SLUGFT3, LOG_COLUMNS, M_PER_FT, N_PER_LBF, ROOT, WhirlCoupling,
+                       check_aircraft, full_trim, load_aircraft, make_fdm, set_integrators)
 from .errors import UserError
 from .options import RunOptions
 from .params import NacelleParams
@@ -127,7 +126,7 @@ def trim(fdm, coupling: WhirlCoupling, iterations: int = 6) -> dict:
         "alpha_deg": math.degrees(fdm["aero/alpha-rad"]),
         "elevator_deg": fdm["fcs/elevator-pos-deg"],
         "throttle": fdm["fcs/throttle-pos-norm[0]"],
-        "thrust_n": [fdm[f"propulsion/engine[{i}]/thrust-lbs"] * 4.4482216152605 for i in (0, 1)],
+        "thrust_n": [fdm[f"propulsion/engine[{i}]/thrust-lbs"] * N_PER_LBF for i in (0, 1)],
         "rho_kg_m3": fdm["atmosphere/rho-slugs_ft3"] * KGM3_PER_SLUGFT3,
         "delta_T_R": fdm["atmosphere/delta-T"],
     }
@@ -240,9 +239,7 @@ def simulate_script(path: str | Path, params: NacelleParams | None = None,
     path = Path(path).resolve()
     dt, end, aircraft = script_dt_and_end(path)
     options = (options or RunOptions()).replace(dt=dt, t_end=end)
-    folder = Path(root) / "aircraft" / aircraft
-    if not (folder / f"{aircraft}.xml").is_file():
-        raise UserError(f"unknown aircraft '{aircraft}' in script {path.name}")
+    check_aircraft(root, aircraft)
     fdm = make_fdm(dt, root)
     if not fdm.load_script(str(path)):
         raise UserError(f"JSBSim could not load script {path}")

@@ -48,11 +48,12 @@ def test_saturated_loop_counts_as_unstable():
 
 def test_rate_saturated_time():
     import numpy as np
-    from pyjsb_whirl.analysis import rate_saturated_time
+    from pyjsb_whirl.analysis import actuator_rate_deg_s, rate_saturated_time
     t = np.arange(0, 1, 0.001)
     pos = np.where(t < 0.5, 460.0 * t, 230.0)          # slews at the limit for 0.5 s, then holds
-    assert rate_saturated_time(t, pos, 0.0) == pytest.approx(0.5, abs=0.002)
-    assert rate_saturated_time(t, pos, 0.3) == pytest.approx(0.2, abs=0.002)
+    rate = actuator_rate_deg_s(t, pos)
+    assert rate_saturated_time(t, rate, 0.0) == pytest.approx(0.5, abs=0.002)
+    assert rate_saturated_time(t, rate, 0.3) == pytest.approx(0.2, abs=0.002)
 
 
 @pytest.mark.parametrize("speed, control", [(34.0, "off"), (37.0, "off"), (38.0, "off"), (44.0, "on"), (46.0, "on")])
