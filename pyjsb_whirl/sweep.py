@@ -358,8 +358,13 @@ def _run_pool(cases, cfg, runner, workers, record) -> None:
         try:
             while queue or inflight:
                 while queue and len(inflight) < (1 if alone else workers):
-                    case = queue.pop(0)
-                    inflight[pool.submit(run_case, runner, cfg, *case)] = case
+                    try:
+                        fut = pool.submit(run_case, runner, cfg, *queue[0])
+                    except cf.process.BrokenProcessPool:
+                        break       # a worker died since the last wait: that wait below sorts it out
+                    inflight[fut] = queue.pop(0)
+                if not inflight:
+                    break           # broken before anything ran: the next pass makes a new pool
                 done, _ = cf.wait(inflight, return_when=cf.FIRST_COMPLETED)
                 broken = []
                 for fut in done:
