@@ -37,7 +37,6 @@ from __future__ import annotations
 import math
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from pathlib import Path
 
 import jsbsim
@@ -46,6 +45,7 @@ import numpy as np
 from . import nacelle
 from .aero import hub_coefficients
 from .errors import UserError
+from .kernel import NacelleKernel
 from .options import RunOptions
 from .params import NacelleParams
 from .paths import ROOT
@@ -176,10 +176,18 @@ def _check_xml(path: Path) -> ET.Element:
         raise UserError(f"cannot read {path}: {exc.strerror}") from None
 
 
-@dataclass
-class NacelleState:
-    params: NacelleParams
-    x: tuple = (0.0, 0.0, 0.0, 0.0)
+class StepState:
+    """The airframe seen by the nacelles at one instant (the output of :meth:`WhirlCoupling.base_motion`).
+
+    ``base[i]`` is nacelle i's base motion (alpha, alpha', alpha'', beta,
+    beta', beta''), paper sense; ``coef[i]`` its :class:`StepCoefficients`;
+    ``rates`` the body rates p, q, r (rad/s) for the rotor gyroscopic moment.
+    """
+
+    __slots__ = ("speed", "rho", "base", "coef", "rates")
+
+    def __init__(self, speed, rho, base, coef, rates):
+        self.speed, self.rho, self.base, self.coef, self.rates = speed, rho, base, coef, rates
 
 
 class WhirlCoupling:
@@ -193,16 +201,24 @@ class WhirlCoupling:
     params : NacelleParams
         Left nacelle (and right, mirrored for counter-rotation).
     options : RunOptions
+
+    The per-step arithmetic is :class:`pyjsb_whirl.kernel.NacelleKernel`
+    (eqs 5-14 in scalars, checked against ``nacelle.py``); index 0 is the
+    left nacelle, 1 the right, as in :data:`SIDES`.
     """
 
     def __init__(self, fdm, params: NacelleParams, options: RunOptions):
         self.options = options
         right = params.replace(sense=-params.sense) if options.rotation == "counter" else params
-        self.nacelles = {"left": NacelleState(params), "right": NacelleState(right)}
+        self.params = (params, right)
+        self.kernels = (NacelleKernel(params), NacelleKernel(right))
+        self.x = [(0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)]
         self._same_rotor = right.replace(sense=params.sense) == params   # same hub coefficients
+        # both nacelles see the same flow and turn the same way: their states stay identical
+        self._twins = right == params and options.flow == "aircraft"
         pm = fdm.get_property_manager()
-        node = lambda name: pm.get_node(name, True)
-        self._in = {k: node(n) for k, n in {
+        get = lambda name: pm.get_node(name, True).get_double_value
+        names = {
             "vt": "velocities/vt-fps", "rho": "atmosphere/rho-slugs_ft3",
             "alpha": "aero/alpha-rad", "beta": "aero/beta-rad",
             "alphadot": "aero/alphadot-rad_sec", "betadot": "aero/betadot-rad_sec",
@@ -214,73 +230,91 @@ class WhirlCoupling:
             "t": "simulation/sim-time-sec",
             "elev": "fcs/elevator-pos-deg", "ail_cmd": "fcs/aileron-cmd-total-rad",
             "ail": "fcs/aileron-pos-rad", "rud_cmd": "fcs/rudder-cmd-total-rad", "rud": "fcs/rudder-pos-rad",
-        }.items()}
-        self._thrust = {s: node(f"propulsion/engine[{i}]/thrust-lbs") for i, s in enumerate(SIDES)}
+        }
+        self._get = {k: get(n) for k, n in names.items()}
+        self._flow_in = tuple(self._get[k] for k in ("vt", "rho", "alpha", "beta", "alphadot", "betadot"))
+        self._local_in = tuple(self._get[k] for k in ("p", "q", "r", "pdot", "qdot", "rdot"))
+        self._gyro_in = tuple(self._get[k] for k in ("pi", "qi", "ri"))
+        self._log_in = tuple(self._get[k] for k in (
+            "t", "alpha", "beta", "alphadot", "betadot", "p", "q", "r", "phi", "theta", "h"))
+        self._fcs_in = tuple(self._get[k] for k in ("elev", "ail_cmd", "ail", "rud_cmd", "rud"))
+        self._thrust = tuple(get(f"propulsion/engine[{i}]/thrust-lbs") for i in range(len(SIDES)))
+        # hub = pivot + aR forward, body axes: the lever arms of the local flow (flow="local")
+        self._hub_arm = tuple((PIVOT_FROM_CG_M[s][0] + p.pivot_ratio * p.radius, PIVOT_FROM_CG_M[s][1],
+                               PIVOT_FROM_CG_M[s][2]) for s, p in zip(SIDES, self.params))
         # setters, in this order: whirl/<side>/ theta, psi, their rates, hub loads (SI);
         # then the hub force (magnitude lbf, x, y, z) and pivot moment (lbf ft, l, m, n)
-        self._out = {}
+        self._out = []
         for s in SIDES:
             names = [f"whirl/{s}/{q}" for q in ("theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec",
                                                   "hub-fy-n", "hub-fz-n", "hub-my-nm", "hub-mz-nm")]
             names += [f"external_reactions/hub-{s}/{a}" for a in ("magnitude", "x", "y", "z")]
             names += [f"external_reactions/pivot-{s}/{a}" for a in ("magnitude-lbsft", "l", "m", "n")]
-            self._out[s] = [node(n).set_double_value for n in names]
-        self.loads = {s: (0.0,) * 7 for s in SIDES}   # F_y, F_z, M_y, M_z, M_theta, M_psi, T0
+            self._out.append(tuple(pm.get_node(n, True).set_double_value for n in names))
+        self.loads = [(0.0,) * 7, (0.0,) * 7]   # F_y, F_z, M_y, M_z, M_theta, M_psi, T0 per nacelle
 
     # ---- airframe state -------------------------------------------------
-    def base_motion(self) -> dict:
+    def base_motion(self) -> StepState:
         """Base motion (paper convention) of each nacelle from the JSBSim state at t."""
-        g = {k: n.get_double_value() for k, n in self._in.items()}
-        aldot, bedot = g["alphadot"], g["betadot"]
-        speed = g["vt"] * M_PER_FT
-        al, be = flow_angles_paper(g["alpha"], g["beta"])
-        base = {}
-        for s in SIDES:
-            b = [al, aldot, 0.0, be, -bedot, 0.0]    # rates one step late, see advance()
-            if self.options.flow == "local" and speed > 1.0:
-                # hub = pivot + aR forward; omega x r, linearised: d(alpha) = (p y - q x)/V,
-                # d(beta_JSBSim) = (r x - p z)/V  (body axes, z down)
-                p_ = self.nacelles[s].params
-                rx, ry, rz = PIVOT_FROM_CG_M[s]
-                rx += p_.pivot_ratio * p_.radius
-                b[0] += (g["p"] * ry - g["q"] * rx) / speed
-                b[1] += (g["pdot"] * ry - g["qdot"] * rx) / speed
-                b[3] -= (g["r"] * rx - g["p"] * rz) / speed
-                b[4] -= (g["rdot"] * rx - g["pdot"] * rz) / speed
-            base[s] = tuple(b)
-        rho = g["rho"] * KGM3_PER_SLUGFT3
-        # the hub coefficients do not depend on the rotation sense: one set per distinct nacelle
-        c_left = hub_coefficients(self.nacelles["left"].params, speed, rho)
-        c_right = c_left if self._same_rotor else hub_coefficients(self.nacelles["right"].params, speed, rho)
-        return {"g": g, "speed": speed, "rho": rho, "base": base, "coef": {"left": c_left, "right": c_right}}
+        vt, rho, alpha, beta, aldot, bedot = self._flow_in
+        speed = vt() * M_PER_FT
+        al, be = flow_angles_paper(alpha(), beta())
+        aldot, bedot = aldot(), -bedot()
+        if self.options.flow == "local" and speed > 1.0:
+            # omega x r at the hub, linearised: d(alpha) = (p y - q x)/V,
+            # d(beta_JSBSim) = (r x - p z)/V  (body axes, z down)
+            p, q, r, pd, qd, rd = (g() for g in self._local_in)
+            base = [(al + (p * ry - q * rx) / speed, aldot + (pd * ry - qd * rx) / speed, 0.0,
+                     be - (r * rx - p * rz) / speed, bedot - (rd * rx - pd * rz) / speed, 0.0)
+                    for rx, ry, rz in self._hub_arm]
+        else:
+            b = (al, aldot, 0.0, be, bedot, 0.0)    # rates one step late, see advance()
+            base = [b, b]
+        rho = rho() * KGM3_PER_SLUGFT3
+        # the hub coefficients do not depend on the rotation sense: one set per distinct rotor
+        c_left = self.kernels[0].coefficients(speed, rho)
+        c_right = c_left if self._same_rotor else self.kernels[1].coefficients(speed, rho)
+        if self.options.rotor_gyro:
+            p, q, r = self._gyro_in
+            rates = (p(), q(), r())
+        else:
+            rates = None
+        return StepState(speed, rho, base, (c_left, c_right), rates)
 
     # ---- loads ----------------------------------------------------------
-    def apply_loads(self, state: dict) -> None:
+    def apply_loads(self, state: StepState) -> None:
         """Compute hub loads at the current nacelle states, write properties and reactions."""
-        for s in SIDES:
-            nac = self.nacelles[s]
-            fy, fz, my, mz, mth, mps = nacelle.loads(nac.params, state["coef"][s], nac.x, state["base"][s])
-            th, ps, thd, psd = nac.x
-            if self.options.load_path == "mount":
-                mth = nac.params.k_theta * th + nac.params.c_theta * thd
-                mps = nac.params.k_psi * ps + nac.params.c_psi * psd
-            thrust = self._thrust[s].get_double_value() * N_PER_LBF
-            force, moment = airframe_loads(th, ps, fy, fz, mth, mps, thrust, self.options.thrust_tilt)
-            if self.options.rotor_gyro:
-                g = state["g"]
-                gyro = rotor_gyro_moment(nac.params, g["pi"], g["qi"], g["ri"])
-                moment = [moment[0] + gyro[0], moment[1] + gyro[1], moment[2] + gyro[2]]
-            self.loads[s] = (fy, fz, my, mz, mth, mps, thrust)
-            # the FCS holds its output over the step: give it the rates at mid-step
-            _, _, thdd, psdd = nacelle.derivative(nac.params, state["coef"][s], nac.x, state["base"][s])
-            h = 0.5 * self.options.dt
-            values = (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz,
-                      *_magnitude_direction(force, LBF_PER_N),
-                      *_magnitude_direction(moment, LBFFT_PER_NM))
-            for setter, v in zip(self._out[s], values):
+        opt = self.options
+        h = 0.5 * opt.dt
+        values = thrust = None
+        for i in range(len(SIDES)):
+            x, b = self.x[i], state.base[i]
+            t_i = self._thrust[i]() * N_PER_LBF
+            if i and self._twins and t_i == thrust and x == self.x[0] and b == state.base[0]:
+                self.loads[1] = self.loads[0]     # identical input, identical result: the left's values
+            else:
+                c, kern = state.coef[i], self.kernels[i]
+                th, ps, thd, psd = x
+                fy, fz, my, mz, mth, mps = kern.loads(c, x, b)
+                thdd, psdd = kern.acceleration(c, x, b)
+                if opt.load_path == "mount":
+                    p = kern.params
+                    mth = p.k_theta * th + p.c_theta * thd
+                    mps = p.k_psi * ps + p.c_psi * psd
+                thrust = t_i
+                force, moment = airframe_loads(th, ps, fy, fz, mth, mps, thrust, opt.thrust_tilt)
+                if state.rates is not None:
+                    g0, g1, g2 = rotor_gyro_moment(kern.params, *state.rates)
+                    moment = (moment[0] + g0, moment[1] + g1, moment[2] + g2)
+                self.loads[i] = (fy, fz, my, mz, mth, mps, thrust)
+                # the FCS holds its output over the step: give it the rates at mid-step
+                values = (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz,
+                          *_magnitude_direction(force, LBF_PER_N),
+                          *_magnitude_direction(moment, LBFFT_PER_NM))
+            for setter, v in zip(self._out[i], values):
                 setter(v)
 
-    def advance(self, state: dict, state_end: dict) -> None:
+    def advance(self, state: StepState, state_end: StepState) -> None:
         """RK4 step of both nacelles from ``state`` (time t) to ``state_end`` (t + dt).
 
         The base motion over the step is the quadratic through the flow angle
@@ -291,44 +325,40 @@ class WhirlCoupling:
         hub coefficients are those of time t.
         """
         dt = self.options.dt
-        done = {}      # both nacelles identical (co-rotating, aircraft-level flow): integrate once
-        for s in SIDES:
-            nac = self.nacelles[s]
-            a0, _, _, b0, _, _ = state["base"][s]
-            a1, ad0, _, b1, bd0, _ = state_end["base"][s]
+        twins = self._twins and self.x[1] == self.x[0] and state.base[1] == state.base[0]
+        for i in range(len(SIDES)):
+            a0, _, _, b0, _, _ = state.base[i]
+            a1, ad0, _, b1, bd0, _ = state_end.base[i]
             add = 2.0 * (a1 - a0 - ad0 * dt) / (dt * dt)
             bdd = 2.0 * (b1 - b0 - bd0 * dt) / (dt * dt)
-            start = (a0, ad0, add, b0, bd0, bdd)
-            state_end["base"][s] = (a1, ad0 + add * dt, add, b1, bd0 + bdd * dt, bdd)
-            key = (nac.params, nac.x, start)
-            if key not in done:
-                done[key] = nacelle.step(nac.params, state["coef"][s], nac.x, dt, start)
-            nac.x = done[key]
+            state_end.base[i] = (a1, ad0 + add * dt, add, b1, bd0 + bdd * dt, bdd)
+            if i and twins:
+                self.x[1] = self.x[0]             # already advanced: identical input, identical result
+                continue
+            self.x[i] = self.kernels[i].step(state.coef[i], self.x[i], dt, (a0, ad0, add, b0, bd0, bdd))
 
-    def equilibrate(self, state: dict) -> None:
+    def equilibrate(self, state: StepState) -> None:
         """Put each nacelle at its static equilibrium for the current flow angles."""
-        for s in SIDES:
-            nac = self.nacelles[s]
-            c = state["coef"][s]
-            b = state["base"][s]
+        for i, p in enumerate(self.params):
+            c = hub_coefficients(p, state.speed, state.rho)
+            b = state.base[i]
             static = (b[0], 0.0, 0.0, b[3], 0.0, 0.0)
-            a = nacelle.state_matrix(nac.params, c)
-            g0 = np.array(nacelle.derivative(nac.params, c, (0.0,) * 4, static))[2:]
+            a = nacelle.state_matrix(p, c)
+            g0 = np.array(nacelle.derivative(p, c, (0.0,) * 4, static))[2:]
             ang = np.linalg.solve(a[2:, :2], -g0)
-            nac.x = (float(ang[0]), float(ang[1]), 0.0, 0.0)
+            self.x[i] = (float(ang[0]), float(ang[1]), 0.0, 0.0)
 
     def max_angle(self) -> float:
-        return max(max(abs(n.x[0]), abs(n.x[1])) for n in self.nacelles.values())
+        return max(max(abs(x[0]), abs(x[1])) for x in self.x)
 
-    def log_row(self, state: dict) -> list:
-        g = state["g"]
-        row = [g["t"], state["speed"], g["alpha"], g["beta"], g["alphadot"], g["betadot"],
-               g["p"], g["q"], g["r"], g["phi"], g["theta"], g["h"] * M_PER_FT]
-        for s in SIDES:
-            fy, fz, my, mz, mth, mps, thrust = self.loads[s]
-            row += [*self.nacelles[s].x, fy, fz, my, mz, mth, mps, thrust]
-        row += [g["elev"], math.degrees(g["ail_cmd"]), math.degrees(g["ail"]),
-                math.degrees(g["rud_cmd"]), math.degrees(g["rud"])]
+    def log_row(self, state: StepState) -> list:
+        """One row of :data:`LOG_COLUMNS` at the current instant (call before ``fdm.run()``)."""
+        t, alpha, beta, ald, bed, p, q, r, phi, theta, h = (g() for g in self._log_in)
+        row = [t, state.speed, alpha, beta, ald, bed, p, q, r, phi, theta, h * M_PER_FT]
+        for i in range(len(SIDES)):
+            row += [*self.x[i], *self.loads[i]]
+        elev, ail_cmd, ail, rud_cmd, rud = (g() for g in self._fcs_in)
+        row += [elev, math.degrees(ail_cmd), math.degrees(ail), math.degrees(rud_cmd), math.degrees(rud)]
         return row
 
 
