@@ -7,7 +7,11 @@ sorted by (control, speed). A sweep killed halfway and rerun therefore leaves
 the same file, byte for byte, as one that ran through.
 
 Cases run in worker processes (:class:`concurrent.futures.ProcessPoolExecutor`)
-or on a Dask cluster (optional extra ``dask``). A case that raises is recorded
+or on a Dask cluster (optional extra ``dask``). Worker processes start by
+``fork`` where that is safe (Linux, this process running one thread, one BLAS
+thread): they then inherit the imported modules, where a spawned worker first
+spends about 0.8 s importing scipy; elsewhere by ``spawn`` (option
+``start_method``). A case that raises is recorded
 with status ``error: <message>``; a case whose worker process dies is recorded
 as ``lost: worker died``. Both are retried by the next run.
 """
@@ -337,17 +341,43 @@ def _single_threaded_blas():
                 os.environ[k] = v
 
 
-def _run_local(cases, cfg, runner, workers, record) -> None:
+START_METHODS = ("auto", "fork", "spawn", "forkserver")
+
+
+def resolve_start_method(method: str = "auto") -> str:
+    """The multiprocessing start method for sweep workers.
+
+    "auto" is "fork" on Linux when this process runs a single thread (fork
+    copies no lock another thread might hold) and its BLAS was limited to one
+    thread (a forked worker keeps its parent's BLAS threads: two workers with
+    two BLAS threads each on two cores ran 7x slower); otherwise "spawn",
+    whose fresh workers read the one-thread limit from the environment.
+    """
+    if method not in START_METHODS:
+        raise UserError(f"unknown start method '{method}' (expected one of {', '.join(START_METHODS)})")
+    if method != "auto":
+        if method not in multiprocessing.get_all_start_methods():
+            raise UserError(f"start method '{method}' is not available on this platform")
+        return method
+    import threading
+
+    from . import BLAS_LIMIT_APPLIED
+    if sys.platform.startswith("linux") and threading.active_count() == 1 and BLAS_LIMIT_APPLIED:
+        return "fork"
+    return "spawn"
+
+
+def _run_local(cases, cfg, runner, workers, record, start_method="auto") -> None:
     if workers == 1:
         for speed, control in cases:
             record(run_case(runner, cfg, speed, control))
         return
     with _single_threaded_blas():
-        _run_pool(cases, cfg, runner, workers, record)
+        _run_pool(cases, cfg, runner, workers, record, resolve_start_method(start_method))
 
 
-def _run_pool(cases, cfg, runner, workers, record) -> None:
-    ctx = multiprocessing.get_context("spawn")     # fresh processes: they read the thread limits above
+def _run_pool(cases, cfg, runner, workers, record, start_method="spawn") -> None:
+    ctx = multiprocessing.get_context(start_method)
     pending = list(cases)       # not yet submitted
     suspects: list = []         # in flight when a worker died: rerun alone to find the culprit
     while pending or suspects:
@@ -415,7 +445,7 @@ def _run_dask(cases, cfg, runner, address, timeout_s, record) -> None:
 def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTROLS,
           out_dir: str | Path = ".", workers: int = 1, dask_address: str | None = None,
           progress: bool = True, case_runner: Callable | None = None,
-          dask_timeout_s: float = DASK_TIMEOUT_S):
+          dask_timeout_s: float = DASK_TIMEOUT_S, start_method: str = "auto"):
     """Run every (speed, control) case not already in ``out_dir/sweep.csv``.
 
     Parameters
@@ -430,8 +460,7 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
     workers : int
         Worker processes (1: in this process, so a case that kills its
         process takes the sweep down; finished rows are kept all the same).
-        Workers are started by "spawn" with one BLAS thread each, so a
-        calling script needs the ``if __name__ == "__main__":`` guard.
+        Workers run one BLAS thread each.
     dask_address : str, optional
         Scheduler address (``tcp://host:8786``); cases go to that cluster instead.
     progress : bool
@@ -442,6 +471,10 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         module-level function when it goes to worker processes.
     dask_timeout_s : float
         How long to wait for the Dask scheduler to answer.
+    start_method : {"auto", "fork", "spawn", "forkserver"}
+        How worker processes start (:func:`resolve_start_method`). With
+        "spawn" (and "auto" off Linux) a calling script needs the
+        ``if __name__ == "__main__":`` guard.
 
     Returns
     -------
@@ -464,6 +497,8 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         raise UserError("empty speed list")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise UserError(f"workers must be a positive integer, got {workers!r}")
+    if start_method not in START_METHODS:
+        resolve_start_method(start_method)      # the error names the choices
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -491,7 +526,7 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         if todo and dask_address:
             _run_dask(todo, cfg, runner, dask_address, dask_timeout_s, record)
         elif todo:
-            _run_local(todo, cfg, runner, workers, record)
+            _run_local(todo, cfg, runner, workers, record, start_method)
     finally:
         appender.close()
         bar.close()
@@ -520,6 +555,8 @@ def register_sweep_commands(sub, common) -> None:
                     help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
     sw.add_argument("--control", default="off,on", metavar="LIST", help="off, on or off,on (default off,on)")
     sw.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    sw.add_argument("--start-method", choices=START_METHODS, default="auto",
+                    help="how worker processes start (default auto: fork on Linux when safe, else spawn)")
     sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
     sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
     common(sw)
@@ -533,7 +570,8 @@ def _cmd_sweep(args) -> int:
     speeds = parse_speeds(args.speeds)
     controls = parse_controls(args.control)
     cfg = build_config(args.params, args.set, root=getattr(args, "root", None))
-    df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True)
+    df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True,
+               start_method=args.start_method)
     info = df.attrs["sweep"]
     if args.json:
         _print_json(info)

@@ -1,7 +1,10 @@
 """Batch sweeps: speed lists, the sweep CSV, resume, determinism, faults, Dask."""
 import json
+import multiprocessing
 import os
 import socket
+import sys
+import threading
 
 import pandas as pd
 import pytest
@@ -240,6 +243,59 @@ def test_dead_worker_is_reported_and_the_others_complete(tmp_path, cfg):
     assert df.attrs["sweep"]["n_error"] == 2
     df = sw.sweep(cfg, SPEEDS, ("off", "on"), tmp_path, workers=2, progress=False, case_runner=fake_summary)
     assert df.attrs["sweep"]["n_done"] == 2 and (df.status == "ok").all()
+
+
+@pytest.mark.parametrize("method", ["spawn", "fork"])
+def test_start_methods_give_the_same_file(reference, cfg, tmp_path, method):
+    if method not in multiprocessing.get_all_start_methods():
+        pytest.skip(f"no {method} here")
+    _, data = reference
+    sw.sweep(cfg, SPEEDS, ("off", "on"), tmp_path, workers=2, progress=False, start_method=method)
+    assert (tmp_path / "sweep.csv").read_bytes() == data
+
+
+@pytest.mark.parametrize("method", ["spawn", "fork"])
+def test_dead_worker_with_each_start_method(tmp_path, cfg, method):
+    if method not in multiprocessing.get_all_start_methods():
+        pytest.skip(f"no {method} here")
+    df = sw.sweep(cfg, SPEEDS, ["off"], tmp_path, workers=2, progress=False, case_runner=exit_at_38,
+                  start_method=method)
+    assert df.status.tolist() == ["ok", sw.LOST_STATUS, "ok"]
+
+
+def test_auto_start_method_avoids_fork_with_threads_running():
+    if not sys.platform.startswith("linux"):
+        assert sw.resolve_start_method() == "spawn"
+        return
+    assert sw.resolve_start_method() == ("fork" if threading.active_count() == 1 else "spawn")
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        assert sw.resolve_start_method() == "spawn"
+    finally:
+        stop.set()
+        t.join()
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork is chosen on Linux only")
+@pytest.mark.parametrize("first, env, expected", [
+    ("import pyjsb_whirl.sweep as s", {}, "fork"),
+    ("import numpy; import pyjsb_whirl.sweep as s", {}, "spawn"),      # BLAS started unlimited
+    ("import numpy; import pyjsb_whirl.sweep as s", {v: "1" for v in sw.BLAS_THREAD_VARS}, "fork"),
+])
+def test_auto_start_method_avoids_fork_with_blas_threads(first, env, expected):
+    import subprocess
+    clean = {k: v for k, v in os.environ.items() if k not in sw.BLAS_THREAD_VARS}
+    out = subprocess.run([sys.executable, "-c", f"{first}; print(s.resolve_start_method())"],
+                         env={**clean, **env}, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == expected
+
+
+def test_bad_start_method(tmp_path, cfg):
+    with pytest.raises(UserError, match="unknown start method 'thread'"):
+        sw.sweep(cfg, SPEEDS, ["off"], tmp_path, workers=2, progress=False, case_runner=fake_summary,
+                 start_method="thread")
 
 
 # ---------------------------------------------------------------- Dask
