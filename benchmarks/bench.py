@@ -3,8 +3,10 @@
 Run: ``python benchmarks/bench.py [--json]``. Measures
 
 * the coupled step (both nacelles + FCS system) against the bare JSBSim step
-  of the same aircraft (see ``bench_coupling.py``);
-* the wall time of a 41-speed open-loop sweep with 1 and 2 worker processes;
+  of the same aircraft, co- and counter-rotating, and the least a coupled
+  step can cost in CPython (see ``bench_coupling.py``);
+* the wall time of a 41-speed open-loop sweep with 1 worker (in this process)
+  and 2 worker processes, and how those start;
 * the runs the boundary search needs to reach 0.05 m/s, open and closed loop;
 * the peak memory of the process running a 41-speed sweep case after case,
   after 5 cases and after 41 (flat: no log is kept once its case is written).
@@ -19,7 +21,8 @@ import time
 
 from pyjsb_whirl.config import build_config
 from pyjsb_whirl.experiment import coupled_boundary, run_summary
-from pyjsb_whirl.sweep import sweep
+from pyjsb_whirl.options import RunOptions
+from pyjsb_whirl.sweep import resolve_start_method, sweep
 
 SPEEDS = [30.0 + 0.5 * i for i in range(41)]      # 30 ... 50 m/s
 _RSS: list[float] = []
@@ -47,6 +50,7 @@ def main() -> None:
     import bench_coupling                         # same folder
 
     step = bench_coupling.measure(steps=2000, repeat=5)
+    counter = bench_coupling.measure(steps=2000, repeat=5, options=RunOptions(rotation="counter"))
     t1 = timed_sweep(1, rss_recording_runner)
     t2 = timed_sweep(2)
     runs = {c: coupled_boundary(build_config(control=c), tol=0.05, report_run=False)["simulations"]
@@ -55,9 +59,14 @@ def main() -> None:
         "bare_step_us": step["bare_step_us"],
         "coupled_step_us": step["coupled_step_us"],
         "coupled_over_bare_step_ratio": step["coupled_over_bare_step_ratio"],
+        "counter_rotating_step_ratio": counter["coupled_over_bare_step_ratio"],
+        "nacelle_arithmetic_us": step["nacelle_arithmetic_us"],
+        "property_io_us": step["property_io_us"],
+        "python_floor_ratio": step["python_floor_ratio"],
         "sweep_41_speeds_1_worker_s": t1,
         "sweep_41_speeds_2_workers_s": t2,
         "sweep_speedup_2_workers": t1 / t2,
+        "sweep_start_method": resolve_start_method(),
         "boundary_search_runs": runs["off"],
         "boundary_search_runs_closed_loop": runs["on"],
         "peak_rss_after_5_cases_mib": _RSS[4],
@@ -67,7 +76,7 @@ def main() -> None:
         print(json.dumps(res))
     else:
         for k, v in res.items():
-            print(f"{k:36s} {v:10.2f}")
+            print(f"{k:36s} {v:10.2f}" if isinstance(v, float) else f"{k:36s} {v:>10}")
 
 
 if __name__ == "__main__":

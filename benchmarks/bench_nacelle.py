@@ -1,8 +1,9 @@
-"""Cost of the physics core: one nacelle derivative and one RK4 step.
+"""Cost of the physics core: one nacelle derivative and one RK4 step, reference and kernel.
 
 Run: ``python benchmarks/bench_nacelle.py [--json]``. Prints the median of many
 repeats (microseconds), so the coupling cost can be compared with JSBSim's
-own step (see ``bench_coupling.py``).
+own step (see ``bench_coupling.py``). "reference" is ``nacelle.py`` (the
+equations as printed), "kernel" the scalar ``kernel.py`` the coupled run uses.
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import statistics
 import timeit
 
 from pyjsb_whirl.aero import hub_coefficients
+from pyjsb_whirl.kernel import NacelleKernel
 from pyjsb_whirl.nacelle import derivative, step
 from pyjsb_whirl.params import NacelleParams
 
@@ -35,11 +37,19 @@ def main() -> None:
         "derivative_us": median_us(lambda: derivative(p, c, x, base)),
         "rk4_step_us": median_us(lambda: step(p, c, x, 0.0025, base)),
     }
+    k = NacelleKernel(p)
+    ck = k.coefficients(40.0, p.rho)
+    res.update({
+        "kernel_coefficients_us": median_us(lambda: k.coefficients(40.0, p.rho)),
+        "kernel_acceleration_us": median_us(lambda: k.acceleration(ck, x, base)),
+        "kernel_rk4_step_us": median_us(lambda: k.step(ck, x, 0.0025, base)),
+    })
+    res["rk4_step_reference_over_kernel"] = res["rk4_step_us"] / res["kernel_rk4_step_us"]
     if args.json:
         print(json.dumps(res))
     else:
         for k, v in res.items():
-            print(f"{k:24s} {v:8.2f}")
+            print(f"{k:32s} {v:8.2f}")
 
 
 if __name__ == "__main__":
