@@ -231,13 +231,13 @@ class WhirlCoupling:
             "elev": "fcs/elevator-pos-deg", "ail_cmd": "fcs/aileron-cmd-total-rad",
             "ail": "fcs/aileron-pos-rad", "rud_cmd": "fcs/rudder-cmd-total-rad", "rud": "fcs/rudder-pos-rad",
         }
-        self._get = {k: get(n) for k, n in names.items()}
-        self._flow_in = tuple(self._get[k] for k in ("vt", "rho", "alpha", "beta", "alphadot", "betadot"))
-        self._local_in = tuple(self._get[k] for k in ("p", "q", "r", "pdot", "qdot", "rdot"))
-        self._gyro_in = tuple(self._get[k] for k in ("pi", "qi", "ri"))
-        self._log_in = tuple(self._get[k] for k in (
-            "t", "alpha", "beta", "alphadot", "betadot", "p", "q", "r", "phi", "theta", "h"))
-        self._fcs_in = tuple(self._get[k] for k in ("elev", "ail_cmd", "ail", "rud_cmd", "rud"))
+        getters = {k: get(n) for k, n in names.items()}
+        pick = lambda *keys: tuple(getters[k] for k in keys)
+        self._flow_in = pick("vt", "rho", "alpha", "beta", "alphadot", "betadot")
+        self._local_in = pick("p", "q", "r", "pdot", "qdot", "rdot")
+        self._gyro_in = pick("pi", "qi", "ri")
+        self._log_in = pick("t", "alpha", "beta", "alphadot", "betadot", "p", "q", "r", "phi", "theta", "h")
+        self._fcs_in = pick("elev", "ail_cmd", "ail", "rud_cmd", "rud")
         self._thrust = tuple(get(f"propulsion/engine[{i}]/thrust-lbs") for i in range(len(SIDES)))
         # hub = pivot + aR forward, body axes: the lever arms of the local flow (flow="local")
         self._hub_arm = tuple((PIVOT_FROM_CG_M[s][0] + p.pivot_ratio * p.radius, PIVOT_FROM_CG_M[s][1],

@@ -28,6 +28,7 @@ import math
 import multiprocessing
 import os
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Callable, Iterable
@@ -359,21 +360,19 @@ def resolve_start_method(method: str = "auto") -> str:
         if method not in multiprocessing.get_all_start_methods():
             raise UserError(f"start method '{method}' is not available on this platform")
         return method
-    import threading
-
     from . import BLAS_LIMIT_APPLIED
     if sys.platform.startswith("linux") and threading.active_count() == 1 and BLAS_LIMIT_APPLIED:
         return "fork"
     return "spawn"
 
 
-def _run_local(cases, cfg, runner, workers, record, start_method="auto") -> None:
+def _run_local(cases, cfg, runner, workers, record, start_method="spawn") -> None:
     if workers == 1:
         for speed, control in cases:
             record(run_case(runner, cfg, speed, control))
         return
     with _single_threaded_blas():
-        _run_pool(cases, cfg, runner, workers, record, resolve_start_method(start_method))
+        _run_pool(cases, cfg, runner, workers, record, start_method)
 
 
 def _run_pool(cases, cfg, runner, workers, record, start_method="spawn") -> None:
@@ -497,8 +496,7 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         raise UserError("empty speed list")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise UserError(f"workers must be a positive integer, got {workers!r}")
-    if start_method not in START_METHODS:
-        resolve_start_method(start_method)      # the error names the choices
+    start_method = resolve_start_method(start_method)
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -67,6 +67,8 @@ CASES = [
     ("Dask that does not answer", ["sweep", "--speeds", "41", "--out", "{d}/dask_out", "--dask",
                                    "tcp://127.0.0.1:{port}"], "cannot reach Dask scheduler"),
     ("zero workers", ["sweep", "--speeds", "40", "--out", "{d}/done", "--workers", "0"], "workers"),
+    ("unknown start method", ["sweep", "--speeds", "40", "--out", "{d}/done", "--workers", "2",
+                              "--start-method", "thread"], "invalid choice: 'thread'"),
     ("unknown option value", ["run", SCRIPT, "--set", "flow=sideways"], "'flow' must be one of"),
     ("dt too coarse", ["flutter", "--model", "coupled", "--set", "dt=0.1"], "'dt' must be at most"),
     ("bad control source", ["run", SCRIPT, "--set", "source=5"], "'source' must be 0 (left)"),
