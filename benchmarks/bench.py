@@ -62,7 +62,7 @@ def main() -> None:
         "counter_rotating_step_ratio": counter["coupled_over_bare_step_ratio"],
         "nacelle_arithmetic_us": step["nacelle_arithmetic_us"],
         "property_io_us": step["property_io_us"],
-        "python_floor_ratio": step["python_floor_ratio"],
+        "floor_ratio": step["floor_ratio"],
         "sweep_41_speeds_1_worker_s": t1,
         "sweep_41_speeds_2_workers_s": t2,
         "sweep_speedup_2_workers": t1 / t2,

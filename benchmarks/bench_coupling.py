@@ -4,7 +4,7 @@ Run: ``python benchmarks/bench_coupling.py [--steps N] [--json]``. Both loops
 fly the trimmed whirl12 at 35 m/s (below flutter) with the FCS system loaded;
 "bare" calls ``fdm.run()`` only, "coupled" adds both nacelles (properties,
 hub loads, external reactions, RK4). Prints microseconds per step and the ratio,
-and the floor of a coupled step in CPython (:func:`floor_parts`).
+and the floor of a coupled step (:func:`floor_parts`).
 """
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ import json
 import statistics
 import time
 
-from pyjsb_whirl.coupling import (LBF_PER_N, LBFFT_PER_NM, WhirlCoupling, _magnitude_direction,
-                                  airframe_loads, rotor_gyro_moment)
+from pyjsb_whirl.coupling import WhirlCoupling
+from pyjsb_whirl.kernel import advance_and_outputs
 from pyjsb_whirl.options import RunOptions
 from pyjsb_whirl.params import NacelleParams
 from pyjsb_whirl.run import level_flight, match_density, trim
@@ -49,12 +49,10 @@ def measure(steps: int = 2000, repeat: int = 5, options: RunOptions | None = Non
 
     def coupled(n):
         state = coupling.base_motion()
+        coupling.apply_loads(state)
         for _ in range(n):
-            coupling.apply_loads(state)
             fdm_c.run()
-            state_end = coupling.base_motion()
-            coupling.advance(state, state_end)
-            state = state_end
+            state = coupling.step(state)
 
     b = per_step_us(bare, steps, repeat)
     c = per_step_us(coupled, steps, repeat)
@@ -62,41 +60,33 @@ def measure(steps: int = 2000, repeat: int = 5, options: RunOptions | None = Non
     return {"bare_step_us": b, "coupled_step_us": c, "coupled_over_bare_step_ratio": c / b,
             "bare_steps_per_s": 1e6 / b, "coupled_steps_per_s": 1e6 / c,
             "nacelle_arithmetic_us": kernel, "property_io_us": io,
-            "python_floor_ratio": (b + kernel + io) / b}
+            "floor_ratio": (b + kernel + io) / b}
 
 
 def floor_parts(coupling, n: int) -> tuple[float, float]:
     """What a step cannot do without, in microseconds: the arithmetic and the property traffic.
 
-    Arithmetic: the physics calls of one coupled step: hub coefficients once
-    per distinct rotor; loads, acceleration, eq 23's rotation to body axes,
-    the rotor's gyroscopic moment and RK4 step once per distinct nacelle
-    (twin nacelles are computed once). Property traffic: one call of
-    every getter and setter a coupled step uses. The bare step plus these two
-    is the least a coupled step can cost in CPython, whatever the glue around them.
+    Arithmetic: the kernel call of one coupled step per distinct nacelle
+    (:func:`pyjsb_whirl.kernel.advance_and_outputs`: RK4, hub coefficients,
+    loads, mid-step rates, eq 23, gyroscopic moment; twin nacelles are
+    computed once). Property traffic: one call of every getter and setter a
+    coupled step uses. The bare step plus these two is the least a coupled
+    step can cost with this kernel, whatever the glue around them.
     """
     state = coupling.base_motion()
     dt = coupling.options.dt
-    nacelles = [(coupling.kernels[i], coupling.x[i], state.coef[i], state.base[i])
-                for i in ((0,) if coupling._twins else (0, 1))]
-    rotors = [coupling.kernels[0]] if coupling._same_rotor else list(coupling.kernels)
+    flags = coupling._flags
+    calls = [(coupling.consts[i], state.coef[i], coupling.x[i], state.base[i])
+             for i in ((0,) if coupling._twins else (0, 1))]
 
     def arithmetic():
-        for kern in rotors:
-            kern.coefficients(state.speed, state.rho)
-        for kern, x, c, base in nacelles:
-            fy, fz, _, _, mth, mps = kern.loads(c, x, base)
-            kern.acceleration(c, x, base)
-            force, moment = airframe_loads(x[0], x[1], fy, fz, mth, mps, 5.0)      # eq 23
-            rotor_gyro_moment(kern.params, 0.01, 0.02, 0.03)
-            _magnitude_direction(force, LBF_PER_N)
-            _magnitude_direction(moment, LBFFT_PER_NM)
-            kern.step(c, x, dt, base)
+        for k, c, x, b in calls:
+            advance_and_outputs(k, c, x, b, dt, 35.0, 1.2, b[0], b[1], b[3], b[4], 0.0, 0.0, 0.0, 5.0, *flags)
 
     getters = [*coupling._flow_in, *coupling._thrust]
     if coupling.options.rotor_gyro:
         getters += list(coupling._gyro_in)
-    setters = [s for side in coupling._out for s in side]
+    setters = coupling._out_both
 
     def traffic():
         for g in getters:
@@ -129,7 +119,7 @@ def main() -> None:
         print(json.dumps(res))
     else:
         for k, v in res.items():
-            print(f"{k:32s} {v:10.2f}")
+            print(f"{k:32s} {v:10.2f}" if isinstance(v, float) else f"{k:32s} {v:>10}")
 
 
 if __name__ == "__main__":

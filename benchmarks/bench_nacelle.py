@@ -13,7 +13,7 @@ import statistics
 import timeit
 
 from pyjsb_whirl.aero import hub_coefficients
-from pyjsb_whirl.kernel import NacelleKernel
+from pyjsb_whirl import kernel
 from pyjsb_whirl.nacelle import derivative, step
 from pyjsb_whirl.params import NacelleParams
 
@@ -37,12 +37,12 @@ def main() -> None:
         "derivative_us": median_us(lambda: derivative(p, c, x, base)),
         "rk4_step_us": median_us(lambda: step(p, c, x, 0.0025, base)),
     }
-    k = NacelleKernel(p)
-    ck = k.coefficients(40.0, p.rho)
+    k = kernel.constants(p)
+    ck = kernel.coefficients(k, 40.0, p.rho)
     res.update({
-        "kernel_coefficients_us": median_us(lambda: k.coefficients(40.0, p.rho)),
-        "kernel_acceleration_us": median_us(lambda: k.acceleration(ck, x, base)),
-        "kernel_rk4_step_us": median_us(lambda: k.step(ck, x, 0.0025, base)),
+        "kernel_coefficients_us": median_us(lambda: kernel.coefficients(k, 40.0, p.rho)),
+        "kernel_acceleration_us": median_us(lambda: kernel.acceleration(k, ck, x, base)),
+        "kernel_rk4_step_us": median_us(lambda: kernel.step(k, ck, x, 0.0025, base)),
     })
     res["rk4_step_reference_over_kernel"] = res["rk4_step_us"] / res["kernel_rk4_step_us"]
     if args.json:

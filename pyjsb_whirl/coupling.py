@@ -42,10 +42,9 @@ from pathlib import Path
 import jsbsim
 import numpy as np
 
-from . import nacelle
+from . import kernel, nacelle
 from .aero import hub_coefficients
 from .errors import UserError
-from .kernel import NacelleKernel
 from .options import RunOptions
 from .params import NacelleParams
 from .paths import ROOT
@@ -84,32 +83,17 @@ def airframe_loads(theta: float, psi: float, fy: float, fz_up: float, m_theta: f
 
     The hub force [T0, F_y, F_z] (eq 19) and the pivot moment [0, M_theta, M_psi]
     (eq 20) are rotated by the nacelle angles (eq 23, :func:`rotation_matrix`,
-    written out here: this runs every step). The engine's thruster already
-    applies T0 along body x, so T0 x is subtracted; with ``thrust_tilt`` False
-    the thrust is left out altogether. The moment of the force about the CG
-    (r x F, eq 24) is added by JSBSim from the force's location.
+    written out in :func:`pyjsb_whirl.kernel.airframe_loads`, which the run
+    uses). The engine's thruster already applies T0 along body x, so T0 x is
+    subtracted; with ``thrust_tilt`` False the thrust is left out altogether.
+    The moment of the force about the CG (r x F, eq 24) is added by JSBSim
+    from the force's location. The rotor's gyroscopic moment from the
+    airframe's rotation, -omega x h with h = -sense I_x Omega x_body (sense +1,
+    the paper's, has the angular momentum aft), is added by
+    :func:`pyjsb_whirl.kernel.outputs`.
     """
-    ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
-    t0 = thrust if thrust_tilt else 0.0
-    fz = -fz_up
-    force = [cp * ct * t0 - sp * fy + cp * st * fz - t0,
-             sp * ct * t0 + cp * fy + sp * st * fz,
-             -st * t0 + ct * fz]
-    moment = [-sp * m_theta + cp * st * m_psi,
-              cp * m_theta + sp * st * m_psi,
-              ct * m_psi]
-    return force, moment
-
-
-def rotor_gyro_moment(p: NacelleParams, p_rate: float, q_rate: float, r_rate: float) -> tuple:
-    """Gyroscopic moment of a spinning rotor on the airframe, body axes, N m.
-
-    M = -omega x h, h = h_x x_body. Sense +1 (the paper's) has the angular
-    momentum aft, h_x = -I_x Omega, so M = I_x Omega (0, r, -q); sense -1 the
-    opposite.
-    """
-    hx = -p.sense * p.i_x * p.omega
-    return 0.0, -r_rate * hx, q_rate * hx
+    f = kernel.airframe_loads(theta, psi, fy, fz_up, m_theta, m_psi, thrust if thrust_tilt else 0.0)
+    return list(f[:3]), list(f[3:])
 
 
 def flow_angles_paper(alpha: float, beta_jsbsim: float) -> tuple[float, float]:
@@ -177,11 +161,12 @@ def _check_xml(path: Path) -> ET.Element:
 
 
 class StepState:
-    """The airframe seen by the nacelles at one instant (the output of :meth:`WhirlCoupling.base_motion`).
+    """The airframe seen by the nacelles at one instant.
 
     ``base[i]`` is nacelle i's base motion (alpha, alpha', alpha'', beta,
-    beta', beta''), paper sense; ``coef[i]`` its :class:`StepCoefficients`;
-    ``rates`` the body rates p, q, r (rad/s) for the rotor gyroscopic moment.
+    beta', beta''), paper sense; ``coef[i]`` its load derivatives
+    (:func:`pyjsb_whirl.kernel.coefficients`); ``rates`` the body rates
+    p, q, r (rad/s) for the rotor gyroscopic moment (zeros without it).
     """
 
     __slots__ = ("speed", "rho", "base", "coef", "rates")
@@ -202,20 +187,23 @@ class WhirlCoupling:
         Left nacelle (and right, mirrored for counter-rotation).
     options : RunOptions
 
-    The per-step arithmetic is :class:`pyjsb_whirl.kernel.NacelleKernel`
-    (eqs 5-14 in scalars, checked against ``nacelle.py``); index 0 is the
-    left nacelle, 1 the right, as in :data:`SIDES`.
+    The per-step arithmetic is :mod:`pyjsb_whirl.kernel` (eqs 5-14 and 23 in
+    scalars, checked against ``nacelle.py``); index 0 is the left nacelle,
+    1 the right, as in :data:`SIDES`. Use: :meth:`base_motion`,
+    :meth:`apply_loads` before the first ``fdm.run()``, then :meth:`step`
+    after each.
     """
 
     def __init__(self, fdm, params: NacelleParams, options: RunOptions):
         self.options = options
         right = params.replace(sense=-params.sense) if options.rotation == "counter" else params
         self.params = (params, right)
-        self.kernels = (NacelleKernel(params), NacelleKernel(right))
+        self.consts = (kernel.constants(params), kernel.constants(right))
         self.x = [(0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)]
-        self._same_rotor = right.replace(sense=params.sense) == params   # same hub coefficients
         # both nacelles see the same flow and turn the same way: their states stay identical
         self._twins = right == params and options.flow == "aircraft"
+        self._flags = (options.load_path == "mount", bool(options.thrust_tilt), bool(options.rotor_gyro),
+                       LBF_PER_N, LBFFT_PER_NM)
         pm = fdm.get_property_manager()
         get = lambda name: pm.get_node(name, True).get_double_value
         names = {
@@ -242,8 +230,8 @@ class WhirlCoupling:
         # hub = pivot + aR forward, body axes: the lever arms of the local flow (flow="local")
         self._hub_arm = tuple((PIVOT_FROM_CG_M[s][0] + p.pivot_ratio * p.radius, PIVOT_FROM_CG_M[s][1],
                                PIVOT_FROM_CG_M[s][2]) for s, p in zip(SIDES, self.params))
-        # setters, in this order: whirl/<side>/ theta, psi, their rates, hub loads (SI);
-        # then the hub force (magnitude lbf, x, y, z) and pivot moment (lbf ft, l, m, n)
+        # setters, in the order of kernel.outputs: whirl/<side>/ theta, psi, their rates, hub
+        # loads (SI); then the hub force (magnitude lbf, x, y, z) and pivot moment (lbf ft, l, m, n)
         self._out = []
         for s in SIDES:
             names = [f"whirl/{s}/{q}" for q in ("theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec",
@@ -251,91 +239,87 @@ class WhirlCoupling:
             names += [f"external_reactions/hub-{s}/{a}" for a in ("magnitude", "x", "y", "z")]
             names += [f"external_reactions/pivot-{s}/{a}" for a in ("magnitude-lbsft", "l", "m", "n")]
             self._out.append(tuple(pm.get_node(n, True).set_double_value for n in names))
+        self._out_both = self._out[0] + self._out[1]
         self.loads = [(0.0,) * 7, (0.0,) * 7]   # F_y, F_z, M_y, M_z, M_theta, M_psi, T0 per nacelle
 
     # ---- airframe state -------------------------------------------------
-    def base_motion(self) -> StepState:
-        """Base motion (paper convention) of each nacelle from the JSBSim state at t."""
+    def _read(self):
+        """Airspeed (m/s), density (kg/m^3), each nacelle's (alpha, alpha', beta, beta') and p, q, r.
+
+        Paper sense (beta = -beta_JSBSim); the rates are JSBSim's, one step late.
+        """
         vt, rho, alpha, beta, aldot, bedot = self._flow_in
         speed = vt() * M_PER_FT
         al, be = flow_angles_paper(alpha(), beta())
-        aldot, bedot = aldot(), -bedot()
+        ald, bed = aldot(), -bedot()
         if self.options.flow == "local" and speed > 1.0:
             # omega x r at the hub, linearised: d(alpha) = (p y - q x)/V,
             # d(beta_JSBSim) = (r x - p z)/V  (body axes, z down)
             p, q, r, pd, qd, rd = (g() for g in self._local_in)
-            base = [(al + (p * ry - q * rx) / speed, aldot + (pd * ry - qd * rx) / speed, 0.0,
-                     be - (r * rx - p * rz) / speed, bedot - (rd * rx - pd * rz) / speed, 0.0)
+            flow = [(al + (p * ry - q * rx) / speed, ald + (pd * ry - qd * rx) / speed,
+                     be - (r * rx - p * rz) / speed, bed - (rd * rx - pd * rz) / speed)
                     for rx, ry, rz in self._hub_arm]
         else:
-            b = (al, aldot, 0.0, be, bedot, 0.0)    # rates one step late, see advance()
-            base = [b, b]
-        rho = rho() * KGM3_PER_SLUGFT3
-        # the hub coefficients do not depend on the rotation sense: one set per distinct rotor
-        c_left = self.kernels[0].coefficients(speed, rho)
-        c_right = c_left if self._same_rotor else self.kernels[1].coefficients(speed, rho)
+            flow = [(al, ald, be, bed)] * 2
         if self.options.rotor_gyro:
             p, q, r = self._gyro_in
             rates = (p(), q(), r())
         else:
-            rates = None
-        return StepState(speed, rho, base, (c_left, c_right), rates)
+            rates = (0.0, 0.0, 0.0)
+        return speed, rho() * KGM3_PER_SLUGFT3, flow, rates
+
+    def base_motion(self) -> StepState:
+        """The airframe state at the current instant, with alpha'' = beta'' = 0 (for the start)."""
+        speed, rho, flow, rates = self._read()
+        base = [(a, ad, 0.0, b, bd, 0.0) for a, ad, b, bd in flow]
+        coef = [kernel.coefficients(k, speed, rho) for k in self.consts]
+        return StepState(speed, rho, base, coef, rates)
 
     # ---- loads ----------------------------------------------------------
     def apply_loads(self, state: StepState) -> None:
         """Compute hub loads at the current nacelle states, write properties and reactions."""
-        opt = self.options
-        h = 0.5 * opt.dt
-        values = thrust = None
+        dt = self.options.dt
+        p, q, r = state.rates
         for i in range(len(SIDES)):
-            x, b = self.x[i], state.base[i]
-            t_i = self._thrust[i]() * N_PER_LBF
-            if i and self._twins and t_i == thrust and x == self.x[0] and b == state.base[0]:
-                self.loads[1] = self.loads[0]     # identical input, identical result: the left's values
-            else:
-                c, kern = state.coef[i], self.kernels[i]
-                th, ps, thd, psd = x
-                fy, fz, my, mz, mth, mps = kern.loads(c, x, b)
-                thdd, psdd = kern.acceleration(c, x, b)
-                if opt.load_path == "mount":
-                    p = kern.params
-                    mth = p.k_theta * th + p.c_theta * thd
-                    mps = p.k_psi * ps + p.c_psi * psd
-                thrust = t_i
-                force, moment = airframe_loads(th, ps, fy, fz, mth, mps, thrust, opt.thrust_tilt)
-                if state.rates is not None:
-                    g0, g1, g2 = rotor_gyro_moment(kern.params, *state.rates)
-                    moment = (moment[0] + g0, moment[1] + g1, moment[2] + g2)
-                self.loads[i] = (fy, fz, my, mz, mth, mps, thrust)
-                # the FCS holds its output over the step: give it the rates at mid-step
-                values = (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz,
-                          *_magnitude_direction(force, LBF_PER_N),
-                          *_magnitude_direction(moment, LBFFT_PER_NM))
-            for setter, v in zip(self._out[i], values):
+            thrust = self._thrust[i]() * N_PER_LBF
+            o = kernel.outputs(self.consts[i], state.coef[i], self.x[i], state.base[i], dt, p, q, r,
+                               thrust, *self._flags)
+            self.loads[i] = o[:7]
+            for setter, v in zip(self._out[i], o[7:]):
                 setter(v)
 
-    def advance(self, state: StepState, state_end: StepState) -> None:
-        """RK4 step of both nacelles from ``state`` (time t) to ``state_end`` (t + dt).
+    def step(self, state: StepState) -> StepState:
+        """After ``fdm.run()``: advance both nacelles from ``state`` (time t) to t + dt, write the loads there.
 
         The base motion over the step is the quadratic through the flow angle
         at both ends with the slope at t, which is the rate JSBSim reports at
         t + dt (its rates lag one step); its second derivative is the alpha''
-        (beta'') of eqs 5-10. The quadratic's slope at t + dt replaces the
-        reported rate in ``state_end``, for the loads written at t + dt. The
-        hub coefficients are those of time t.
+        (beta'') of eqs 5-10, its end slope the rate at t + dt
+        (:func:`pyjsb_whirl.kernel.advance`). The hub coefficients over the
+        step are those of time t. Returns the state at t + dt.
         """
+        speed, rho, flow, (p, q, r) = self._read()
         dt = self.options.dt
-        twins = self._twins and self.x[1] == self.x[0] and state.base[1] == state.base[0]
-        for i in range(len(SIDES)):
-            a0, _, _, b0, _, _ = state.base[i]
-            a1, ad0, _, b1, bd0, _ = state_end.base[i]
-            add = 2.0 * (a1 - a0 - ad0 * dt) / (dt * dt)
-            bdd = 2.0 * (b1 - b0 - bd0 * dt) / (dt * dt)
-            state_end.base[i] = (a1, ad0 + add * dt, add, b1, bd0 + bdd * dt, bdd)
-            if i and twins:
-                self.x[1] = self.x[0]             # already advanced: identical input, identical result
-                continue
-            self.x[i] = self.kernels[i].step(state.coef[i], self.x[i], dt, (a0, ad0, add, b0, bd0, bdd))
+        t0, t1 = self._thrust[0]() * N_PER_LBF, self._thrust[1]() * N_PER_LBF
+        twins = self._twins and t0 == t1 and self.x[1] == self.x[0] and state.base[1] == state.base[0]
+        res = kernel.advance_and_outputs(self.consts[0], state.coef[0], self.x[0], state.base[0], dt,
+                                         speed, rho, *flow[0], p, q, r, t0, *self._flags)
+        self.x[0], self.loads[0] = res[0:4], res[19:26]
+        if twins:        # identical input, identical result: the left's values on both sides
+            self.x[1], self.loads[1] = self.x[0], self.loads[0]
+            for setter, v in zip(self._out_both, res[26:42] * 2):
+                setter(v)
+            base = [res[4:10]] * 2
+            coef = [res[10:19]] * 2
+        else:
+            res1 = kernel.advance_and_outputs(self.consts[1], state.coef[1], self.x[1], state.base[1], dt,
+                                              speed, rho, *flow[1], p, q, r, t1, *self._flags)
+            self.x[1], self.loads[1] = res1[0:4], res1[19:26]
+            for setter, v in zip(self._out_both, res[26:42] + res1[26:42]):
+                setter(v)
+            base = [res[4:10], res1[4:10]]
+            coef = [res[10:19], res1[10:19]]
+        return StepState(speed, rho, base, coef, (p, q, r))
 
     def equilibrate(self, state: StepState) -> None:
         """Put each nacelle at its static equilibrium for the current flow angles."""
@@ -360,15 +344,3 @@ class WhirlCoupling:
         elev, ail_cmd, ail, rud_cmd, rud = (g() for g in self._fcs_in)
         row += [elev, math.degrees(ail_cmd), math.degrees(ail), math.degrees(rud_cmd), math.degrees(rud)]
         return row
-
-
-def _magnitude_direction(vec, unit: float) -> tuple[float, float, float, float]:
-    """An external reaction as magnitude (``|vec|`` times ``unit``) and unit direction.
-
-    JSBSim does not normalise directions set at run time; a unit vector keeps
-    the magnitude property meaningful. A zero vector gets direction x.
-    """
-    norm = math.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])
-    if norm == 0.0:
-        return 0.0, 1.0, 0.0, 0.0
-    return norm * unit, vec[0] / norm, vec[1] / norm, vec[2] / norm

@@ -142,8 +142,8 @@ def _loop(fdm, coupling: WhirlCoupling, options: RunOptions, n_steps: int, doubl
     n = 0
     diverged, reason = False, "completed"
     state = coupling.base_motion()
+    coupling.apply_loads(state)
     for k in range(n_steps + 1):
-        coupling.apply_loads(state)
         row = coupling.log_row(state)
         if not math.isfinite(math.fsum(row)):          # any NaN or inf makes the sum non-finite
             diverged, reason = True, "non-finite state"
@@ -164,9 +164,7 @@ def _loop(fdm, coupling: WhirlCoupling, options: RunOptions, n_steps: int, doubl
         if not fdm.run():
             reason = "JSBSim stopped the run"
             break
-        state_end = coupling.base_motion()
-        coupling.advance(state, state_end)
-        state = state_end
+        state = coupling.step(state)        # nacelles to the new time, their loads written
     return rows[:n], diverged, reason
 
 
