@@ -6,7 +6,7 @@ Run: ``python benchmarks/bench.py [--json]``. Measures
   of the same aircraft, co- and counter-rotating, and the least a coupled
   step can cost in CPython (see ``bench_coupling.py``);
 * the wall time of a 41-speed open-loop sweep with 1 worker (in this process)
-  and 2 worker processes, and how those start;
+  and 2 worker processes (started as "auto" picks, and spawned);
 * the runs the boundary search needs to reach 0.05 m/s, open and closed loop;
 * the peak memory of the process running a 41-speed sweep case after case,
   after 5 cases and after 41 (flat: no log is kept once its case is written).
@@ -35,11 +35,12 @@ def rss_recording_runner(cfg, speed):
     return out
 
 
-def timed_sweep(workers: int, runner=None) -> float:
+def timed_sweep(workers: int, runner=None, start_method: str = "auto") -> float:
     cfg = build_config()
     with tempfile.TemporaryDirectory() as d:
         t = time.perf_counter()
-        sweep(cfg, SPEEDS, ("off",), d, workers=workers, progress=False, case_runner=runner)
+        sweep(cfg, SPEEDS, ("off",), d, workers=workers, progress=False, case_runner=runner,
+              start_method=start_method)
         return time.perf_counter() - t
 
 
@@ -49,10 +50,11 @@ def main() -> None:
     args = ap.parse_args()
     import bench_coupling                         # same folder
 
-    step = bench_coupling.measure(steps=2000, repeat=5)
-    counter = bench_coupling.measure(steps=2000, repeat=5, options=RunOptions(rotation="counter"))
+    step = bench_coupling.measure()
+    counter = bench_coupling.measure(options=RunOptions(rotation="counter"))
     t1 = timed_sweep(1, rss_recording_runner)
     t2 = timed_sweep(2)
+    t2_spawn = timed_sweep(2, start_method="spawn")
     runs = {c: coupled_boundary(build_config(control=c), tol=0.05, report_run=False)["simulations"]
             for c in ("off", "on")}
     res = {
@@ -67,6 +69,7 @@ def main() -> None:
         "sweep_41_speeds_2_workers_s": t2,
         "sweep_speedup_2_workers": t1 / t2,
         "sweep_start_method": resolve_start_method(),
+        "sweep_speedup_2_spawned_workers": t1 / t2_spawn,
         "boundary_search_runs": runs["off"],
         "boundary_search_runs_closed_loop": runs["on"],
         "peak_rss_after_5_cases_mib": _RSS[4],

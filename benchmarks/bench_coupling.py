@@ -28,43 +28,50 @@ def trimmed(options: RunOptions):
     return fdm, coupling
 
 
-def per_step_us(loop, steps: int, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        loop(steps)
-        times.append((time.perf_counter() - t) / steps * 1e6)
-    return statistics.median(times)
+def _us_per_call(loop, n: int) -> float:
+    t = time.perf_counter()
+    loop(n)
+    return (time.perf_counter() - t) / n * 1e6
 
 
-def measure(steps: int = 2000, repeat: int = 5, options: RunOptions | None = None) -> dict:
-    """Median microseconds per step, bare and coupled, and their ratio."""
+def measure(steps: int = 2000, repeat: int = 9, options: RunOptions | None = None) -> dict:
+    """Microseconds per step, bare and coupled, their ratio, and the floor of a coupled step.
+
+    The four loops take turns, ``repeat`` rounds of ``steps`` each, and every
+    ratio is formed within a round before the median is taken, so that a
+    slow spell of the machine does not fall on one loop only.
+    """
     options = options or RunOptions()
     fdm_b, _ = trimmed(options)
     fdm_c, coupling = trimmed(options)
+    state = coupling.base_motion()
+    coupling.apply_loads(state)
 
     def bare(n):
         for _ in range(n):
             fdm_b.run()
 
     def coupled(n):
-        state = coupling.base_motion()
-        coupling.apply_loads(state)
+        nonlocal state
         for _ in range(n):
             fdm_c.run()
             state = coupling.step(state)
 
-    b = per_step_us(bare, steps, repeat)
-    c = per_step_us(coupled, steps, repeat)
-    kernel, io = floor_parts(coupling, steps * repeat)
-    return {"bare_step_us": b, "coupled_step_us": c, "coupled_over_bare_step_ratio": c / b,
+    arithmetic, traffic = floor_loops(coupling, state)
+    rounds = []
+    for _ in range(repeat):
+        b, c = _us_per_call(bare, steps), _us_per_call(coupled, steps)
+        k, io = _us_per_call(arithmetic, steps), _us_per_call(traffic, steps)
+        coupling.apply_loads(state)          # the zeros the traffic loop wrote are not the loads
+        rounds.append((b, c, c / b, k, io, (b + k + io) / b))
+    b, c, ratio, k, io, floor = (statistics.median(col) for col in zip(*rounds))
+    return {"bare_step_us": b, "coupled_step_us": c, "coupled_over_bare_step_ratio": ratio,
             "bare_steps_per_s": 1e6 / b, "coupled_steps_per_s": 1e6 / c,
-            "nacelle_arithmetic_us": kernel, "property_io_us": io,
-            "floor_ratio": (b + kernel + io) / b}
+            "nacelle_arithmetic_us": k, "property_io_us": io, "floor_ratio": floor}
 
 
-def floor_parts(coupling, n: int) -> tuple[float, float]:
-    """What a step cannot do without, in microseconds: the arithmetic and the property traffic.
+def floor_loops(coupling, state):
+    """What a step cannot do without: loops of the arithmetic and of the property traffic.
 
     Arithmetic: the kernel call of one coupled step per distinct nacelle
     (:func:`pyjsb_whirl.kernel.advance_and_outputs`: RK4, hub coefficients,
@@ -73,43 +80,35 @@ def floor_parts(coupling, n: int) -> tuple[float, float]:
     coupled step uses. The bare step plus these two is the least a coupled
     step can cost with this kernel, whatever the glue around them.
     """
-    state = coupling.base_motion()
     dt = coupling.options.dt
     flags = coupling._flags
     calls = [(coupling.consts[i], state.coef[i], coupling.x[i], state.base[i])
              for i in ((0,) if coupling._twins else (0, 1))]
-
-    def arithmetic():
-        for k, c, x, b in calls:
-            advance_and_outputs(k, c, x, b, dt, 35.0, 1.2, b[0], b[1], b[3], b[4], 0.0, 0.0, 0.0, 5.0, *flags)
-
     getters = [*coupling._flow_in, *coupling._thrust]
     if coupling.options.rotor_gyro:
         getters += list(coupling._gyro_in)
     setters = coupling._out_both
 
-    def traffic():
-        for g in getters:
-            g()
-        for s in setters:
-            s(0.0)
+    def arithmetic(n):
+        for _ in range(n):
+            for k, c, x, b in calls:
+                advance_and_outputs(k, c, x, b, dt, 35.0, 1.2, b[0], b[1], b[3], b[4], 0.0, 0.0, 0.0, 5.0,
+                                    *flags)
 
-    t = time.perf_counter()
-    for _ in range(n):
-        arithmetic()
-    t_kernel = (time.perf_counter() - t) / n * 1e6
-    t = time.perf_counter()
-    for _ in range(n):
-        traffic()
-    t_io = (time.perf_counter() - t) / n * 1e6
-    coupling.apply_loads(state)          # the zeros written above are not the loads
-    return t_kernel, t_io
+    def traffic(n):
+        for _ in range(n):
+            for g in getters:
+                g()
+            for s in setters:
+                s(0.0)
+
+    return arithmetic, traffic
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=2000)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=9)
     ap.add_argument("--rotation", choices=("co", "counter"), default="co",
                     help="counter: the two nacelles differ and are integrated separately")
     ap.add_argument("--json", action="store_true")
