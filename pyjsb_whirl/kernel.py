@@ -10,8 +10,9 @@ function here against it (to rounding).
 
 One coupled step is one call of :func:`advance_and_outputs` per distinct
 nacelle. (Compiled by numba, the same functions made the coupled step 1.8
-times the bare JSBSim step instead of 2.8, but an 82-case sweep only 4 %
-faster, and every process paid about 0.5 s to import numba: not adopted.)
+times the bare JSBSim step instead of about 2.6, but an 82-case sweep only
+4 % faster, and every process paid about 0.5 s to import numba: not adopted;
+see README, Benchmarks.)
 
 The reduction (sense +1, m0 = N_b/2 K_a R, w = Omega, a = pivot ratio):
 substituting eqs 11-14 into the pivot moments M_theta = -M_y + aR F_z,
@@ -83,8 +84,10 @@ def loads(k, c, x, b):
 def _accel(k, k1, k2, d, th, ps, thd, psd, al, ald, aldd, be, bed, bedd):
     s, inv_in, hh, k_th, k_ps, c_th, c_ps = k[:7]
     the, pse, thde, psde = th + al, s * (ps + be), thd + ald, s * (psd + bed)    # eqs 7-10
-    thdd = (hh * psde - c_th * thd - k_th * th + k1 * the - k2 * pse - d * thde) * inv_in - aldd   # eqs 5, 7
-    psdd = (s * (-hh * thde + k2 * the + k1 * pse - d * psde) - c_ps * psd - k_ps * ps) * inv_in - bedd  # 6, 8
+    thdd = (hh * psde - c_th * thd - k_th * th
+            + k1 * the - k2 * pse - d * thde) * inv_in - aldd                      # eqs 5, 7
+    psdd = (s * (-hh * thde + k2 * the + k1 * pse - d * psde)
+            - c_ps * psd - k_ps * ps) * inv_in - bedd                               # eqs 6, 8
     return thdd, psdd
 
 
