@@ -2,9 +2,11 @@
 import json
 import multiprocessing
 import os
+import signal
 import socket
 import sys
 import threading
+import time
 
 import pandas as pd
 import pytest
@@ -43,6 +45,16 @@ def exit_at_38(cfg, speed):
     if speed == 38.0:
         os._exit(3)           # the worker process dies
     return fake_summary(cfg, speed)
+
+
+def killed_mid_run_at_38(cfg, speed):
+    """The real case; at 38 m/s the worker is killed (SIGKILL) while its JSBSim run is under way."""
+    from pyjsb_whirl.experiment import run_summary
+    if speed == 38.0:
+        threading.Timer(0.03, os.kill, (os.getpid(), signal.SIGKILL)).start()
+        run_summary(cfg, speed)
+        time.sleep(5)         # not reached: the run takes longer than 0.03 s
+    return run_summary(cfg, speed)
 
 
 def must_not_run(cfg, speed):
@@ -296,6 +308,22 @@ def test_bad_start_method(tmp_path, cfg):
     with pytest.raises(UserError, match="unknown start method 'thread'"):
         sw.sweep(cfg, SPEEDS, ["off"], tmp_path, workers=2, progress=False, case_runner=fake_summary,
                  start_method="thread")
+
+
+def test_worker_killed_mid_run_loses_only_its_case(reference, cfg, tmp_path):
+    """SIGKILL during a real run: that case is reported lost, the others match the undisturbed sweep."""
+    if not hasattr(signal, "SIGKILL"):
+        pytest.skip("no SIGKILL here")
+    _, data = reference
+    df = sw.sweep(cfg, SPEEDS, ["off"], tmp_path, workers=2, progress=False, case_runner=killed_mid_run_at_38)
+    assert df.status.tolist() == ["ok", sw.LOST_STATUS, "ok"]
+    lines = (tmp_path / "sweep.csv").read_text().splitlines(True)
+    expected = [line for line in data.decode().splitlines(True) if ",off," in line and not line.startswith("38,")]
+    assert [line for line in lines[1:] if not line.startswith("38,")] == expected
+    df = sw.sweep(cfg, SPEEDS, ["off"], tmp_path, workers=2, progress=False)      # the rerun
+    assert df.attrs["sweep"]["n_done"] == 1 and (df.status == "ok").all()
+    assert (tmp_path / "sweep.csv").read_text().splitlines(True)[1:] == [
+        line for line in data.decode().splitlines(True) if ",off," in line]
 
 
 # ---------------------------------------------------------------- Dask
