@@ -257,7 +257,7 @@ def test_dead_worker_is_reported_and_the_others_complete(tmp_path, cfg):
     assert df.attrs["sweep"]["n_done"] == 2 and (df.status == "ok").all()
 
 
-@pytest.mark.parametrize("method", ["spawn", "fork"])
+@pytest.mark.parametrize("method", ["spawn", "fork", "forkserver"])
 def test_start_methods_give_the_same_file(reference, cfg, tmp_path, method):
     if method not in multiprocessing.get_all_start_methods():
         pytest.skip(f"no {method} here")
