@@ -14,7 +14,6 @@ Run: ``python benchmarks/bench.py [--json]``. Measures
 from __future__ import annotations
 
 import argparse
-import json
 import resource
 import tempfile
 import time
@@ -23,6 +22,7 @@ from pyjsb_whirl.config import build_config
 from pyjsb_whirl.experiment import coupled_boundary, run_summary
 from pyjsb_whirl.options import RunOptions
 from pyjsb_whirl.sweep import resolve_start_method, sweep
+from report import emit                        # same folder
 
 SPEEDS = [30.0 + 0.5 * i for i in range(41)]      # 30 ... 50 m/s
 _RSS: list[float] = []
@@ -75,11 +75,7 @@ def main() -> None:
         "peak_rss_after_5_cases_mib": _RSS[4],
         "peak_rss_after_41_cases_mib": _RSS[-1],
     }
-    if args.json:
-        print(json.dumps(res))
-    else:
-        for k, v in res.items():
-            print(f"{k:36s} {v:10.2f}" if isinstance(v, float) else f"{k:36s} {v:>10}")
+    emit(res, args.json)
 
 
 if __name__ == "__main__":

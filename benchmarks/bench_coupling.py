@@ -9,7 +9,6 @@ and the floor of a coupled step (:func:`floor_parts`).
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import time
 
@@ -18,6 +17,7 @@ from pyjsb_whirl.kernel import advance_and_outputs
 from pyjsb_whirl.options import RunOptions
 from pyjsb_whirl.params import NacelleParams
 from pyjsb_whirl.run import level_flight, match_density, trim
+from report import emit                        # same folder
 
 
 def trimmed(options: RunOptions):
@@ -114,11 +114,7 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     res = measure(args.steps, args.repeat, RunOptions(rotation=args.rotation))
-    if args.json:
-        print(json.dumps(res))
-    else:
-        for k, v in res.items():
-            print(f"{k:32s} {v:10.2f}" if isinstance(v, float) else f"{k:32s} {v:>10}")
+    emit(res, args.json)
 
 
 if __name__ == "__main__":

@@ -8,14 +8,14 @@ equations as printed), "kernel" the scalar ``kernel.py`` the coupled run uses.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import timeit
 
-from pyjsb_whirl.aero import hub_coefficients
 from pyjsb_whirl import kernel
+from pyjsb_whirl.aero import hub_coefficients
 from pyjsb_whirl.nacelle import derivative, step
 from pyjsb_whirl.params import NacelleParams
+from report import emit                        # same folder
 
 
 def median_us(fn, number: int = 2000, repeat: int = 25) -> float:
@@ -45,11 +45,7 @@ def main() -> None:
         "kernel_rk4_step_us": median_us(lambda: kernel.step(k, ck, x, 0.0025, base)),
     })
     res["rk4_step_reference_over_kernel"] = res["rk4_step_us"] / res["kernel_rk4_step_us"]
-    if args.json:
-        print(json.dumps(res))
-    else:
-        for k, v in res.items():
-            print(f"{k:32s} {v:8.2f}")
+    emit(res, args.json)
 
 
 if __name__ == "__main__":
