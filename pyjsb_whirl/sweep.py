@@ -33,6 +33,7 @@ import time
 from pathlib import Path
 from typing import Callable, Iterable
 
+from . import BLAS_LIMIT_APPLIED, BLAS_THREAD_VARS
 from .config import Config
 from .errors import UserError
 from .run import TRIM_SPEED_RANGE_MPS
@@ -51,7 +52,6 @@ DONE_STATUSES = ("ok", "diverged")     # rows a rerun keeps; "error: ..." and "l
 LOST_STATUS = "lost: worker died"
 FLOAT_FORMAT = "%.10g"
 DASK_TIMEOUT_S = 5.0
-BLAS_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 # ---------------------------------------------------------------- speeds
@@ -360,7 +360,6 @@ def resolve_start_method(method: str = "auto") -> str:
         if method not in multiprocessing.get_all_start_methods():
             raise UserError(f"start method '{method}' is not available on this platform")
         return method
-    from . import BLAS_LIMIT_APPLIED
     if sys.platform.startswith("linux") and threading.active_count() == 1 and BLAS_LIMIT_APPLIED:
         return "fork"
     return "spawn"
