@@ -13,7 +13,7 @@ import statistics
 import time
 
 from pyjsb_whirl.coupling import WhirlCoupling
-from pyjsb_whirl.kernel import advance_and_outputs
+from pyjsb_whirl.kernel import advance_and_outputs, coefficients
 from pyjsb_whirl.options import RunOptions
 from pyjsb_whirl.params import NacelleParams
 from pyjsb_whirl.run import level_flight, match_density, trim
@@ -73,10 +73,10 @@ def measure(steps: int = 2000, repeat: int = 9, options: RunOptions | None = Non
 def floor_loops(coupling, state):
     """What a step cannot do without: loops of the arithmetic and of the property traffic.
 
-    Arithmetic: the kernel call of one coupled step per distinct nacelle
-    (:func:`pyjsb_whirl.kernel.advance_and_outputs`: RK4, hub coefficients,
-    loads, mid-step rates, eq 23, gyroscopic moment; twin nacelles are
-    computed once). Property traffic: one call of every getter and setter a
+    Arithmetic: the kernel calls of one coupled step: hub coefficients per
+    distinct rotor, :func:`pyjsb_whirl.kernel.advance_and_outputs` (RK4,
+    loads, mid-step rates, eq 23, gyroscopic moment) per distinct nacelle
+    (twin nacelles are computed once). Property traffic: one call of every getter and setter a
     coupled step uses. The bare step plus these two is the least a coupled
     step can cost with this kernel, whatever the glue around them.
     """
@@ -84,6 +84,7 @@ def floor_loops(coupling, state):
     flags = coupling._flags
     calls = [(coupling.consts[i], state.coef[i], coupling.x[i], state.base[i])
              for i in ((0,) if coupling._twins else (0, 1))]
+    rotors = coupling.consts[:1] if coupling._same_rotor else coupling.consts
     getters = [*coupling._flow_in, *coupling._thrust]
     if coupling.options.rotor_gyro:
         getters += list(coupling._gyro_in)
@@ -91,9 +92,10 @@ def floor_loops(coupling, state):
 
     def arithmetic(n):
         for _ in range(n):
+            for k in rotors:
+                coefficients(k, 35.0, 1.2)
             for k, c, x, b in calls:
-                advance_and_outputs(k, c, x, b, dt, 35.0, 1.2, b[0], b[1], b[3], b[4], 0.0, 0.0, 0.0, 5.0,
-                                    *flags)
+                advance_and_outputs(k, c, x, b, dt, c, b[0], b[1], b[3], b[4], 0.0, 0.0, 0.0, 5.0, *flags)
 
     def traffic(n):
         for _ in range(n):

@@ -200,6 +200,8 @@ class WhirlCoupling:
         self.params = (params, right)
         self.consts = (kernel.constants(params), kernel.constants(right))
         self.x = [(0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)]
+        # the hub coefficients do not depend on the rotation sense: one set per distinct rotor
+        self._same_rotor = right.replace(sense=params.sense) == params
         # both nacelles see the same flow and turn the same way: their states stay identical
         self._twins = right == params and options.flow == "aircraft"
         self._flags = (options.load_path == "mount", bool(options.thrust_tilt), bool(options.rotor_gyro),
@@ -272,7 +274,8 @@ class WhirlCoupling:
         """The airframe state at the current instant, with alpha'' = beta'' = 0 (for the start)."""
         speed, rho, flow, rates = self._read()
         base = [(a, ad, 0.0, b, bd, 0.0) for a, ad, b, bd in flow]
-        coef = [kernel.coefficients(k, speed, rho) for k in self.consts]
+        c0 = kernel.coefficients(self.consts[0], speed, rho)
+        coef = [c0, c0 if self._same_rotor else kernel.coefficients(self.consts[1], speed, rho)]
         return StepState(speed, rho, base, coef, rates)
 
     # ---- loads ----------------------------------------------------------
@@ -302,23 +305,25 @@ class WhirlCoupling:
         dt = self.options.dt
         t0, t1 = self._thrust[0]() * N_PER_LBF, self._thrust[1]() * N_PER_LBF
         twins = self._twins and t0 == t1 and self.x[1] == self.x[0] and state.base[1] == state.base[0]
-        res = kernel.advance_and_outputs(self.consts[0], state.coef[0], self.x[0], state.base[0], dt,
-                                         speed, rho, *flow[0], p, q, r, t0, *self._flags)
-        self.x[0], self.loads[0] = res[0:4], res[19:26]
+        c0 = kernel.coefficients(self.consts[0], speed, rho)
+        res = kernel.advance_and_outputs(self.consts[0], state.coef[0], self.x[0], state.base[0], dt, c0,
+                                         *flow[0], p, q, r, t0, *self._flags)
+        self.x[0], self.loads[0] = res[0:4], res[10:17]
         if twins:        # identical input, identical result: the left's values on both sides
             self.x[1], self.loads[1] = self.x[0], self.loads[0]
-            for setter, v in zip(self._out_both, res[26:42] * 2):
+            for setter, v in zip(self._out_both, res[17:33] * 2):
                 setter(v)
             base = [res[4:10]] * 2
-            coef = [res[10:19]] * 2
+            coef = [c0, c0]
         else:
-            res1 = kernel.advance_and_outputs(self.consts[1], state.coef[1], self.x[1], state.base[1], dt,
-                                              speed, rho, *flow[1], p, q, r, t1, *self._flags)
-            self.x[1], self.loads[1] = res1[0:4], res1[19:26]
-            for setter, v in zip(self._out_both, res[26:42] + res1[26:42]):
+            c1 = c0 if self._same_rotor else kernel.coefficients(self.consts[1], speed, rho)
+            res1 = kernel.advance_and_outputs(self.consts[1], state.coef[1], self.x[1], state.base[1], dt, c1,
+                                              *flow[1], p, q, r, t1, *self._flags)
+            self.x[1], self.loads[1] = res1[0:4], res1[10:17]
+            for setter, v in zip(self._out_both, res[17:33] + res1[17:33]):
                 setter(v)
             base = [res[4:10], res1[4:10]]
-            coef = [res[10:19], res1[10:19]]
+            coef = [c0, c1]
         return StepState(speed, rho, base, coef, (p, q, r))
 
     def equilibrate(self, state: StepState) -> None:

@@ -8,8 +8,8 @@ out once in scalars, as plain functions of floats and tuples of floats.
 ``nacelle.py`` stays the reference: ``tests/test_kernel.py`` checks every
 function here against it (to rounding).
 
-One coupled step is one call of :func:`advance_and_outputs` per distinct
-nacelle. (Compiled by numba, the same functions made the coupled step 1.8
+One coupled step is one call of :func:`coefficients` per distinct rotor and
+one of :func:`advance_and_outputs` per distinct nacelle. (Compiled by numba, the same functions made the coupled step 1.8
 times the bare JSBSim step instead of about 2.6, but an 82-case sweep only
 4 % faster, and every process paid about 0.5 s to import numba: not adopted;
 see README, Benchmarks.)
@@ -192,15 +192,15 @@ def advance(k, c, x, b, dt, a1, ad0, b1, bd0):
     return step(k, c, x, dt, (a0, ad0, add, b0, bd0, bdd)) + (a1, ad0 + add * dt, add, b1, bd0 + bdd * dt, bdd)
 
 
-def advance_and_outputs(k, c, x, b, dt, speed, rho, a1, ad0, b1, bd0, p, q, r, thrust,
+def advance_and_outputs(k, c, x, b, dt, c_end, a1, ad0, b1, bd0, p, q, r, thrust,
                         mount, tilt, gyro, force_unit, moment_unit):
     """One whole nacelle step after ``fdm.run()``, in one call (the coupled run's inner loop).
 
-    :func:`advance` from t to t + dt, :func:`coefficients` at t + dt, and
-    :func:`outputs` there. Returns 42 values: the state (4), base motion (6)
-    and coefficients (9) at t + dt, then the 23 of :func:`outputs`.
+    :func:`advance` from t to t + dt, then :func:`outputs` there with
+    ``c_end``, the :func:`coefficients` at t + dt (they depend on the rotor,
+    not on its sense: one set serves both nacelles). Returns 33 values: the
+    state (4) and base motion (6) at t + dt, then the 23 of :func:`outputs`.
     """
     xb = advance(k, c, x, b, dt, a1, ad0, b1, bd0)
-    cn = coefficients(k, speed, rho)
-    return xb + cn + outputs(k, cn, xb[:4], xb[4:], dt, p, q, r, thrust, mount, tilt, gyro,
-                             force_unit, moment_unit)
+    return xb + outputs(k, c_end, xb[:4], xb[4:], dt, p, q, r, thrust, mount, tilt, gyro,
+                        force_unit, moment_unit)

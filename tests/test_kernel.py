@@ -114,8 +114,14 @@ def test_advance_and_outputs_is_advance_then_outputs():
     x, b = next(_samples(seed=13))
     flow = (b[0] + 0.001, 0.5, b[3], -0.2)
     rest = (0.1, 0.2, -0.1, 5.0, False, True, True, 0.2248, 0.7376)
-    out = kernel.advance_and_outputs(k, c, x, b, DT, 41.0, 1.19, *flow, *rest)
-    xb = kernel.advance(k, c, x, b, DT, *flow)
     cn = kernel.coefficients(k, 41.0, 1.19)
-    assert out == xb + cn + kernel.outputs(k, cn, xb[:4], xb[4:], DT, *rest)
-    assert len(out) == 42 and all(math.isfinite(v) for v in out)
+    out = kernel.advance_and_outputs(k, c, x, b, DT, cn, *flow, *rest)
+    xb = kernel.advance(k, c, x, b, DT, *flow)
+    assert out == xb + kernel.outputs(k, cn, xb[:4], xb[4:], DT, *rest)
+    assert len(out) == 33 and all(math.isfinite(v) for v in out)
+
+
+def test_coefficients_do_not_depend_on_the_rotation_sense():
+    """The coupling computes one set for counter-rotating nacelles."""
+    k1, k2 = (kernel.constants(NacelleParams(sense=s)) for s in (1, -1))
+    assert kernel.coefficients(k1, 44.0, 1.2) == kernel.coefficients(k2, 44.0, 1.2)
