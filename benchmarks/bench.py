@@ -18,10 +18,10 @@ import resource
 import tempfile
 import time
 
-from pyjsb_whirl.config import build_config
-from pyjsb_whirl.experiment import coupled_boundary, run_summary
-from pyjsb_whirl.options import RunOptions
-from pyjsb_whirl.sweep import resolve_start_method, sweep
+from pyjsb_whirl.study.config import build_config
+from pyjsb_whirl.study.experiment import coupled_boundary, run_summary
+from pyjsb_whirl.core.options import RunOptions
+from pyjsb_whirl.study.sweep import resolve_start_method, sweep
 from report import emit                        # same folder
 
 SPEEDS = [30.0 + 0.5 * i for i in range(41)]      # 30 ... 50 m/s

@@ -12,20 +12,17 @@ import argparse
 import statistics
 import time
 
-from pyjsb_whirl.coupling import WhirlCoupling
-from pyjsb_whirl.kernel import advance_and_outputs, coefficients
-from pyjsb_whirl.options import RunOptions
-from pyjsb_whirl.params import NacelleParams
-from pyjsb_whirl.run import level_flight, match_density, trim
+from pyjsb_whirl.core.kernel import advance_and_outputs, coefficients
+from pyjsb_whirl.core.options import RunOptions
+from pyjsb_whirl.core.params import NacelleParams
+from pyjsb_whirl.jsb.simulation import Simulation
 from report import emit                        # same folder
 
 
 def trimmed(options: RunOptions):
-    fdm = level_flight(35.0, options.altitude_m, options.dt)
-    match_density(fdm, NacelleParams().rho)
-    coupling = WhirlCoupling(fdm, NacelleParams(), options)
-    trim(fdm, coupling)
-    return fdm, coupling
+    sim = Simulation.from_speed(35.0, NacelleParams(), options)
+    sim.trim()
+    return sim.fdm, sim.coupling
 
 
 def _us_per_call(loop, n: int) -> float:
@@ -74,7 +71,7 @@ def floor_loops(coupling, state):
     """What a step cannot do without: loops of the arithmetic and of the property traffic.
 
     Arithmetic: the kernel calls of one coupled step: hub coefficients per
-    distinct rotor, :func:`pyjsb_whirl.kernel.advance_and_outputs` (RK4,
+    distinct rotor, :func:`pyjsb_whirl.core.kernel.advance_and_outputs` (RK4,
     loads, mid-step rates, eq 23, gyroscopic moment) per distinct nacelle
     (twin nacelles are computed once). Property traffic: one call of every getter and setter a
     coupled step uses. The bare step plus these two is the least a coupled
@@ -82,13 +79,12 @@ def floor_loops(coupling, state):
     """
     dt = coupling.options.dt
     flags = coupling._flags
-    calls = [(coupling.consts[i], state.coef[i], coupling.x[i], state.base[i])
-             for i in ((0,) if coupling._twins else (0, 1))]
-    rotors = coupling.consts[:1] if coupling._same_rotor else coupling.consts
+    calls = [(coupling.consts[i], state.coef[i], coupling.x[i], state.base[i]) for i in range(len(coupling.sites))]
+    rotors = [coupling.consts[j] for j in sorted(set(coupling._rotor_of))]
     getters = [*coupling._flow_in, *coupling._thrust]
     if coupling.options.rotor_gyro:
         getters += list(coupling._gyro_in)
-    setters = coupling._out_both
+    setters = [s for out in coupling._out for s in out]
 
     def arithmetic(n):
         for _ in range(n):

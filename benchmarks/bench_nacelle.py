@@ -11,10 +11,10 @@ import argparse
 import statistics
 import timeit
 
-from pyjsb_whirl import kernel
-from pyjsb_whirl.aero import hub_coefficients
-from pyjsb_whirl.nacelle import derivative, step
-from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.core import kernel
+from pyjsb_whirl.core.aero import hub_coefficients
+from pyjsb_whirl.core.nacelle import derivative, step
+from pyjsb_whirl.core.params import NacelleParams
 from report import emit                        # same folder
 
 

@@ -1,22 +1,27 @@
 """pyjsb_whirl: whirl flutter of a twin prop-rotor aircraft in JSBSim.
 
-Physics core (no JSBSim): :mod:`params`, :mod:`aero`, :mod:`nacelle`, :mod:`flutter`.
+Layers, each importing only from those before it (``tests/test_layers.py``):
+
+* :mod:`pyjsb_whirl.core` - the physics, numpy/scipy only: parameters and
+  options, propeller aerodynamics (eqs 11-18), the nacelle equations
+  (eqs 5-10) and their hand-reduced kernel, isolated flutter;
+* :mod:`pyjsb_whirl.ident` - damping identification and boundary search;
+* :mod:`pyjsb_whirl.jsb` - everything that touches JSBSim: FDM set-up and
+  trim, units, nacelle sites, the FCS contract, the coupling and the
+  simulation lifecycle, the bare airframe;
+* :mod:`pyjsb_whirl.study` - sweeps, experiments, tuning, figures, reproduce;
+* :mod:`pyjsb_whirl.cli` - the command line, a leaf.
+
+Importing this package imports none of them (and sets no environment
+variable); ``NacelleParams`` is loaded on first use.
 """
-import os as _os
-import sys as _sys
 
-# The damping identification does many small SVDs; BLAS threads only fight over
-# the cores there (measured: 7x slower with OpenBLAS threads on 2 cores). Set
-# before numpy loads; a user's own setting wins.
-BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
-# True when numpy's BLAS started under these settings: numpy loaded before this
-# package ignores them (unless they were in the environment already), and
-# forked sweep workers would inherit its threads (see sweep.resolve_start_method)
-BLAS_LIMIT_APPLIED = "numpy" not in _sys.modules or all(_os.environ.get(v) == "1" for v in BLAS_THREAD_VARS)
-for _var in BLAS_THREAD_VARS:
-    _os.environ.setdefault(_var, "1")
+__version__ = "0.2.0"
+__all__ = ["NacelleParams", "__version__"]
 
-from .params import NacelleParams  # noqa: E402
 
-__all__ = ["NacelleParams"]
-__version__ = "0.1.0"
+def __getattr__(name):
+    if name == "NacelleParams":
+        from .core.params import NacelleParams
+        return NacelleParams
+    raise AttributeError(f"module 'pyjsb_whirl' has no attribute {name!r}")

@@ -10,8 +10,8 @@ import math
 import sys
 from pathlib import Path
 
-from .errors import UserError
-from .jsonout import jsonable
+from .core.errors import UserError
+from .study.jsonout import jsonable
 
 PROG = "pyjsb-whirl"
 
@@ -24,7 +24,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _config(args, **overrides):
-    from .config import build_config
+    from .study.config import build_config
     return build_config(getattr(args, "params", None), getattr(args, "set", None),
                         root=getattr(args, "root", None), **overrides)
 
@@ -34,7 +34,7 @@ def _print_json(doc) -> None:
 
 
 def _cmd_flutter(args) -> int:
-    from . import flutter
+    from .core import flutter
 
     if args.model not in ("isolated", "coupled"):
         raise UserError(f"unknown model '{args.model}'; valid models: isolated, coupled")
@@ -70,7 +70,7 @@ def _cmd_flutter(args) -> int:
 
 def _match_speed(p, iso, target: float, as_json: bool) -> int:
     """Which single parameter change would move the isolated flutter speed to ``target``."""
-    from .flutter import MATCHABLE, parameter_for_speed
+    from .core.flutter import MATCHABLE, parameter_for_speed
 
     if not (math.isfinite(target) and target > 0):
         raise UserError(f"--match-speed must be a positive speed in m/s, got {target}")
@@ -93,7 +93,7 @@ def _match_speed(p, iso, target: float, as_json: bool) -> int:
 
 
 def _flutter_coupled(args, cfg, iso) -> int:
-    from .experiment import coupled_boundary
+    from .study.experiment import coupled_boundary
 
     doc = coupled_boundary(cfg, tol=args.tol)
     if args.json:
@@ -112,8 +112,8 @@ def _flutter_coupled(args, cfg, iso) -> int:
 
 
 def _cmd_tune(args) -> int:
-    from .experiment import write_default_gains
-    from .tune import tune
+    from .jsb.fcs import write_defaults
+    from .study.tune import tune
 
     cfg = _config(args, control="on")
 
@@ -123,7 +123,7 @@ def _cmd_tune(args) -> int:
 
     res = tune(cfg, max_evaluations=args.evaluations, progress=progress)
     if not args.no_write:
-        write_default_gains(res["gains"])
+        write_defaults(res["gains"], cfg.root)
     doc = {"gains": res["gains"], "evaluations": res["evaluations"], "written": not args.no_write,
            "critical_speed_mps": res["report"]["critical_speed_mps"],
            "peak_actuator_rate_deg_s": res["report"]["peak_actuator_rate_deg_s"],
@@ -140,9 +140,9 @@ def _cmd_tune(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from .analysis import summarize
-    from .flutter import critical_speed
-    from .run import simulate_script
+    from .ident.analysis import summarize
+    from .core.flutter import critical_speed
+    from .jsb.simulation import simulate_script
 
     cfg = _config(args, control=args.control)
     res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
@@ -167,7 +167,7 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from .reproduce import reproduce
+    from .study.reproduce import reproduce
 
     if args.workers < 1:
         raise UserError(f"--workers must be at least 1, got {args.workers}")
@@ -181,8 +181,8 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_airframe(args) -> int:
-    from .airframe import airframe_modes
-    from .sweep import parse_speeds
+    from .jsb.airframe import airframe_modes
+    from .study.sweep import parse_speeds
 
     rows = [airframe_modes(v) for v in parse_speeds(args.speeds)]
     if args.json:
@@ -198,6 +198,45 @@ def _cmd_airframe(args) -> int:
             cells.append(f"{m['eigenvalue'][0]:8.3f}{m['eigenvalue'][1]:+8.3f}j " if m else f"{'-':>19}")
         print(f"{r['speed_mps']:6.1f} {r['alpha_deg']:7.3f} {r['elevator_deg']:6.3f} {r['throttle']:5.3f} "
               f"{r['thrust_per_engine_n']:6.2f}  " + "  ".join(cells) + f"  {'yes' if r['stable'] else 'NO'}")
+    return 0
+
+
+def _register_sweep(sub, common) -> None:
+    """``pyjsb-whirl sweep`` (``common`` adds --params/--set/--json/--root)."""
+    from .study.sweep import START_METHODS
+    sw = sub.add_parser("sweep", help="batch of coupled runs over airspeed, open and closed loop, to a CSV")
+    sw.add_argument("--speeds", required=True, metavar="SPEC",
+                    help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
+    sw.add_argument("--control", default="off,on", metavar="LIST", help="off, on or off,on (default off,on)")
+    sw.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    sw.add_argument("--start-method", choices=START_METHODS, default="auto",
+                    help="how worker processes start (default auto: fork on Linux when safe, else spawn)")
+    sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
+    sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
+    common(sw)
+    sw.set_defaults(func=_cmd_sweep)
+
+
+def _cmd_sweep(args) -> int:
+    from .study.sweep import parse_controls, parse_speeds, sweep
+
+    speeds = parse_speeds(args.speeds)
+    controls = parse_controls(args.control)
+    cfg = _config(args)
+    df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True,
+               start_method=args.start_method)
+    info = df.attrs["sweep"]
+    if args.json:
+        _print_json(info)
+        return 0
+    print(f"{'V m/s':>8} {'control':>7} {'zeta peak':>10} {'zeta pencil':>11} {'w rad/s':>8} {'theta deg':>10} "
+          f"{'psi deg':>9} {'ail deg/s':>9} {'rud deg/s':>9}  status")
+    for r in df.itertuples(index=False):
+        print(f"{r.speed_mps:8.3f} {r.control:>7} {r.zeta_peak:10.4f} {r.zeta_pencil:11.4f} {r.frequency_rad_s:8.2f} "
+              f"{r.peak_theta_deg:10.4f} {r.peak_psi_deg:9.4f} {r.peak_aileron_rate_deg_s:9.1f} "
+              f"{r.peak_rudder_rate_deg_s:9.1f}  {r.status}")
+    print(f"{info['n_cases']} cases: {info['n_done']} run, {info['n_skipped']} reused, "
+          f"{info['n_error']} failed; written {info['path']}")
     return 0
 
 
@@ -245,12 +284,13 @@ def build_parser() -> argparse.ArgumentParser:
     af.add_argument("--json", action="store_true")
     af.set_defaults(func=_cmd_airframe)
 
-    from .sweep import register_sweep_commands
-    register_sweep_commands(sub, common)
+    _register_sweep(sub, common)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .study.processes import limit_blas_threads
+    limit_blas_threads()          # before numpy loads: one BLAS thread here and in forked workers
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

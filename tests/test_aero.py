@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from pyjsb_whirl.aero import (a_integrals, a_integrals_quadrature, hub_coefficients,
+from pyjsb_whirl.core.aero import (a_integrals, a_integrals_quadrature, hub_coefficients,
                               hub_loads, inflow_ratio, pivot_moments)
-from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.core.params import NacelleParams
 
 CHORD_RATIO = 0.026 / 0.2032
 

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from pyjsb_whirl.paths import ROOT
+from pyjsb_whirl.jsb.paths import ROOT
 
 SCRIPT = str(ROOT / "scripts" / "whirl12_v38.xml")
 

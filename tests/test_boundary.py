@@ -1,8 +1,8 @@
 """The root search on zeta(V), against known functions."""
 import pytest
 
-from pyjsb_whirl.boundary import find_boundary
-from pyjsb_whirl.errors import UserError
+from pyjsb_whirl.ident.boundary import find_boundary
+from pyjsb_whirl.core.errors import UserError
 
 
 @pytest.mark.parametrize("guess", [30.0, 38.0, 41.0, 55.0, 79.0])

@@ -7,9 +7,9 @@ import pandas as pd
 import pytest
 
 from pyjsb_whirl.cli import main
-from pyjsb_whirl.coupling import ROOT
-from pyjsb_whirl.errors import UserError
-from pyjsb_whirl.run import simulate_script
+from pyjsb_whirl.jsb.paths import ROOT
+from pyjsb_whirl.core.errors import UserError
+from pyjsb_whirl.jsb.simulation import simulate_script
 
 SCRIPT = ROOT / "scripts" / "whirl12_v38.xml"
 
@@ -88,7 +88,7 @@ def test_malformed_aircraft_xml_is_an_error(tmp_path):
         shutil.copytree(ROOT / d, tmp_path / d)
     ac = tmp_path / "aircraft" / "whirl12" / "whirl12.xml"
     ac.write_text(ac.read_text()[:-200])
-    from pyjsb_whirl.run import simulate_speed
+    from pyjsb_whirl.jsb.simulation import simulate_speed
     with pytest.raises(UserError, match="malformed XML"):
         simulate_speed(40.0, root=tmp_path)
 
@@ -106,7 +106,7 @@ def test_option_errors(args, message, capsys):
 
 
 def test_simulate_speed_outside_trim_range():
-    from pyjsb_whirl.run import simulate_speed
+    from pyjsb_whirl.jsb.simulation import simulate_speed
     with pytest.raises(UserError, match="outside the trim range"):
         simulate_speed(120.0)
 

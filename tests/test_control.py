@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from pyjsb_whirl.analysis import actuator_rate_deg_s, summarize
-from pyjsb_whirl.options import RunOptions
-from pyjsb_whirl.run import simulate_speed
+from pyjsb_whirl.ident.analysis import actuator_rate_deg_s, summarize
+from pyjsb_whirl.core.options import RunOptions
+from pyjsb_whirl.jsb.simulation import simulate_speed
 
 GAINS = {"aileron/kp": -0.3, "aileron/ki": -1.0, "aileron/kd": 1e-3,
          "rudder/kp": -0.1, "rudder/ki": -1.0, "rudder/kd": 2e-3}
@@ -37,6 +37,6 @@ def test_each_surface_adds_damping_at_the_open_loop_boundary(surface, kp):
     """At 40 m/s (open loop growing), rate feedback of the right sign on either surface damps the whirl."""
     opt = RunOptions(t_end=4.0, control="on")
     zero = {k: 0.0 for k in GAINS}          # the XML defaults are the tuned gains
-    base = summarize(simulate_speed(40.0, options=opt, gains=zero))["zeta"]
-    fed = summarize(simulate_speed(40.0, options=opt, gains={**zero, f"{surface}/kp": kp}))["zeta"]
+    base = summarize(simulate_speed(40.0, options=opt, gains=zero), 55.0)["zeta"]
+    fed = summarize(simulate_speed(40.0, options=opt, gains={**zero, f"{surface}/kp": kp}), 55.0)["zeta"]
     assert base < 0 < fed

@@ -6,11 +6,13 @@ import shutil
 import numpy as np
 import pytest
 
-from pyjsb_whirl import damping, flutter
-from pyjsb_whirl.coupling import ROOT
-from pyjsb_whirl.options import RunOptions
-from pyjsb_whirl.params import NacelleParams
-from pyjsb_whirl.run import simulate_script, simulate_speed
+from pyjsb_whirl.ident import damping
+
+from pyjsb_whirl.core import flutter
+from pyjsb_whirl.jsb.paths import ROOT
+from pyjsb_whirl.core.options import RunOptions
+from pyjsb_whirl.core.params import NacelleParams
+from pyjsb_whirl.jsb.simulation import simulate_script, simulate_speed
 
 HEAVY = 1000.0
 

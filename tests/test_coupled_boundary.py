@@ -1,8 +1,8 @@
 """The coupled open-loop critical speed: near the isolated one, independent of dt."""
 import pytest
 
-from pyjsb_whirl.config import build_config
-from pyjsb_whirl.experiment import coupled_boundary, effective_zeta
+from pyjsb_whirl.study.config import build_config
+from pyjsb_whirl.study.experiment import coupled_boundary, effective_zeta
 
 
 @pytest.fixture(scope="module")
@@ -48,18 +48,18 @@ def test_saturated_loop_counts_as_unstable():
 
 def test_rate_saturated_time():
     import numpy as np
-    from pyjsb_whirl.analysis import actuator_rate_deg_s, rate_saturated_time
+    from pyjsb_whirl.ident.analysis import actuator_rate_deg_s, rate_saturated_time
     t = np.arange(0, 1, 0.001)
     pos = np.where(t < 0.5, 460.0 * t, 230.0)          # slews at the limit for 0.5 s, then holds
     rate = actuator_rate_deg_s(t, pos)
-    assert rate_saturated_time(t, rate, 0.0) == pytest.approx(0.5, abs=0.002)
-    assert rate_saturated_time(t, rate, 0.3) == pytest.approx(0.2, abs=0.002)
+    assert rate_saturated_time(t, rate, 0.0, 460.0) == pytest.approx(0.5, abs=0.002)
+    assert rate_saturated_time(t, rate, 0.3, 460.0) == pytest.approx(0.2, abs=0.002)
 
 
 @pytest.mark.parametrize("speed, control", [(34.0, "off"), (37.0, "off"), (38.0, "off"), (44.0, "on"), (46.0, "on")])
 def test_both_damping_methods_agree_on_coupled_runs(speed, control):
     """The paper's peak fit and the matrix pencil on the same coupled response."""
-    from pyjsb_whirl.experiment import run_summary
+    from pyjsb_whirl.study.experiment import run_summary
     s = run_summary(build_config(control=control), speed)
     assert not s["diverged"]
     for key in ("left_theta", "left_psi"):

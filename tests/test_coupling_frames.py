@@ -4,11 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from pyjsb_whirl import nacelle
-from pyjsb_whirl.aero import hub_coefficients
-from pyjsb_whirl.coupling import (LBF_PER_N, LBFFT_PER_NM, airframe_loads, flow_angles_paper,
-                                  rotation_matrix)
-from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.core import nacelle
+from pyjsb_whirl.core.aero import hub_coefficients
+from pyjsb_whirl.jsb.coupling import airframe_loads, flow_angles_paper, rotation_matrix
+from pyjsb_whirl.jsb.units import LBF_PER_N, LBFFT_PER_NM
+from pyjsb_whirl.core.params import NacelleParams
 
 
 def nacelle_sideslip(body_velocity, theta, psi):

@@ -4,11 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from pyjsb_whirl.aero import hub_coefficients
-from pyjsb_whirl.damping import DampingEstimate, estimate, matrix_pencil, peak_fit
-from pyjsb_whirl.flutter import modes
-from pyjsb_whirl.nacelle import state_matrix, step
-from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.core.aero import hub_coefficients
+from pyjsb_whirl.ident.damping import DampingEstimate, estimate, matrix_pencil, peak_fit
+from pyjsb_whirl.core.flutter import modes
+from pyjsb_whirl.core.nacelle import state_matrix, step
+from pyjsb_whirl.core.params import NacelleParams
 
 DT = 0.0025
 T = np.arange(0.0, 4.0, DT)

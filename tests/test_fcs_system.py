@@ -92,7 +92,7 @@ def signal(n, dt=DT, freq_hz=3.0):
 # ---------------------------------------------------------------- loading ---
 
 def test_defaults_declared():
-    from pyjsb_whirl.experiment import read_default_gains
+    from pyjsb_whirl.jsb.fcs import gains as read_default_gains
     fdm = make_fdm(defaults=True)
     assert fdm["whirl/control/enabled"] == 0.0
     assert fdm["whirl/control/source"] == 2.0
@@ -101,10 +101,10 @@ def test_defaults_declared():
     for s in ("aileron", "rudder"):
         assert fdm[f"whirl/control/{s}/backlash-deg"] == 0.0
     # the tuned gains written by 'pyjsb-whirl tune' are what JSBSim loads
-    tuned = read_default_gains(SYSTEMS / "whirl-suppression.xml")
+    tuned = read_default_gains(REPO)
     assert any(v != 0.0 for v in tuned.values())
     for name, value in tuned.items():
-        assert fdm[f"whirl/control/{name}"] == pytest.approx(value, rel=1e-12)
+        assert fdm[f"whirl/control/{name.replace('.', '/')}"] == pytest.approx(value, rel=1e-12)
     # FCS components captured the dt set before load_model
     assert fdm["simulation/dt"] == pytest.approx(DT)
 
@@ -496,9 +496,9 @@ def test_reset_restores_declared_defaults():
     fdm.run()
     fdm.reset_to_initial_conditions(0)
     assert fdm["whirl/control/enabled"] == 0.0
-    from pyjsb_whirl.experiment import read_default_gains
+    from pyjsb_whirl.jsb.fcs import gains as read_default_gains
     assert fdm["whirl/control/aileron/kp"] == pytest.approx(
-        read_default_gains(SYSTEMS / "whirl-suppression.xml")["aileron/kp"])
+        read_default_gains(REPO)["aileron.kp"])
 
 
 # ---------------------------------------------------------- stock jsbsim ---

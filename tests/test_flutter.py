@@ -4,8 +4,8 @@ import itertools
 import numpy as np
 import pytest
 
-from pyjsb_whirl import flutter
-from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.core import flutter
+from pyjsb_whirl.core.params import NacelleParams
 
 
 def test_table1_isolated_flutter():

@@ -4,10 +4,12 @@ import math
 import numpy as np
 import pytest
 
-from pyjsb_whirl import kernel, nacelle
-from pyjsb_whirl.aero import hub_coefficients
-from pyjsb_whirl.coupling import rotation_matrix
-from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.core import kernel
+
+from pyjsb_whirl.core import nacelle
+from pyjsb_whirl.core.aero import hub_coefficients
+from pyjsb_whirl.jsb.coupling import rotation_matrix
+from pyjsb_whirl.core.params import NacelleParams
 
 CASES = [
     ({}, 37.3, 1.1),

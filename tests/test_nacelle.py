@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from pyjsb_whirl import flutter
-from pyjsb_whirl.aero import hub_coefficients
-from pyjsb_whirl.nacelle import derivative, loads, rk4_step, state_matrix, step
-from pyjsb_whirl.params import NacelleParams
+from pyjsb_whirl.core import flutter
+from pyjsb_whirl.core.aero import hub_coefficients
+from pyjsb_whirl.core.nacelle import derivative, loads, rk4_step, state_matrix, step
+from pyjsb_whirl.core.params import NacelleParams
 
 
 @pytest.mark.parametrize("sense", [1, -1])
@@ -92,7 +92,7 @@ def test_base_rates_enter_like_nacelle_rates():
 
 
 def test_unrolled_rk4_equals_generic_rk4():
-    from pyjsb_whirl.nacelle import _rk4_4
+    from pyjsb_whirl.core.nacelle import _rk4_4
     p = NacelleParams()
     c = hub_coefficients(p, 41.0)
     base = (0.02, 0.3, -2.0, -0.01, 0.1, 4.0)

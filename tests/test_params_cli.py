@@ -7,8 +7,8 @@ import sys
 import pytest
 
 from pyjsb_whirl.cli import main
-from pyjsb_whirl.errors import UserError
-from pyjsb_whirl.params import NacelleParams, field_names, nacelle_params
+from pyjsb_whirl.core.errors import UserError
+from pyjsb_whirl.core.params import NacelleParams, field_names, nacelle_params
 
 POSITIVE = ["omega", "n_blades", "radius", "i_x", "i_n", "blade_chord", "cl_alpha", "rho"]
 NON_NEGATIVE = ["pivot_ratio", "c_theta", "c_psi", "k_theta", "k_psi"]

@@ -5,12 +5,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from pyjsb_whirl import plots
-from pyjsb_whirl.config import build_config
-from pyjsb_whirl.errors import UserError
-from pyjsb_whirl.experiment import RATE_LIMIT_DEG_S
-from pyjsb_whirl.run import simulate_speed
-from pyjsb_whirl.sweep import COLUMNS
+from pyjsb_whirl.study import plots
+from pyjsb_whirl.study.config import build_config
+from pyjsb_whirl.core.errors import UserError
+RATE_LIMIT_DEG_S = 460.0     # the FCS system's default
+from pyjsb_whirl.jsb.simulation import simulate_speed
+from pyjsb_whirl.study.sweep import COLUMNS
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -100,7 +100,7 @@ def test_figure11(tmp_path):
 
 
 def test_figure11_from_real_sweep_frame(tmp_path):
-    from pyjsb_whirl.sweep import sweep
+    from pyjsb_whirl.study.sweep import sweep
 
     def fake(cfg, speed):
         e = {"peak_deg": 0.1, "zeta_peak": 0.01, "zeta_pencil": 0.01}

@@ -11,9 +11,9 @@ import time
 import pandas as pd
 import pytest
 
-from pyjsb_whirl import sweep as sw
-from pyjsb_whirl.config import build_config
-from pyjsb_whirl.errors import UserError
+from pyjsb_whirl.study import sweep as sw
+from pyjsb_whirl.study.config import build_config
+from pyjsb_whirl.core.errors import UserError
 
 SPEEDS = [36.0, 38.0, 40.0]          # stable, next to the boundary, unstable (open loop)
 SETS = ["t_end=2.5"]
@@ -49,7 +49,7 @@ def exit_at_38(cfg, speed):
 
 def killed_mid_run_at_38(cfg, speed):
     """The real case; at 38 m/s the worker is killed (SIGKILL) while its JSBSim run is under way."""
-    from pyjsb_whirl.experiment import run_summary
+    from pyjsb_whirl.study.experiment import run_summary
     if speed == 38.0:
         threading.Timer(0.03, os.kill, (os.getpid(), signal.SIGKILL)).start()
         run_summary(cfg, speed)
@@ -292,9 +292,13 @@ def test_auto_start_method_avoids_fork_with_threads_running():
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="fork is chosen on Linux only")
 @pytest.mark.parametrize("first, env, expected", [
-    ("import pyjsb_whirl.sweep as s", {}, "fork"),
-    ("import numpy; import pyjsb_whirl.sweep as s", {}, "spawn"),      # BLAS started unlimited
-    ("import numpy; import pyjsb_whirl.sweep as s", {v: "1" for v in sw.BLAS_THREAD_VARS}, "fork"),
+    ("import pyjsb_whirl.study.sweep as s", {}, "spawn"),     # nobody limited BLAS: importing sets nothing
+    ("from pyjsb_whirl.study.processes import limit_blas_threads; limit_blas_threads(); "
+     "import pyjsb_whirl.study.sweep as s", {}, "fork"),          # what the CLI does first
+    ("import numpy; from pyjsb_whirl.study.processes import limit_blas_threads; limit_blas_threads(); "
+     "import pyjsb_whirl.study.sweep as s", {}, "spawn"),         # too late: numpy's BLAS already started
+    ("import numpy; import pyjsb_whirl.study.sweep as s", {}, "spawn"),      # BLAS started unlimited
+    ("import numpy; import pyjsb_whirl.study.sweep as s", {v: "1" for v in sw.BLAS_THREAD_VARS}, "fork"),
 ])
 def test_auto_start_method_avoids_fork_with_blas_threads(first, env, expected):
     import subprocess

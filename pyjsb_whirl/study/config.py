@@ -1,10 +1,11 @@
 """One place that turns ``--params FILE`` and ``--set NAME=VALUE`` into typed settings.
 
-Names: the nacelle parameters (:func:`pyjsb_whirl.params.field_names`), the run
-options (:func:`pyjsb_whirl.options.option_names`) and the controller
-properties ``aileron.kp`` ... ``rudder.kd``, ``source`` (0 left, 1 right,
-2 mean) of the FCS system. A TOML file holds them in tables ``[nacelle]``,
-``[run]`` and ``[control]``.
+Names: the nacelle parameters (:func:`pyjsb_whirl.core.params.field_names`),
+the run options (:func:`pyjsb_whirl.core.options.option_names`) and the
+controller settings the FCS system declares (:func:`pyjsb_whirl.jsb.fcs.setting_names`:
+``aileron.kp`` ... ``rudder.kd``, ``source`` (0 left, 1 right, 2 mean),
+``rate-limit-deg_s``, ``sensor.lag-s``, ...). A TOML file holds them in
+tables ``[nacelle]``, ``[run]`` and ``[control]``.
 """
 from __future__ import annotations
 
@@ -13,24 +14,23 @@ from dataclasses import dataclass, field
 
 from pathlib import Path
 
-from .errors import UserError
-from .options import RunOptions, coerce_option, option_names
-from .params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
-from .paths import ROOT
-
-CONTROL_NAMES = [f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")] + ["source"]
+from ..core.errors import UserError
+from ..core.options import RunOptions, coerce_option, option_names
+from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
+from ..jsb import fcs
+from ..jsb.paths import ROOT
 
 
 @dataclass
 class Config:
     nacelle: NacelleParams = field(default_factory=NacelleParams)
     options: RunOptions = field(default_factory=RunOptions)
-    gains: dict = field(default_factory=dict)   # property suffix under whirl/control/ -> value
+    gains: dict = field(default_factory=dict)   # controller setting (fcs.setting_name) -> value
     root: Path = ROOT                            # JSBSim root directory (aircraft/, engine/, systems/)
 
 
-def valid_names() -> list[str]:
-    return field_names() + option_names() + CONTROL_NAMES
+def valid_names(root: Path = ROOT) -> list[str]:
+    return field_names() + option_names() + fcs.setting_names(root)
 
 
 def build_config(params_file: str | None = None, sets: list[str] | None = None,
@@ -42,6 +42,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     root = Path(root).resolve() if root else ROOT
     if not (root / "aircraft").is_dir():
         raise UserError(f"not a JSBSim root directory (no aircraft/ folder): {root}")
+    control_names = fcs.setting_names(root)
     nac: dict = {}
     run: dict = {}
     ctl: dict = {}
@@ -59,10 +60,10 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
             nac[name] = value
         elif name in option_names():
             run[name] = value
-        elif name in CONTROL_NAMES:
+        elif name in control_names:
             ctl[name] = value
         else:
-            raise UserError(f"unknown parameter '{name}'; valid names: {', '.join(valid_names())}")
+            raise UserError(f"unknown parameter '{name}'; valid names: {', '.join(valid_names(root))}")
     for name in nac:
         if name not in field_names():
             raise UserError(f"unknown parameter '{name}' in [nacelle]; valid names: {', '.join(field_names())}")
@@ -73,8 +74,8 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
     gains = {}
     for name, value in ctl.items():
-        if name not in CONTROL_NAMES:
-            raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(CONTROL_NAMES)}")
+        if name not in control_names:
+            raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(control_names)}")
         try:
             v = float(value)
         except (TypeError, ValueError):
@@ -83,14 +84,12 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
             raise UserError(f"control setting '{name}' must be finite, got {value!r}")
         if name == "source" and v not in (0.0, 1.0, 2.0):
             raise UserError(f"control setting 'source' must be 0 (left), 1 (right) or 2 (mean), got {value!r}")
-        gains[name.replace(".", "/")] = v
+        gains[name] = v
     return Config(nacelle_params(nac), options, gains, root)
 
 
 def _flatten_control(ctl: dict) -> None:
     """``[control.aileron] kp = 1`` -> ``aileron.kp``."""
-    for surf in ("aileron", "rudder"):
-        sub = ctl.pop(surf, None)
-        if isinstance(sub, dict):
-            for k, v in sub.items():
-                ctl[f"{surf}.{k}"] = v
+    for key in [k for k, v in ctl.items() if isinstance(v, dict)]:
+        for k, v in ctl.pop(key).items():
+            ctl[f"{key}.{k}"] = v

@@ -17,12 +17,12 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from ..core.errors import UserError
+from ..core.flutter import critical_speed
+from ..jsb.simulation import simulate_speed
 from .config import Config
-from .errors import UserError
 from .experiment import coupled_boundary, increase_percent
-from .flutter import critical_speed
 from .jsonout import jsonable
-from .run import simulate_speed
 
 PAPER = {
     "open_loop_critical_speed_mps": 58.3,
@@ -42,9 +42,9 @@ def _with_control(cfg: Config, control: str) -> Config:
     return replace(cfg, options=cfg.options.replace(control=control))
 
 
-def _response_entry(res) -> dict:
-    from .analysis import summarize
-    s = summarize(res)
+def _response_entry(res, omega_hint: float) -> dict:
+    from ..ident.analysis import summarize
+    s = summarize(res, omega_hint)
     return {"speed_mps": res.speed_mps, "control": res.options.control, "diverged": res.diverged,
             "zeta": s["zeta"], "settling_time_s": s["settling_time_s"],
             "peak_theta_deg": s["left_theta"]["peak_deg"], "peak_psi_deg": s["left_psi"]["peak_deg"],
@@ -85,7 +85,7 @@ def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, l
         plots.time_response_figure({"open loop": runs["off"], "closed loop": runs["on"]}, out / name,
                                    title=f"{label}: {v:g} m/s")
         figures.append(name)
-        responses += [dict(_response_entry(r), label=label) for r in runs.values()]
+        responses += [dict(_response_entry(r, iso.frequency_rad_s), label=label) for r in runs.values()]
 
     summary = {
         "open_loop_critical_speed_mps": ol["critical_speed_mps"],

@@ -18,7 +18,6 @@ as ``lost: worker died``. Both are retried by the next run.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import contextlib
 import csv
 import dataclasses
 import hashlib
@@ -33,10 +32,11 @@ import time
 from pathlib import Path
 from typing import Callable, Iterable
 
-from . import BLAS_LIMIT_APPLIED, BLAS_THREAD_VARS
+from ..core.errors import UserError
+from ..jsb import fcs
+from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
 from .config import Config
-from .errors import UserError
-from .run import TRIM_SPEED_RANGE_MPS
+from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # noqa: F401 (re-exported)
 
 CSV_NAME = "sweep.csv"
 CONTROLS = ("off", "on")
@@ -125,16 +125,13 @@ def parse_controls(text: str | Iterable[str]) -> list[str]:
 def config_hash(cfg: Config) -> str:
     """Short sha1 of everything but ``control`` that decides a run's result.
 
-    Nacelle parameters, run options and the effective controller gains (the
-    defaults of ``systems/whirl-suppression.xml`` overlaid with the config's),
-    so that re-tuned default gains do not reuse old rows either.
+    Nacelle parameters, run options and the effective controller settings
+    (the defaults of ``systems/whirl-suppression.xml`` overlaid with the
+    config's), so that re-tuned default gains do not reuse old rows either.
     """
-    from .experiment import read_default_gains
-    from .paths import SYSTEM_FILE_NAME
-
     options = dataclasses.asdict(cfg.options)
     options.pop("control")
-    gains = {**read_default_gains(Path(cfg.root) / SYSTEM_FILE_NAME), **cfg.gains}
+    gains = {**fcs.declared_defaults(cfg.root), **cfg.gains}
     doc = {"nacelle": cfg.nacelle.as_dict(), "options": options, "gains": gains, "root": str(cfg.root)}
     return hashlib.sha1(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:12]
 
@@ -322,26 +319,6 @@ class _Progress:
 # ---------------------------------------------------------------- executors
 
 
-@contextlib.contextmanager
-def _single_threaded_blas():
-    """Worker processes started meanwhile get one BLAS/OpenMP thread each (unless the user set it).
-
-    A case is a short JSBSim run and a few small SVDs (damping identification);
-    with every worker's BLAS using every core the workers thrash (seen: 7x slower).
-    """
-    saved = {k: os.environ.get(k) for k in BLAS_THREAD_VARS}
-    for k in BLAS_THREAD_VARS:
-        os.environ.setdefault(k, "1")
-    try:
-        yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-
-
 START_METHODS = ("auto", "fork", "spawn", "forkserver")
 
 
@@ -360,7 +337,7 @@ def resolve_start_method(method: str = "auto") -> str:
         if method not in multiprocessing.get_all_start_methods():
             raise UserError(f"start method '{method}' is not available on this platform")
         return method
-    if sys.platform.startswith("linux") and threading.active_count() == 1 and BLAS_LIMIT_APPLIED:
+    if sys.platform.startswith("linux") and threading.active_count() == 1 and blas_limited():
         return "fork"
     return "spawn"
 
@@ -370,7 +347,7 @@ def _run_local(cases, cfg, runner, workers, record, start_method="spawn") -> Non
         for speed, control in cases:
             record(run_case(runner, cfg, speed, control))
         return
-    with _single_threaded_blas():
+    with single_threaded_blas():
         _run_pool(cases, cfg, runner, workers, record, start_method)
 
 
@@ -540,45 +517,3 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         "n_error": int((~status.isin(DONE_STATUSES)).sum()), "path": str(path),
     }
     return df
-
-
-# ---------------------------------------------------------------- CLI
-
-
-def register_sweep_commands(sub, common) -> None:
-    """Add ``pyjsb-whirl sweep`` to the CLI's subparsers (``common`` adds --params/--set/--json)."""
-    sw = sub.add_parser("sweep", help="batch of coupled runs over airspeed, open and closed loop, to a CSV")
-    sw.add_argument("--speeds", required=True, metavar="SPEC",
-                    help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
-    sw.add_argument("--control", default="off,on", metavar="LIST", help="off, on or off,on (default off,on)")
-    sw.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    sw.add_argument("--start-method", choices=START_METHODS, default="auto",
-                    help="how worker processes start (default auto: fork on Linux when safe, else spawn)")
-    sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
-    sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
-    common(sw)
-    sw.set_defaults(func=_cmd_sweep)
-
-
-def _cmd_sweep(args) -> int:
-    from .cli import _print_json
-    from .config import build_config
-
-    speeds = parse_speeds(args.speeds)
-    controls = parse_controls(args.control)
-    cfg = build_config(args.params, args.set, root=getattr(args, "root", None))
-    df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True,
-               start_method=args.start_method)
-    info = df.attrs["sweep"]
-    if args.json:
-        _print_json(info)
-        return 0
-    print(f"{'V m/s':>8} {'control':>7} {'zeta peak':>10} {'zeta pencil':>11} {'w rad/s':>8} {'theta deg':>10} "
-          f"{'psi deg':>9} {'ail deg/s':>9} {'rud deg/s':>9}  status")
-    for r in df.itertuples(index=False):
-        print(f"{r.speed_mps:8.3f} {r.control:>7} {r.zeta_peak:10.4f} {r.zeta_pencil:11.4f} {r.frequency_rad_s:8.2f} "
-              f"{r.peak_theta_deg:10.4f} {r.peak_psi_deg:9.4f} {r.peak_aileron_rate_deg_s:9.1f} "
-              f"{r.peak_rudder_rate_deg_s:9.1f}  {r.status}")
-    print(f"{info['n_cases']} cases: {info['n_done']} run, {info['n_skipped']} reused, "
-          f"{info['n_error']} failed; written {info['path']}")
-    return 0

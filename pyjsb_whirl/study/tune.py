@@ -16,9 +16,11 @@ from dataclasses import replace
 import numpy as np
 from scipy.optimize import minimize
 
+from ..core.errors import UserError
 from .config import Config
-from .errors import UserError
-from .experiment import GAIN_NAMES, coupled_boundary
+from .experiment import coupled_boundary
+
+GAIN_NAMES = [f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")]
 
 DEFLECTION_LIMIT_DEG = {"aileron": 20.0, "rudder": 25.0}
 # scale of each gain (rad per rad/s, rad per rad, rad per rad/s^2): kp, ki, kd

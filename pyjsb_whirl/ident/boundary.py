@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Callable
 
-from .errors import UserError
+from ..core.errors import UserError
 
 
 @dataclass

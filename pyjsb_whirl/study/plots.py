@@ -15,9 +15,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.transforms import blended_transform_factory
 
-from .analysis import actuator_rate_deg_s
-from .errors import UserError
-from .analysis import RATE_LIMIT_DEG_S
+from ..core.errors import UserError
+from ..ident.analysis import actuator_rate_deg_s
 
 DPI = 150
 LOOP_STYLE = {"off": ("open loop", "tab:red"), "on": ("closed loop", "tab:blue")}
@@ -42,7 +41,7 @@ def _save(fig: Figure, path) -> None:
 
 
 def time_response_figure(results: Mapping[str, object], path, title: str | None = None,
-                         side: str = "left") -> Figure:
+                         side: str | None = None) -> Figure:
     """The paper's four-panel time response (Figs 5-10), several runs overlaid.
 
     Upper left: nacelle pitch theta, upper right: nacelle yaw psi (deg,
@@ -59,8 +58,8 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
     path : path
         PNG file to write.
     title : str, optional
-    side : {"left", "right"}
-        Nacelle whose angles are drawn.
+    side : str, optional
+        Nacelle site whose angles are drawn (default: the runs' first site).
 
     Returns
     -------
@@ -68,8 +67,11 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
     """
     if not results:
         raise UserError("no runs to plot")
-    if side not in ("left", "right"):
-        raise UserError(f"side must be left or right, got {side!r}")
+    first = next(iter(results.values()))
+    side = first.sites[0] if side is None else side
+    if side not in first.sites:
+        raise UserError(f"side must be one of {', '.join(first.sites)}, got {side!r}")
+    limit = first.rate_limit_deg_s
     fig = _new_figure()
     ax_th, ax_ps, ax_def, ax_rate = fig.subplots(2, 2, sharex=True).ravel()
     colors = [f"C{i}" for i in range(10)]
@@ -84,9 +86,9 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
             pos = res.column(f"{surf}_pos_deg")
             ax_def.plot(t, pos, color=color, ls=ls, lw=1.0, label=f"{name}: {surf}")
             ax_rate.plot(t, actuator_rate_deg_s(t, pos), color=color, ls=ls, lw=1.0, label=f"{name}: {surf}")
-    for lim in (RATE_LIMIT_DEG_S, -RATE_LIMIT_DEG_S):
+    for lim in (limit, -limit):
         ax_rate.axhline(lim, color="black", ls="--", lw=0.9,
-                        label=f"rate limit \u00b1{RATE_LIMIT_DEG_S:g} deg/s" if lim > 0 else None)
+                        label=f"rate limit \u00b1{limit:g} deg/s" if lim > 0 else None)
     ax_th.set_title(f"nacelle pitch \u03b8 ({side} nacelle)")
     ax_ps.set_title(f"nacelle yaw \u03c8 ({side} nacelle)")
     ax_def.set_title("control surface deflection")

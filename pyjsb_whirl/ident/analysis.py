@@ -14,7 +14,6 @@ from scipy import signal
 from . import damping
 
 SETTLE_FRACTION = 0.05
-RATE_LIMIT_DEG_S = 460.0      # actuator rate limit of the FCS system (whirl/control/rate-limit-deg_s)
 BAND_EDGE_S = 0.3      # end of a record left out of the identification (filter edge)
 ID_GAP_S = 0.1         # identification starts this long after the doublet ends
 
@@ -27,8 +26,7 @@ def actuator_rate_deg_s(t: np.ndarray, pos_deg: np.ndarray) -> np.ndarray:
     return rate
 
 
-def rate_saturated_time(t: np.ndarray, rate_deg_s: np.ndarray, t_from: float,
-                        limit: float = RATE_LIMIT_DEG_S) -> float:
+def rate_saturated_time(t: np.ndarray, rate_deg_s: np.ndarray, t_from: float, limit: float) -> float:
     """Time (s) after ``t_from`` during which the surface moves at its rate limit (within 2 %).
 
     A brief touch of the limit (a kick at a doublet edge) lasts milliseconds; a
@@ -105,11 +103,15 @@ def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarra
     }
 
 
-def summarize(result, omega_hint: float = 55.0) -> dict:
+def summarize(result, omega_hint: float) -> dict:
     """JSON-ready summary of a :class:`pyjsb_whirl.run.RunResult`.
 
     Damping is identified on the response after the doublet
     (t > doublet end + 0.1 s); peaks are deviations from the trimmed value.
+    ``omega_hint`` (rad/s) is the whirl frequency the identification looks
+    near (the isolated nacelle's, :func:`pyjsb_whirl.core.flutter.critical_speed`);
+    the rate limit is the run's own (``result.rate_limit_deg_s``). Every
+    nacelle site of the run is reported (``<site>_theta``, ``<site>_psi``).
     """
     opt = result.options
     t = result.column("time_s")
@@ -118,7 +120,7 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
     out = {"speed_mps": result.speed_mps, "diverged": result.diverged, "reason": result.reason,
            "control": opt.control, "duration_s": float(t[-1]) if len(t) else 0.0, "trim": result.trim}
     settle = []
-    for side in ("left", "right"):
+    for side in result.sites:
         for ang in ("theta", "psi"):
             y = result.column(f"{side}_{ang}_rad")
             dev = y - y[0]
@@ -134,7 +136,7 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
         pos = result.column(f"{surf}_pos_deg")
         rate = actuator_rate_deg_s(t, pos)
         rates[surf] = float(np.max(np.abs(rate))) if len(pos) else 0.0
-        saturated[surf] = rate_saturated_time(t, rate, t_after)
+        saturated[surf] = rate_saturated_time(t, rate, t_after, result.rate_limit_deg_s)
         cmd = result.column(f"{surf}_cmd_deg")
         cmd_rates[surf] = float(np.max(np.abs(actuator_rate_deg_s(t, cmd)))) if len(cmd) else 0.0
         out[f"peak_{surf}_deg"] = float(np.max(np.abs(pos - pos[0]))) if len(pos) else 0.0
@@ -144,7 +146,8 @@ def summarize(result, omega_hint: float = 55.0) -> dict:
     out["peak_command_rate_deg_s"] = cmd_rates
     out["rate_saturated_s"] = saturated
     out["settling_time_s"] = float(np.nanmax(settle)) if settle and not all(map(math.isnan, settle)) else math.nan
-    z = [out["left_theta"].get("zeta_pencil", math.nan), out["left_theta"].get("zeta_peak", math.nan)]
+    first = out[f"{result.sites[0]}_theta"]
+    z = [first.get("zeta_pencil", math.nan), first.get("zeta_peak", math.nan)]
     out["zeta"] = next((v for v in z if not math.isnan(v)), math.nan)
-    out["frequency_rad_s"] = out["left_theta"].get("omega_pencil_rad_s", math.nan)
+    out["frequency_rad_s"] = first.get("omega_pencil_rad_s", math.nan)
     return out

@@ -1,26 +1,20 @@
 """Experiments built from coupled runs: the critical-speed search and its report.
 
-Sits above :mod:`run` (JSBSim runs), :mod:`analysis` (log summaries) and
-:mod:`boundary` (the root search).
+Sits above :mod:`pyjsb_whirl.jsb.simulation` (JSBSim runs),
+:mod:`pyjsb_whirl.ident.analysis` (log summaries) and
+:mod:`pyjsb_whirl.ident.boundary` (the root search).
 """
 from __future__ import annotations
 
 import math
-import re
-from pathlib import Path
 
-from .analysis import RATE_LIMIT_DEG_S, summarize
-from .boundary import find_boundary
+from ..core.flutter import critical_speed
+from ..ident.analysis import summarize
+from ..ident.boundary import find_boundary
+from ..jsb.simulation import TRIM_SPEED_RANGE_MPS, simulate_speed
 from .config import Config
-from .paths import ROOT, SYSTEM_FILE_NAME
-from .errors import UserError
-from .flutter import critical_speed
-from .run import TRIM_SPEED_RANGE_MPS, simulate_speed
 
-SYSTEM_FILE = ROOT / SYSTEM_FILE_NAME
 SATURATION_ALLOWANCE_S = 0.05   # rate-limited time a stable loop may spend (doublet-edge kicks)
-GAIN_NAMES = [f"{s}/{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")]
-_GAIN_RE = r'(<property value=")([^"]*)(">whirl/control/{name}</property>)'
 
 
 def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint: float | None = None) -> dict:
@@ -87,31 +81,6 @@ def effective_zeta(summary: dict, allowance_s: float = SATURATION_ALLOWANCE_S) -
     if math.isnan(z) and (summary.get("diverged") or over > 0):
         return -max(over, 1.0)       # grew to the amplitude bound, or saturated: unstable
     return min(z, -over) if over > 0 else z
-
-
-def read_default_gains(path: Path = SYSTEM_FILE) -> dict:
-    """The PID gains declared as defaults in the FCS system file."""
-    text = path.read_text()
-    out = {}
-    for name in GAIN_NAMES:
-        m = re.search(_GAIN_RE.format(name=re.escape(name)), text)
-        if not m:
-            raise UserError(f"{path}: no default for whirl/control/{name}")
-        out[name] = float(m.group(2))
-    return out
-
-
-def write_default_gains(gains: dict, path: Path = SYSTEM_FILE) -> None:
-    """Write ``gains`` as the defaults of the FCS system file (stock JSBSim uses them too)."""
-    text = path.read_text()
-    for name, value in gains.items():
-        text, n = re.subn(_GAIN_RE.format(name=re.escape(name)),
-                          lambda m: f"{m.group(1)}{value:.6g}{m.group(3)}", text)
-        if n != 1:
-            raise UserError(f"{path}: cannot set default for whirl/control/{name}")
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text)
-    tmp.replace(path)
 
 
 def increase_percent(open_loop: float, closed_loop: float) -> float:

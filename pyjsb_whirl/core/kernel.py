@@ -43,6 +43,35 @@ from .aero import a_integrals
 from .params import NacelleParams
 
 
+# ---- the named contract: what the kernel takes and returns, in order ----
+#: one nacelle's state x
+STATE_NAMES = ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s")
+#: its base motion b (paper sense, eqs 7-10)
+BASE_NAMES = ("alpha_rad", "alpha_dot_rad_s", "alpha_ddot_rad_s2", "beta_rad", "beta_dot_rad_s", "beta_ddot_rad_s2")
+#: the loads of one instant (paper frame of the nacelle; eqs 11-14, 20; T0)
+LOAD_NAMES = ("hub_fy_n", "hub_fz_n", "hub_my_nm", "hub_mz_nm", "pivot_m_theta_nm", "pivot_m_psi_nm", "thrust_n")
+#: the signals written to JSBSim for a step: the mid-step state (for the FCS), the
+#: hub loads, the force on the airframe at the pivot (magnitude lbf, unit direction,
+#: body axes) and the moment (magnitude lbf ft, unit direction)
+SIGNAL_NAMES = ("theta_mid_rad", "psi_mid_rad", "theta_dot_mid_rad_s", "psi_dot_mid_rad_s",
+                "hub_fy_n", "hub_fz_n", "hub_my_nm", "hub_mz_nm",
+                "force_lbf", "force_x", "force_y", "force_z",
+                "moment_lbf_ft", "moment_l", "moment_m", "moment_n")
+#: what :func:`outputs` returns
+OUTPUT_NAMES = LOAD_NAMES + SIGNAL_NAMES
+#: what :func:`advance_and_outputs` returns: state and base motion at t + dt, then the outputs
+STEP_NAMES = STATE_NAMES + BASE_NAMES + OUTPUT_NAMES
+
+
+def span(names, part) -> slice:
+    """The slice of ``names`` (e.g. :data:`STEP_NAMES`) that holds the names of ``part``, in order (unique)."""
+    names, part = tuple(names), tuple(part)
+    hits = [i for i in range(len(names) - len(part) + 1) if names[i:i + len(part)] == part]
+    if len(hits) != 1:
+        raise ValueError(f"{len(hits)} places hold the names {part}")
+    return slice(hits[0], hits[0] + len(part))
+
+
 # indices into the constants tuple
 _S, _INV_IN, _H, _K_TH, _K_PS, _C_TH, _C_PS, _AR, _F0_PER_RHO, _RADIUS, _OMEGA, _OMEGA_R, _A, _CHORD, _HX = range(15)
 
@@ -94,6 +123,27 @@ def _accel(k, k1, k2, d, th, ps, thd, psd, al, ald, aldd, be, bed, bedd):
 def acceleration(k, c, x, b):
     """(theta'', psi'') of eqs 5-10, as the last two entries of :func:`pyjsb_whirl.nacelle.derivative`."""
     return _accel(k, c[6], c[7], c[8], x[0], x[1], x[2], x[3], b[0], b[1], b[2], b[3], b[4], b[5])
+
+
+def equilibrium(k, c, b):
+    """Static equilibrium (theta, psi) for the flow angles of ``b`` (rates and accelerations taken 0).
+
+    With the rates zero, eqs 5-6 are affine in (theta, psi): the accelerations
+    at (0, 0), (1, 0) and (0, 1) of :func:`acceleration` give the 2x2 system,
+    solved by Cramer's rule. Returns the state (theta, psi, 0, 0).
+    """
+    static = (b[0], 0.0, 0.0, b[3], 0.0, 0.0)
+    g0 = acceleration(k, c, (0.0, 0.0, 0.0, 0.0), static)
+    g1 = acceleration(k, c, (1.0, 0.0, 0.0, 0.0), static)
+    g2 = acceleration(k, c, (0.0, 1.0, 0.0, 0.0), static)
+    a11, a21 = g1[0] - g0[0], g1[1] - g0[1]
+    a12, a22 = g2[0] - g0[0], g2[1] - g0[1]
+    det = a11 * a22 - a12 * a21
+    if det == 0.0 or not math.isfinite(det):
+        raise ZeroDivisionError("no static equilibrium: the mount has no net stiffness")
+    th = (-g0[0] * a22 + g0[1] * a12) / det
+    ps = (-g0[1] * a11 + g0[0] * a21) / det
+    return (th, ps, 0.0, 0.0)
 
 
 def step(k, c, x, dt, b):
@@ -150,11 +200,11 @@ def _magnitude_direction(vx, vy, vz, unit):
 
 
 def outputs(k, c, x, b, dt, p, q, r, thrust, mount, tilt, gyro, force_unit, moment_unit):
-    """What one nacelle writes for a step: 7 loads, then the 16 property values.
+    """What one nacelle writes for a step: :data:`OUTPUT_NAMES` (7 loads, then the 16 signals).
 
     Loads: F_y, F_z, M_y, M_z, M_theta, M_psi (``mount``: the spring and
-    damper moments instead of the aerodynamic ones), T0. Properties, in the
-    order of ``WhirlCoupling``'s setters: theta, psi and their rates at
+    damper moments instead of the aerodynamic ones), T0. Signals
+    (:data:`SIGNAL_NAMES`): theta, psi and their rates at
     mid-step (the FCS holds its output over the step), the four hub loads,
     the hub force as magnitude (times ``force_unit``) and unit direction, the
     pivot moment (plus, with ``gyro``, the rotor's gyroscopic moment from the
@@ -198,8 +248,8 @@ def advance_and_outputs(k, c, x, b, dt, c_end, a1, ad0, b1, bd0, p, q, r, thrust
 
     :func:`advance` from t to t + dt, then :func:`outputs` there with
     ``c_end``, the :func:`coefficients` at t + dt (they depend on the rotor,
-    not on its sense: one set serves both nacelles). Returns 33 values: the
-    state (4) and base motion (6) at t + dt, then the 23 of :func:`outputs`.
+    not on its sense: one set serves both nacelles). Returns the 33 values of
+    :data:`STEP_NAMES`: the state and base motion at t + dt, then :func:`outputs`.
     """
     xb = advance(k, c, x, b, dt, a1, ad0, b1, bd0)
     return xb + outputs(k, c_end, xb[:4], xb[4:], dt, p, q, r, thrust, mount, tilt, gyro,

@@ -10,9 +10,9 @@ import math
 import jsbsim
 import numpy as np
 
+from .fdm import full_trim, level_flight
 from .paths import ROOT
-from .coupling import N_PER_LBF, full_trim
-from .run import level_flight
+from .units import N_PER_LBF
 
 LONGITUDINAL = ("Vt", "Alpha", "Theta", "Q")
 LATERAL = ("Beta", "Phi", "P", "R")

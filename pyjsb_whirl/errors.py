@@ -1,8 +1,0 @@
-"""Errors a user can cause (bad input), as opposed to bugs.
-
-The CLI turns a :class:`UserError` into one line on stderr and exit status 2.
-"""
-
-
-class UserError(Exception):
-    """Bad input: an unknown or invalid parameter, a missing file, an untrimmable speed."""

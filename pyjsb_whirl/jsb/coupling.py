@@ -1,0 +1,290 @@
+"""The one module that touches both JSBSim and the physics core.
+
+One coupled step (explicit, one-step lag, see ``DESIGN.md``):
+
+1. the airframe state at time t (alpha, beta, their rates, p q r, V, rho) is
+   at hand (read at the end of the previous step);
+2. from each nacelle's state at t, compute hub loads (eqs 11-14), write
+   ``whirl/<site>/*`` and the external reactions (eqs 19-24, in lbf and lbf*ft).
+   The angles and rates written are those of mid-step, t + dt/2 (one Taylor
+   term from the state derivative): the FCS holds its output over the step,
+   so a value of t would delay the loop by dt/2 (this, and the FCS system's
+   half-frame lead on the derivative, removed the closed-loop boundary's
+   first-order dependence on dt; see README);
+3. ``fdm.run()`` takes the airframe (and the FCS, which reads the nacelle
+   rates) from t to t + dt, the loads held over the step;
+4. the airframe state at t + dt is read, and each nacelle is advanced from t
+   to t + dt by RK4 with the base motion over the step a quadratic through
+   alpha(t), alpha(t + dt) with slope alpha'(t), same for beta (eqs 5-10 need
+   alpha'' and beta'' too: the quadratic's). JSBSim reports alpha' and beta'
+   (and p', q', r') one step late: they come from the accelerations of the
+   step just taken, so the rate read at t + dt is the rate at t (measured:
+   the reported alpha' matches the derivative of alpha one sample earlier).
+   The quadratic's end slope is the rate used for the loads at t + dt.
+
+Sign conventions (written down once, here):
+
+* JSBSim body axes: x forward, y right, z down; structural frame: inches,
+  x aft, y right, z up.
+* The core's paper frame: theta nose-up (= JSBSim pitch sense), psi nose-right
+  (= JSBSim yaw sense), hub F_z positive UP (so F_z,body = -F_z), F_y right.
+* JSBSim beta > 0 is wind from the right: the nacelle then sees the flow of a
+  nacelle yawed nose-LEFT by beta in still air, so the paper's beta of
+  eq 8 is ``beta_p = -beta_JSBSim`` (tested in tests/test_coupling.py).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..core import kernel
+from ..core.options import RunOptions
+from ..core.params import NacelleParams
+from .sites import NacelleSite
+from .units import KGM3_PER_SLUGFT3, LBF_PER_N, LBFFT_PER_NM, M_PER_FT, N_PER_LBF
+
+#: the airframe signals the coupling reads, by name (JSBSim properties)
+AIRFRAME_INPUTS = {
+    "vt": "velocities/vt-fps", "rho": "atmosphere/rho-slugs_ft3",
+    "alpha": "aero/alpha-rad", "beta": "aero/beta-rad",
+    "alphadot": "aero/alphadot-rad_sec", "betadot": "aero/betadot-rad_sec",
+    "pi": "velocities/p-rad_sec", "qi": "velocities/q-rad_sec", "ri": "velocities/r-rad_sec",
+    "p": "velocities/p-aero-rad_sec", "q": "velocities/q-aero-rad_sec", "r": "velocities/r-aero-rad_sec",
+    "pdot": "accelerations/pdot-rad_sec2", "qdot": "accelerations/qdot-rad_sec2",
+    "rdot": "accelerations/rdot-rad_sec2",
+    "phi": "attitude/phi-rad", "theta": "attitude/theta-rad", "h": "position/h-sl-ft",
+    "t": "simulation/sim-time-sec",
+    "elev": "fcs/elevator-pos-deg", "ail_cmd": "fcs/aileron-cmd-total-rad",
+    "ail": "fcs/aileron-pos-rad", "rud_cmd": "fcs/rudder-cmd-total-rad", "rud": "fcs/rudder-pos-rad",
+}
+#: where each of the kernel's signals (:data:`pyjsb_whirl.core.kernel.SIGNAL_NAMES`) goes
+SIGNAL_PROPERTIES = {
+    "theta_mid_rad": "whirl/{site}/theta-rad", "psi_mid_rad": "whirl/{site}/psi-rad",
+    "theta_dot_mid_rad_s": "whirl/{site}/theta-dot-rad_sec", "psi_dot_mid_rad_s": "whirl/{site}/psi-dot-rad_sec",
+    "hub_fy_n": "whirl/{site}/hub-fy-n", "hub_fz_n": "whirl/{site}/hub-fz-n",
+    "hub_my_nm": "whirl/{site}/hub-my-nm", "hub_mz_nm": "whirl/{site}/hub-mz-nm",
+    "force_lbf": "external_reactions/{force}/magnitude", "force_x": "external_reactions/{force}/x",
+    "force_y": "external_reactions/{force}/y", "force_z": "external_reactions/{force}/z",
+    "moment_lbf_ft": "external_reactions/{moment}/magnitude-lbsft", "moment_l": "external_reactions/{moment}/l",
+    "moment_m": "external_reactions/{moment}/m", "moment_n": "external_reactions/{moment}/n",
+}
+AIRFRAME_LOG = ("time_s", "speed_mps", "alpha_rad", "beta_rad", "alpha_dot_rad_s", "beta_dot_rad_s",
+                "p_rad_s", "q_rad_s", "r_rad_s", "phi_rad", "theta_body_rad", "altitude_m")
+NACELLE_LOG = kernel.STATE_NAMES + kernel.LOAD_NAMES
+FCS_LOG = ("elevator_pos_deg", "aileron_cmd_deg", "aileron_pos_deg", "rudder_cmd_deg", "rudder_pos_deg")
+
+_STATE = kernel.span(kernel.STEP_NAMES, kernel.STATE_NAMES)
+_BASE = kernel.span(kernel.STEP_NAMES, kernel.BASE_NAMES)
+_LOADS = kernel.span(kernel.STEP_NAMES, kernel.LOAD_NAMES)
+_SIGNALS = kernel.span(kernel.STEP_NAMES, kernel.SIGNAL_NAMES)
+_OUT_LOADS = kernel.span(kernel.OUTPUT_NAMES, kernel.LOAD_NAMES)
+_OUT_SIGNALS = kernel.span(kernel.OUTPUT_NAMES, kernel.SIGNAL_NAMES)
+
+
+def log_columns(site_names) -> list[str]:
+    """Columns of a flight log: the airframe, then each site's state and loads, then the FCS."""
+    return [*AIRFRAME_LOG, *(f"{s}_{q}" for s in site_names for q in NACELLE_LOG), *FCS_LOG]
+
+
+def rotation_matrix(theta: float, psi: float) -> np.ndarray:
+    """Nacelle-to-body rotation of eq 23: R = Rz(psi) Ry(theta), body axes x fwd, z down."""
+    ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi)
+    return np.array([[cp * ct, -sp, cp * st], [sp * ct, cp, sp * st], [-st, 0.0, ct]])
+
+
+def airframe_loads(theta: float, psi: float, fy: float, fz_up: float, m_theta: float, m_psi: float,
+                   thrust: float, thrust_tilt: bool = True) -> tuple[list, list]:
+    """Force (N) and moment (N m) on the airframe at the pivot, body axes (eqs 19-24).
+
+    The hub force [T0, F_y, F_z] (eq 19) and the pivot moment [0, M_theta, M_psi]
+    (eq 20) are rotated by the nacelle angles (eq 23, :func:`rotation_matrix`,
+    written out in :func:`pyjsb_whirl.core.kernel.airframe_loads`, which the run
+    uses). The engine's thruster already applies T0 along body x, so T0 x is
+    subtracted; with ``thrust_tilt`` False the thrust is left out altogether.
+    The moment of the force about the CG (r x F, eq 24) is added by JSBSim
+    from the force's location. The rotor's gyroscopic moment from the
+    airframe's rotation, -omega x h with h = -sense I_x Omega x_body (sense +1,
+    the paper's, has the angular momentum aft), is added by
+    :func:`pyjsb_whirl.core.kernel.outputs`.
+    """
+    f = kernel.airframe_loads(theta, psi, fy, fz_up, m_theta, m_psi, thrust if thrust_tilt else 0.0)
+    return list(f[:3]), list(f[3:])
+
+
+def flow_angles_paper(alpha: float, beta_jsbsim: float) -> tuple[float, float]:
+    """JSBSim (alpha, beta) -> the paper's (alpha, beta) of eqs 7-8."""
+    return alpha, -beta_jsbsim
+
+
+def site_params(sites, params: NacelleParams, options: RunOptions) -> tuple[NacelleParams, ...]:
+    """Each site's nacelle: ``params``, mirrored (sense -1 relative) right of the plane of symmetry
+    when ``options.rotation`` is "counter"."""
+    mirrored = params.replace(sense=-params.sense)
+    return tuple(mirrored if options.rotation == "counter" and s.location_in[1] > 0 else params for s in sites)
+
+
+class StepState:
+    """The airframe seen by the nacelles at one instant.
+
+    ``base[i]`` is site i's base motion (:data:`pyjsb_whirl.core.kernel.BASE_NAMES`,
+    paper sense); ``coef[i]`` its load derivatives
+    (:func:`pyjsb_whirl.core.kernel.coefficients`); ``rates`` the body rates
+    p, q, r (rad/s) for the rotor gyroscopic moment (zeros without it).
+    """
+
+    __slots__ = ("speed", "rho", "base", "coef", "rates")
+
+    def __init__(self, speed, rho, base, coef, rates):
+        self.speed, self.rho, self.base, self.coef, self.rates = speed, rho, base, coef, rates
+
+
+class WhirlCoupling:
+    """The nacelles of every site coupled to a loaded JSBSim aircraft.
+
+    Parameters
+    ----------
+    fdm : jsbsim.FGFDMExec
+        With the aircraft loaded.
+    sites : tuple of NacelleSite
+        The aircraft's nacelle sites (:func:`pyjsb_whirl.jsb.sites.read_sites`).
+    params : NacelleParams
+        The nacelle (mirrored on the right for counter-rotation, :func:`site_params`).
+    options : RunOptions
+
+    Every site is integrated as its own system at every step. The per-step
+    arithmetic is :mod:`pyjsb_whirl.core.kernel`; the property setters are
+    built from its signal names (:data:`SIGNAL_PROPERTIES`). Use:
+    :meth:`base_motion`, :meth:`apply_loads` before the first ``fdm.run()``,
+    then :meth:`step` after each.
+    """
+
+    def __init__(self, fdm, sites: tuple[NacelleSite, ...], params: NacelleParams, options: RunOptions):
+        self.options = options
+        self.sites = tuple(sites)
+        self.names = tuple(s.name for s in self.sites)
+        self.params = site_params(self.sites, params, options)
+        self.consts = tuple(kernel.constants(p) for p in self.params)
+        n = len(self.sites)
+        self.x = [(0.0, 0.0, 0.0, 0.0)] * n
+        # the hub coefficients do not depend on the rotation sense: one set per distinct rotor
+        rotors = [p.replace(sense=1) for p in self.params]
+        self._rotor_of = [rotors.index(r) for r in rotors]
+        self._flags = (options.load_path == "mount", bool(options.thrust_tilt), bool(options.rotor_gyro),
+                       LBF_PER_N, LBFFT_PER_NM)
+        pm = fdm.get_property_manager()
+        get = lambda name: pm.get_node(name, True).get_double_value
+        getters = {k: get(n) for k, n in AIRFRAME_INPUTS.items()}
+        pick = lambda *keys: tuple(getters[k] for k in keys)
+        self._flow_in = pick("vt", "rho", "alpha", "beta", "alphadot", "betadot")
+        self._local_in = pick("p", "q", "r", "pdot", "qdot", "rdot")
+        self._gyro_in = pick("pi", "qi", "ri")
+        self._log_in = pick("t", "alpha", "beta", "alphadot", "betadot", "p", "q", "r", "phi", "theta", "h")
+        self._fcs_in = pick("elev", "ail_cmd", "ail", "rud_cmd", "rud")
+        self._thrust = tuple(get(f"propulsion/engine[{s.engine}]/thrust-lbs") for s in self.sites)
+        cg = tuple(fdm[f"inertia/cg-{a}-in"] for a in "xyz")
+        # hub = pivot + aR forward, body axes: the lever arms of the local flow (flow="local")
+        self._hub_arm = []
+        for s, p in zip(self.sites, self.params):
+            x, y, z = s.pivot_from_cg_m(cg)
+            self._hub_arm.append((x + p.pivot_ratio * p.radius, y, z))
+        self._out = [tuple(pm.get_node(SIGNAL_PROPERTIES[q].format(site=s.name, force=s.force, moment=s.moment),
+                                       True).set_double_value for q in kernel.SIGNAL_NAMES)
+                     for s in self.sites]
+        self.loads = [(0.0,) * len(kernel.LOAD_NAMES)] * n
+
+    # ---- airframe state -------------------------------------------------
+    def _read(self):
+        """Airspeed (m/s), density (kg/m^3), each site's (alpha, alpha', beta, beta') and p, q, r.
+
+        Paper sense (beta = -beta_JSBSim); the rates are JSBSim's, one step late.
+        """
+        vt, rho, alpha, beta, aldot, bedot = self._flow_in
+        speed = vt() * M_PER_FT
+        al, be = flow_angles_paper(alpha(), beta())
+        ald, bed = aldot(), -bedot()
+        if self.options.flow == "local" and speed > 1.0:
+            # omega x r at the hub, linearised: d(alpha) = (p y - q x)/V,
+            # d(beta_JSBSim) = (r x - p z)/V  (body axes, z down)
+            p, q, r, pd, qd, rd = (g() for g in self._local_in)
+            flow = [(al + (p * ry - q * rx) / speed, ald + (pd * ry - qd * rx) / speed,
+                     be - (r * rx - p * rz) / speed, bed - (rd * rx - pd * rz) / speed)
+                    for rx, ry, rz in self._hub_arm]
+        else:
+            flow = [(al, ald, be, bed)] * len(self.sites)
+        if self.options.rotor_gyro:
+            p, q, r = self._gyro_in
+            rates = (p(), q(), r())
+        else:
+            rates = (0.0, 0.0, 0.0)
+        return speed, rho() * KGM3_PER_SLUGFT3, flow, rates
+
+    def _coefficients(self, speed, rho):
+        per_rotor = {}
+        out = []
+        for i, j in enumerate(self._rotor_of):
+            if j not in per_rotor:
+                per_rotor[j] = kernel.coefficients(self.consts[j], speed, rho)
+            out.append(per_rotor[j])
+        return out
+
+    def base_motion(self) -> StepState:
+        """The airframe state at the current instant, with alpha'' = beta'' = 0 (for the start)."""
+        speed, rho, flow, rates = self._read()
+        base = [(a, ad, 0.0, b, bd, 0.0) for a, ad, b, bd in flow]
+        return StepState(speed, rho, base, self._coefficients(speed, rho), rates)
+
+    # ---- loads ----------------------------------------------------------
+    def apply_loads(self, state: StepState) -> None:
+        """Compute hub loads at the current nacelle states, write properties and reactions."""
+        dt = self.options.dt
+        p, q, r = state.rates
+        for i in range(len(self.sites)):
+            thrust = self._thrust[i]() * N_PER_LBF
+            o = kernel.outputs(self.consts[i], state.coef[i], self.x[i], state.base[i], dt, p, q, r,
+                               thrust, *self._flags)
+            self.loads[i] = o[_OUT_LOADS]
+            for setter, v in zip(self._out[i], o[_OUT_SIGNALS]):
+                setter(v)
+
+    def step(self, state: StepState) -> StepState:
+        """After ``fdm.run()``: advance every nacelle from ``state`` (time t) to t + dt, write the loads there.
+
+        The base motion over the step is the quadratic through the flow angle
+        at both ends with the slope at t, which is the rate JSBSim reports at
+        t + dt (its rates lag one step); its second derivative is the alpha''
+        (beta'') of eqs 5-10, its end slope the rate at t + dt
+        (:func:`pyjsb_whirl.core.kernel.advance`). The hub coefficients over the
+        step are those of time t. Returns the state at t + dt.
+        """
+        speed, rho, flow, (p, q, r) = self._read()
+        dt = self.options.dt
+        coef = self._coefficients(speed, rho)
+        base = []
+        for i in range(len(self.sites)):
+            thrust = self._thrust[i]() * N_PER_LBF
+            res = kernel.advance_and_outputs(self.consts[i], state.coef[i], self.x[i], state.base[i], dt, coef[i],
+                                             *flow[i], p, q, r, thrust, *self._flags)
+            self.x[i], self.loads[i] = res[_STATE], res[_LOADS]
+            base.append(res[_BASE])
+            for setter, v in zip(self._out[i], res[_SIGNALS]):
+                setter(v)
+        return StepState(speed, rho, base, coef, (p, q, r))
+
+    def equilibrate(self, state: StepState) -> None:
+        """Put each nacelle at its static equilibrium for the current flow angles (the step's kernel)."""
+        for i in range(len(self.sites)):
+            self.x[i] = kernel.equilibrium(self.consts[i], state.coef[i], state.base[i])
+
+    def max_angle(self) -> float:
+        return max(max(abs(x[0]), abs(x[1])) for x in self.x)
+
+    def log_row(self, state: StepState) -> list:
+        """One row of :func:`log_columns` at the current instant (call before ``fdm.run()``)."""
+        t, alpha, beta, ald, bed, p, q, r, phi, theta, h = (g() for g in self._log_in)
+        row = [t, state.speed, alpha, beta, ald, bed, p, q, r, phi, theta, h * M_PER_FT]
+        for i in range(len(self.sites)):
+            row += [*self.x[i], *self.loads[i]]
+        elev, ail_cmd, ail, rud_cmd, rud = (g() for g in self._fcs_in)
+        row += [elev, math.degrees(ail_cmd), math.degrees(ail), math.degrees(rud_cmd), math.degrees(rud)]
+        return row

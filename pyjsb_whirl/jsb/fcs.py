@@ -1,0 +1,108 @@
+"""The controller's property interface: the one place that knows the FCS system's names.
+
+The whirl-suppression system (``systems/whirl-suppression.xml``) declares
+every setting it reads as a property under ``whirl/control/`` with its
+default (gains, the on/off switch, the feedback source, the rate limit, the
+derivative filter, the sensor model, backlash). This module reads those
+declarations, so names and defaults live in the XML alone:
+
+* a *setting* is named like ``--set`` names it: the property path below
+  ``whirl/control/`` with ``/`` written ``.`` (``aileron.kp`` is
+  ``whirl/control/aileron/kp``); any declared property fits, so a gain
+  matrix of another system (``k.aileron.left-theta-dot``) needs no code here;
+* :func:`apply` writes settings into a loaded FDM, :func:`set_enabled` closes
+  or opens the loop;
+* :func:`write_defaults` rewrites declared defaults in the XML (the only
+  place the package edits XML).
+"""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from ..core.errors import UserError
+from .fdm import check_xml
+from .paths import ROOT, SYSTEM_FILE_NAME
+
+PREFIX = "whirl/control/"
+ENABLED = PREFIX + "enabled"
+RATE_LIMIT = PREFIX + "rate-limit-deg_s"
+#: settings the run itself owns (the switch follows the ``control`` option)
+RESERVED = ("enabled",)
+_DECL_RE = r'(<property value=")([^"]*)(">\s*{name}\s*</property>)'
+
+
+def system_file(root: Path = ROOT) -> Path:
+    return Path(root) / SYSTEM_FILE_NAME
+
+
+def setting_name(prop: str) -> str:
+    """``whirl/control/aileron/kp`` -> ``aileron.kp``."""
+    return prop[len(PREFIX):].replace("/", ".")
+
+
+def property_name(setting: str) -> str:
+    """``aileron.kp`` (or ``aileron/kp``) -> ``whirl/control/aileron/kp``."""
+    return PREFIX + setting.replace(".", "/")
+
+
+def declared_defaults(root: Path = ROOT) -> dict[str, float]:
+    """Every ``whirl/control/*`` property the system declares, by setting name, with its default."""
+    path = system_file(root)
+    if not path.is_file():
+        raise UserError(f"no FCS system file {path}")
+    out = {}
+    for el in check_xml(path).iter("property"):
+        prop = (el.text or "").strip()
+        if prop.startswith(PREFIX):
+            try:
+                out[setting_name(prop)] = float(el.get("value", "0"))
+            except ValueError:
+                raise UserError(f"{path}: default of {prop} is not a number") from None
+    return out
+
+
+def setting_names(root: Path = ROOT) -> list[str]:
+    """The settings a user may give (every declared one but :data:`RESERVED`)."""
+    return [n for n in declared_defaults(root) if n not in RESERVED]
+
+
+def gains(root: Path = ROOT) -> dict[str, float]:
+    """The PID gains of eqs 25-26 among the defaults (``aileron.kp`` ... ``rudder.kd``)."""
+    return {n: v for n, v in declared_defaults(root).items() if re.fullmatch(r"(aileron|rudder)\.k[pid]", n)}
+
+
+def apply(fdm, settings: dict | None) -> None:
+    """Write settings (names as :func:`setting_name` gives them, or ``/``-separated) into ``fdm``."""
+    for name, value in (settings or {}).items():
+        fdm[property_name(name)] = float(value)
+
+
+def set_enabled(fdm, on: bool) -> None:
+    """Close (True) or open the whirl-suppression loop.
+
+    Done after the trim: trimming with the loop closed would let the PID
+    integrate the trim's residual rates (its integrator is held at 0 while
+    the switch is off), and the nacelles start at rest anyway.
+    """
+    fdm[ENABLED] = 1.0 if on else 0.0
+
+
+def rate_limit_deg_s(fdm) -> float:
+    """The actuators' rate limit in force, deg/s."""
+    return float(fdm[RATE_LIMIT])
+
+
+def write_defaults(settings: dict, root: Path = ROOT) -> Path:
+    """Write ``settings`` as the declared defaults of the system file (stock JSBSim uses them too)."""
+    path = system_file(root)
+    text = path.read_text()
+    for name, value in settings.items():
+        text, n = re.subn(_DECL_RE.format(name=re.escape(property_name(name))),
+                          lambda m: f"{m.group(1)}{float(value):.6g}{m.group(3)}", text)
+        if n != 1:
+            raise UserError(f"{path}: cannot set default for {property_name(name)}")
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text)
+    tmp.replace(path)
+    return path

@@ -1,0 +1,269 @@
+"""The lifecycle of a coupled run, in one place: build, trim, equilibrate, close the loop, step, log.
+
+:class:`Simulation` owns the sequence; runs start either from a speed
+(:meth:`Simulation.from_speed`: Python sets the initial condition and the
+elevator doublet) or from a JSBSim script (:meth:`Simulation.from_script`:
+the script's initial condition and events). :func:`simulate_speed` and
+:func:`simulate_script` are the one-call forms.
+
+1. build: an FDM with ``dt`` set before the model loads, the controller
+   settings written, the initial condition run, the density matched;
+2. trim with the loop open, the nacelles' static loads applied, iterated
+   to a fixed point (:meth:`Simulation.trim`);
+3. close the loop if ``options.control`` is "on" (:meth:`Simulation.close_loop`);
+4. step and log until the end, the amplitude bound or a non-finite state
+   (:meth:`Simulation.run`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import UserError
+from ..core.options import RunOptions
+from ..core.params import NacelleParams
+from . import fcs
+from .coupling import WhirlCoupling, log_columns
+from .fdm import (AIRCRAFT, TRIM_SPEED_RANGE_MPS, check_aircraft, check_speed, full_trim, level_flight,
+                  make_fdm, match_density, script_dt_and_end, set_integrators)
+from .paths import ROOT
+from .sites import read_sites
+from .units import KGM3_PER_SLUGFT3, M_PER_FT, N_PER_LBF
+
+__all__ = ["RunResult", "Simulation", "simulate_speed", "simulate_script", "write_log_csv",
+           "TRIM_SPEED_RANGE_MPS"]
+
+
+@dataclass
+class RunResult:
+    """Outcome of one coupled run.
+
+    Attributes
+    ----------
+    log : numpy.ndarray
+        One row per step, columns ``columns`` (:func:`pyjsb_whirl.jsb.coupling.log_columns`).
+    diverged : bool
+        True when the run stopped at the amplitude bound (or a non-finite state).
+    reason : str
+    speed_mps : float
+    options : RunOptions
+    trim : dict
+        Trimmed alpha (deg), elevator (deg), throttle, thrust per engine (N),
+        and the atmospheric temperature offset used (R).
+    columns : list of str
+    sites : tuple of str
+        The nacelle sites, left to right.
+    rate_limit_deg_s : float
+        The actuators' rate limit in force during the run.
+    """
+
+    log: np.ndarray
+    diverged: bool
+    reason: str
+    speed_mps: float
+    options: RunOptions
+    trim: dict = field(default_factory=dict)
+    columns: list = field(default_factory=list)
+    sites: tuple = ("left", "right")
+    rate_limit_deg_s: float = math.nan
+
+    def column(self, name: str) -> np.ndarray:
+        return self.log[:, self.columns.index(name)]
+
+    def to_frame(self):
+        import pandas as pd
+        return pd.DataFrame(self.log, columns=self.columns)
+
+    def write_csv(self, path: str | Path) -> None:
+        """Write the flight log, with the actuator rates (deg/s, from positions) appended."""
+        from ..ident.analysis import actuator_rate_deg_s
+        t = self.column("time_s")
+        rates = [actuator_rate_deg_s(t, self.column(f"{s}_pos_deg")) for s in ("aileron", "rudder")]
+        write_log_csv(path, self.columns + ["aileron_rate_deg_s", "rudder_rate_deg_s"],
+                      np.column_stack([self.log, *rates]) if len(self.log) else self.log)
+
+
+def write_log_csv(path: str | Path, columns, log: np.ndarray) -> None:
+    """Write a flight log; written to a temporary file first so nothing half-written is left."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".part")
+    try:
+        with open(tmp, "w", newline="") as fh:
+            fh.write(",".join(columns) + "\n")
+            np.savetxt(fh, log, delimiter=",", fmt="%.10g")
+        tmp.replace(path)
+    except OSError as exc:
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
+        raise UserError(f"cannot write {path}: {exc.strerror}") from None
+
+
+class Simulation:
+    """One coupled run: an FDM with its nacelle coupling, from build to log.
+
+    Use :meth:`from_speed` or :meth:`from_script`, then :meth:`trim`,
+    :meth:`close_loop` and :meth:`run` (or :meth:`start` for all three).
+
+    Attributes
+    ----------
+    fdm : jsbsim.FGFDMExec
+    coupling : WhirlCoupling
+    options : RunOptions
+    speed_mps : float
+        The commanded (speed runs) or trimmed (script runs) true airspeed.
+    trim_info : dict
+        Filled by :meth:`trim`.
+    """
+
+    def __init__(self, fdm, params: NacelleParams, options: RunOptions, root: Path, aircraft: str,
+                 speed_mps: float, doublet: bool):
+        self.fdm, self.params, self.options, self.root = fdm, params, options, Path(root)
+        self.speed_mps, self.doublet = speed_mps, doublet
+        if options.match_density:
+            match_density(fdm, params.rho)
+        sites = read_sites(check_aircraft(self.root, aircraft))
+        self.coupling = WhirlCoupling(fdm, sites, params, options)
+        self.trim_info: dict = {}
+
+    # ---- 1. build -----------------------------------------------------------
+    @classmethod
+    def from_speed(cls, speed_mps: float, params: NacelleParams | None = None,
+                   options: RunOptions | None = None, settings: dict | None = None,
+                   root: Path = ROOT, aircraft: str = AIRCRAFT) -> "Simulation":
+        """Wings-level flight at ``speed_mps`` (true airspeed), the elevator doublet of ``options``."""
+        params = params or NacelleParams()
+        options = options or RunOptions()
+        if not math.isfinite(speed_mps):
+            raise UserError(f"speed {speed_mps:g} m/s is not a finite number")
+        check_speed(speed_mps)
+        fdm = level_flight(speed_mps, options.altitude_m, options.dt, root, aircraft,
+                           before_ic=lambda f: fcs.apply(f, settings))
+        return cls(fdm, params, options, root, aircraft, speed_mps, doublet=True)
+
+    @classmethod
+    def from_script(cls, path: str | Path, params: NacelleParams | None = None,
+                    options: RunOptions | None = None, settings: dict | None = None,
+                    root: Path = ROOT) -> "Simulation":
+        """A JSBSim script; it supplies the initial condition, the events, dt and the end time."""
+        params = params or NacelleParams()
+        path = Path(path).resolve()
+        dt, end, aircraft = script_dt_and_end(path)
+        options = (options or RunOptions()).replace(dt=dt, t_end=end)
+        check_aircraft(root, aircraft)
+        fdm = make_fdm(dt, root)
+        if not fdm.load_script(str(path)):
+            raise UserError(f"JSBSim could not load script {path}")
+        set_integrators(fdm)
+        fcs.apply(fdm, settings)
+        fdm.run_ic()
+        sim = cls(fdm, params, options, root, aircraft, math.nan, doublet=False)
+        return sim
+
+    # ---- 2. trim ------------------------------------------------------------
+    def trim(self, iterations: int = 6) -> dict:
+        """Trim in level flight with the loop open and the nacelle static loads applied.
+
+        Each pass: JSBSim full trim with the current (constant) external
+        reactions, then each nacelle placed at its static equilibrium for the
+        trimmed flow angles and its loads written; repeated until alpha moves
+        < 1e-9 rad.
+        """
+        fdm, coupling = self.fdm, self.coupling
+        alpha_prev = None
+        for _ in range(iterations):
+            full_trim(fdm)
+            state = coupling.base_motion()
+            coupling.equilibrate(state)
+            coupling.apply_loads(state)
+            alpha = fdm["aero/alpha-rad"]
+            if alpha_prev is not None and abs(alpha - alpha_prev) < 1e-9:
+                break
+            alpha_prev = alpha
+        self.trim_info = {
+            "alpha_deg": math.degrees(fdm["aero/alpha-rad"]),
+            "elevator_deg": fdm["fcs/elevator-pos-deg"],
+            "throttle": fdm["fcs/throttle-pos-norm[0]"],
+            "thrust_n": [fdm[f"propulsion/engine[{s.engine}]/thrust-lbs"] * N_PER_LBF for s in coupling.sites],
+            "rho_kg_m3": fdm["atmosphere/rho-slugs_ft3"] * KGM3_PER_SLUGFT3,
+            "delta_T_R": fdm["atmosphere/delta-T"],
+        }
+        if math.isnan(self.speed_mps):          # script runs: the trimmed speed
+            self.speed_mps = fdm["velocities/vt-fps"] * M_PER_FT
+            lo, hi = TRIM_SPEED_RANGE_MPS
+            if not lo - 0.5 <= self.speed_mps <= hi + 0.5:
+                raise UserError(f"script speed {self.speed_mps:.1f} m/s is outside the trim range {lo:g}-{hi:g} m/s")
+        return self.trim_info
+
+    # ---- 3. close the loop ----------------------------------------------------
+    def close_loop(self) -> None:
+        """Switch the whirl suppression on or off, as ``options.control`` says (after the trim)."""
+        fcs.set_enabled(self.fdm, self.options.control == "on")
+
+    # ---- 4. step and log ----------------------------------------------------
+    def run(self) -> RunResult:
+        """Step to ``options.t_end``; stop early at the amplitude bound or a non-finite state."""
+        fdm, coupling, options = self.fdm, self.coupling, self.options
+        n_steps = int(round(options.t_end / options.dt))
+        columns = log_columns(coupling.names)
+        bound = math.radians(options.amplitude_bound_deg)
+        rows = np.empty((n_steps + 1, len(columns)))
+        t0 = fdm["simulation/sim-time-sec"]
+        d0, d1, d2 = (options.doublet_start_s, options.doublet_start_s + options.doublet_step_s,
+                      options.doublet_start_s + 2 * options.doublet_step_s)
+        doublet_node = fdm.get_property_manager().get_node("fcs/elevator-doublet-deg", True)
+        n = 0
+        diverged, reason = False, "completed"
+        state = coupling.base_motion()
+        coupling.apply_loads(state)
+        for k in range(n_steps + 1):
+            row = coupling.log_row(state)
+            if not math.isfinite(math.fsum(row)):          # any NaN or inf makes the sum non-finite
+                diverged, reason = True, "non-finite state"
+                break
+            rows[n] = row
+            n += 1
+            if coupling.max_angle() > bound:
+                diverged, reason = True, f"nacelle angle beyond {options.amplitude_bound_deg:g} deg"
+                break
+            if k == n_steps:
+                break
+            if self.doublet:
+                # the rule of the scripts' events ("sim-time-sec ge 1.0" ...): JSBSim advances the
+                # clock before it runs the script, so an event sees the time at the END of the step
+                t = fdm["simulation/sim-time-sec"] - t0 + options.dt
+                amp = options.doublet_deg if d0 <= t < d1 else (-options.doublet_deg if d1 <= t < d2 else 0.0)
+                doublet_node.set_double_value(amp)
+            if not fdm.run():
+                reason = "JSBSim stopped the run"
+                break
+            state = coupling.step(state)        # nacelles to the new time, their loads written
+        return RunResult(rows[:n], diverged, reason, self.speed_mps, options, dict(self.trim_info), columns,
+                         coupling.names, fcs.rate_limit_deg_s(fdm))
+
+    def start(self) -> RunResult:
+        """:meth:`trim`, :meth:`close_loop`, :meth:`run`."""
+        self.trim()
+        self.close_loop()
+        return self.run()
+
+
+def simulate_speed(speed_mps: float, params: NacelleParams | None = None,
+                   options: RunOptions | None = None, gains: dict | None = None,
+                   root: Path = ROOT, aircraft: str = AIRCRAFT) -> RunResult:
+    """Trimmed level flight at ``speed_mps`` (true airspeed) with the elevator doublet.
+
+    ``gains``: controller settings by name (:mod:`pyjsb_whirl.jsb.fcs`).
+    """
+    return Simulation.from_speed(speed_mps, params, options, gains, root, aircraft).start()
+
+
+def simulate_script(path: str | Path, params: NacelleParams | None = None,
+                    options: RunOptions | None = None, gains: dict | None = None,
+                    root: Path = ROOT) -> RunResult:
+    """Run a JSBSim script with the whirl dynamics; the script supplies IC, doublet and end."""
+    return Simulation.from_script(path, params, options, gains, root).start()

@@ -1,0 +1,108 @@
+"""The package's layers: imports go one way only, and there is no cycle.
+
+core (numpy/scipy) <- ident <- jsb (JSBSim) <- study <- cli. Every import
+statement counts, function-level ones too; the package facade
+(``pyjsb_whirl/__init__.py``, which imports lazily) and ``__main__`` are
+outside the order.
+"""
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).resolve().parent.parent / "pyjsb_whirl"
+LAYERS = ["core", "ident", "jsb", "study", "cli"]
+THIRD_PARTY_BY_LAYER = {"core": {"jsbsim", "matplotlib", "pandas", "control"},
+                        "ident": {"jsbsim", "matplotlib", "control"}}
+
+
+def module_name(path: Path) -> str:
+    rel = path.relative_to(PKG.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def imports_of(path: Path):
+    """(imported module, line) for every import in ``path``, relative ones resolved."""
+    name = module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                yield a.name, node.lineno
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            yield mod, node.lineno
+            for a in node.names:           # "from . import kernel" imports a module
+                yield f"{mod}.{a.name}", node.lineno
+
+
+def layer(mod: str):
+    parts = mod.split(".")
+    if parts[0] != "pyjsb_whirl" or len(parts) < 2:
+        return None
+    return parts[1] if parts[1] in LAYERS else None
+
+
+def package_modules():
+    return [p for p in PKG.rglob("*.py") if p.name != "__main__.py" and p != PKG / "__init__.py"]
+
+
+def graph():
+    known = {module_name(p) for p in package_modules()}
+    g = {}
+    for p in package_modules():
+        g[module_name(p)] = {m for m, _ in imports_of(p) if m in known}
+    return g
+
+
+def test_every_module_is_in_a_layer():
+    for p in package_modules():
+        assert layer(module_name(p)) is not None, p
+
+
+@pytest.mark.parametrize("path", package_modules(), ids=lambda p: str(p.relative_to(PKG)))
+def test_no_upward_import(path):
+    own = LAYERS.index(layer(module_name(path)))
+    for mod, line in imports_of(path):
+        if mod.startswith("pyjsb_whirl") and layer(mod) is None and mod != "pyjsb_whirl":
+            continue                              # e.g. "pyjsb_whirl.x" names resolved below
+        if mod == "pyjsb_whirl":
+            pytest.fail(f"{path.name}:{line} imports the package facade")
+        lay = layer(mod)
+        if lay is not None:
+            assert LAYERS.index(lay) <= own, f"{path.name}:{line} imports {mod} (layer {lay} above {layer(module_name(path))})"
+        banned = THIRD_PARTY_BY_LAYER.get(layer(module_name(path)), set())
+        assert mod.split(".")[0] not in banned, f"{path.name}:{line} imports {mod}"
+
+
+def test_no_import_cycle():
+    g = graph()
+    state = {}
+
+    def visit(n, stack):
+        state[n] = 1
+        for m in sorted(g[n]):
+            if state.get(m) == 1:
+                pytest.fail("import cycle: " + " -> ".join(stack[stack.index(m):] + [m]))
+            if m not in state:
+                visit(m, stack + [m])
+        state[n] = 2
+
+    for n in sorted(g):
+        if n not in state:
+            visit(n, [n])
+
+
+def test_the_checker_sees_function_level_and_relative_imports(tmp_path):
+    """The walker is not blind: a function-level relative import is found and resolved."""
+    mods = dict(imports_of(PKG / "study" / "reproduce.py"))
+    assert "pyjsb_whirl.study.plots" in mods            # "from . import plots" inside a function
+    assert "pyjsb_whirl.core.errors" in mods
