@@ -70,7 +70,7 @@ CASES = [
     ("unknown start method", ["sweep", "--speeds", "40", "--out", "{d}/done", "--workers", "2",
                               "--start-method", "thread"], "invalid choice: 'thread'"),
     ("unknown option value", ["run", SCRIPT, "--set", "flow=sideways"], "'flow' must be one of"),
-    ("dt too coarse", ["flutter", "--model", "coupled", "--set", "dt=0.1"], "'dt' must be at most"),
+    ("dt too coarse", ["flutter", "--model", "coupled", "--set", "dt=0.1"], "RK4 is stable up to"),
     ("bad control source", ["run", SCRIPT, "--set", "source=5"], "'source' must be 0 (left)"),
     ("unknown command", ["fly"], "invalid choice"),
     ("unwritable CSV", ["run", SCRIPT, "--csv", "{d}/a_file/log.csv"], "cannot write"),

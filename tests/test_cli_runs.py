@@ -94,7 +94,7 @@ def test_malformed_aircraft_xml_is_an_error(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["flutter", "--model", "coupled", "--set", "dt=0.5"], "'dt' must be at most"),
+    (["flutter", "--model", "coupled", "--set", "dt=0.5"], "RK4 is stable up to"),
     (["flutter", "--model", "coupled", "--set", "rotation=sideways"], "'rotation' must be one of"),
     (["flutter", "--model", "coupled", "--set", "aileron.kp=abc"], "'aileron.kp' must be a number"),
     (["run", SCRIPT, "--set", "flow=upwards"], "'flow' must be one of"),

@@ -34,9 +34,10 @@ def test_rate_limit_holds_in_the_coupled_run():
 
 @pytest.mark.parametrize("surface, kp", [("aileron", -0.3), ("rudder", -0.1)])
 def test_each_surface_adds_damping_at_the_open_loop_boundary(surface, kp):
-    """At 40 m/s (open loop growing), rate feedback of the right sign on either surface damps the whirl."""
-    opt = RunOptions(t_end=4.0, control="on")
+    """At 40 m/s (open loop growing), rate feedback of the right sign on either surface damps the
+    symmetric whirl mode (the paper's formulation, its symmetric excitation)."""
+    opt = RunOptions(t_end=4.0, control="on", flow="aircraft", base_motion="paper", excitation="elevator")
     zero = {k: 0.0 for k in GAINS}          # the XML defaults are the tuned gains
-    base = summarize(simulate_speed(40.0, options=opt, gains=zero), 55.0)["zeta"]
-    fed = summarize(simulate_speed(40.0, options=opt, gains={**zero, f"{surface}/kp": kp}), 55.0)["zeta"]
+    base = summarize(simulate_speed(40.0, options=opt, gains=zero), 55.0)["modes"]["symmetric"]["zeta"]
+    fed = summarize(simulate_speed(40.0, options=opt, gains={**zero, f"{surface}/kp": kp}), 55.0)["modes"]["symmetric"]["zeta"]
     assert base < 0 < fed

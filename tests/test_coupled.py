@@ -81,9 +81,11 @@ def test_open_loop_divergence_stops_cleanly():
 
 
 def test_co_rotating_nacelles_respond_identically_counter_rotating_mirror():
-    co = simulate_speed(36.0, options=RunOptions(t_end=2.5))
-    np.testing.assert_allclose(co.column("left_theta_rad"), co.column("right_theta_rad"), atol=1e-12)
-    ctr = simulate_speed(36.0, options=RunOptions(t_end=2.5, rotation="counter"))
+    """Both nacelles integrated separately: in the same flow with a symmetric excitation they stay equal."""
+    sym = dict(t_end=2.5, flow="aircraft", excitation="elevator")
+    co = simulate_speed(36.0, options=RunOptions(**sym))
+    assert np.array_equal(co.column("left_theta_rad"), co.column("right_theta_rad"))
+    ctr = simulate_speed(36.0, options=RunOptions(rotation="counter", **sym))
     # the counter-rotating right nacelle is the mirror image: same pitch, opposite yaw
     # (up to the airframe's own small asymmetric response)
     th_l, th_r = ctr.column("left_theta_rad"), ctr.column("right_theta_rad")

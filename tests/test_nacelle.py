@@ -77,17 +77,17 @@ def test_constant_flow_angle_gives_static_deflection():
 
 
 def test_base_rates_enter_like_nacelle_rates():
-    """eqs 9-10: alpha_dot adds to theta_dot in the aerodynamic and gyroscopic terms only."""
+    """Paper form, eqs 9-10: alpha_dot adds to theta_dot in the aerodynamic and gyroscopic terms only."""
     p = NacelleParams()
     c = hub_coefficients(p, 30.0)
     x = (0.0, 0.0, 0.2, 0.0)
-    d_state = derivative(p, c, x)
-    d_base = derivative(p, c, (0.0, 0.0, 0.0, 0.0), (0.0, 0.2, 0.0, 0.0, 0.0, 0.0))
+    d_state = derivative(p, c, x, form="paper")
+    d_base = derivative(p, c, (0.0, 0.0, 0.0, 0.0), (0.0, 0.2, 0.0, 0.0, 0.0, 0.0), form="paper")
     # the structural damping C_theta*theta_dot is the only difference in theta''
     assert d_state[2] - d_base[2] == pytest.approx(-p.c_theta * 0.2 / p.i_n)
     assert d_state[3] == pytest.approx(d_base[3])
     # eq 7: alpha'' is an inertial base excitation, theta'' = theta*'' - alpha''
-    d_acc = derivative(p, c, (0.0,) * 4, (0.0, 0.0, 3.0, 0.0, 0.0, 0.0))
+    d_acc = derivative(p, c, (0.0,) * 4, (0.0, 0.0, 3.0, 0.0, 0.0, 0.0), form="paper")
     assert d_acc[2] == pytest.approx(-3.0)
 
 

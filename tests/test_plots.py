@@ -17,8 +17,9 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def runs():
-    """Closed loop (tuned gains) at 46 m/s, stable, and open loop there, which diverges before t_end."""
-    cfg = build_config(sets=["t_end=2.5"])
+    """Closed loop (tuned gains, paper formulation, symmetric excitation) at 46 m/s, stable, and
+    open loop there, which diverges before t_end."""
+    cfg = build_config(sets=["t_end=2.5", "formulation=paper", "excitation=elevator"])
     stable = simulate_speed(46.0, cfg.nacelle, cfg.options.replace(control="on"), cfg.gains)
     diverging = simulate_speed(46.0, cfg.nacelle, cfg.options, cfg.gains)
     return {"closed loop": stable, "open loop": diverging}

@@ -127,27 +127,33 @@ def hub_coefficients(p: NacelleParams, speed: float, rho: float | None = None) -
                            p.pivot_ratio, p.omega, p.radius)
 
 
-def hub_loads(c: HubCoefficients, th_e: float, ps_e: float,
-              thd_e: float, psd_e: float) -> tuple[float, float, float, float]:
+def hub_loads(c: HubCoefficients, th_e: float, ps_e: float, thd_e: float, psd_e: float,
+              thd_disk: float | None = None, psd_disk: float | None = None) -> tuple[float, float, float, float]:
     """Hub forces and moments, eqs 11-14, for a nacelle of sense +1.
 
     Parameters
     ----------
     c : HubCoefficients
     th_e, ps_e : float
-        Effective pitch and yaw theta*, psi*, rad (eqs 7-8).
+        Effective pitch and yaw theta*, psi* of the angle terms (A1', A2'), rad (eqs 7-8).
     thd_e, psd_e : float
-        Their rates, rad/s (eqs 9-10).
+        The rates of the hub-translation terms (a A1, a A2), rad/s (eqs 9-10).
+    thd_disk, psd_disk : float, optional
+        The rates of the disk-rotation terms (A2, A3), rad/s; default the
+        same as ``thd_e``, ``psd_e``, as eqs 11-14 print them. The two differ
+        in the kinematic base motion (:mod:`pyjsb_whirl.core.nacelle`).
 
     Returns
     -------
     (F_y, F_z, M_y, M_z) : N, N, N m, N m, paper frame (F_z up).
     """
     w = c.omega
-    fy = c.f0 * (c.a1p * ps_e - c.a * c.a1 * psd_e / w + c.a2 * thd_e / w)   # eq 11
-    fz = c.f0 * (c.a1p * th_e - c.a * c.a1 * thd_e / w - c.a2 * psd_e / w)   # eq 12
-    my = c.m0 * (c.a2p * ps_e - c.a * c.a2 * psd_e / w + c.a3 * thd_e / w)   # eq 13
-    mz = c.m0 * (c.a2p * th_e - c.a * c.a2 * thd_e / w - c.a3 * psd_e / w)   # eq 14
+    thd_d = thd_e if thd_disk is None else thd_disk
+    psd_d = psd_e if psd_disk is None else psd_disk
+    fy = c.f0 * (c.a1p * ps_e - c.a * c.a1 * psd_e / w + c.a2 * thd_d / w)   # eq 11
+    fz = c.f0 * (c.a1p * th_e - c.a * c.a1 * thd_e / w - c.a2 * psd_d / w)   # eq 12
+    my = c.m0 * (c.a2p * ps_e - c.a * c.a2 * psd_e / w + c.a3 * thd_d / w)   # eq 13
+    mz = c.m0 * (c.a2p * th_e - c.a * c.a2 * thd_e / w - c.a3 * psd_d / w)   # eq 14
     return fy, fz, my, mz
 
 

@@ -55,11 +55,21 @@ class Mode:
 
 @dataclass(frozen=True)
 class FlutterResult:
-    """Isolated flutter onset: speed (m/s), frequency (rad/s), mode direction."""
+    """Isolated stability boundary: speed (m/s), frequency (rad/s), mode.
+
+    ``mode`` is "backward" or "forward" (whirl flutter, an oscillatory root
+    crossing), or "divergence" (a real root crossing zero: static divergence,
+    frequency 0).
+    """
 
     critical_speed_mps: float
     frequency_rad_s: float
     mode: str
+
+    @property
+    def kind(self) -> str:
+        """"flutter" or "divergence"."""
+        return "divergence" if self.mode == "divergence" else "flutter"
 
 
 def whirl_direction(p: NacelleParams, eigvec: np.ndarray, omega_d: float) -> str:
@@ -109,8 +119,13 @@ def critical_speed(p: NacelleParams, v_max: float = 400.0, v_step: float = 1.0,
     for hi in np.arange(v_step, v_max + v_step, v_step):
         if f(hi) > 0:
             v = brentq(f, lo, hi, xtol=xtol)
-            crit = max(modes(p, v), key=lambda m: m.eigenvalue.real)
-            return FlutterResult(v, crit.frequency_rad_s, crit.direction)
+            vals, vecs = np.linalg.eig(state_matrix(p, hub_coefficients(p, v)))
+            k = int(np.argmax(vals.real))
+            lam = vals[k]
+            if abs(lam.imag) <= 1e-6 * max(1.0, abs(lam)):
+                return FlutterResult(v, 0.0, "divergence")        # a real root: static divergence
+            vec = vecs[:, k] if lam.imag > 0 else np.conj(vecs[:, k])
+            return FlutterResult(v, float(abs(lam.imag)), whirl_direction(p, vec, abs(lam.imag)))
         lo = hi
     raise UserError(f"no whirl flutter below {v_max:g} m/s for these parameters")
 
@@ -203,3 +218,52 @@ def parameter_for_speed(p: NacelleParams, names: tuple[str, ...], target_mps: fl
                 lo, hi = sorted((base * factors[i], base * factors[j]))
                 return brentq(g, lo, hi, xtol=1e-9 * abs(base))
     return math.nan
+
+
+#: fraction of RK4's stability limit a run's step may use (at the limit the
+#: fastest, heavily damped whirl mode would neither decay nor grow numerically)
+DT_STABILITY_FRACTION = 0.8
+
+
+def rk4_amplification(z: complex) -> float:
+    """|R(z)| of classical RK4, R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 (the step's growth factor)."""
+    return abs(1 + z * (1 + z * (0.5 + z * (1 / 6 + z / 24))))
+
+
+def rk4_stability_limit(p: NacelleParams, speed: float, rho: float | None = None) -> tuple[float, complex]:
+    """Largest RK4 step (s) that keeps every decaying eigenvalue of the isolated nacelle decaying.
+
+    For each eigenvalue with a negative real part, the step at which the ray
+    lambda dt leaves RK4's stability region (|R| = 1) is found by bisection;
+    the smallest over the eigenvalues is the limit. Returns (limit, the
+    eigenvalue that sets it). Growing eigenvalues (flutter) set no limit.
+    """
+    vals = np.linalg.eigvals(state_matrix(p, hub_coefficients(p, speed, rho)))
+    best, which = math.inf, complex("nan")
+    for lam in vals:
+        if lam.real >= 0:
+            continue
+        hi = 1e-6
+        while rk4_amplification(lam * hi) <= 1.0:
+            hi *= 2.0
+            if hi > 1e6:
+                break
+        lo = hi / 2.0 if hi > 1e-6 else 0.0
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if rk4_amplification(lam * mid) <= 1.0:
+                lo = mid
+            else:
+                hi = mid
+        if lo < best:
+            best, which = lo, complex(lam)
+    return best, which
+
+
+def check_step(p: NacelleParams, speed: float, dt: float, rho: float | None = None) -> None:
+    """:class:`UserError` naming the limit when ``dt`` exceeds the RK4 limit's :data:`DT_STABILITY_FRACTION`."""
+    limit, lam = rk4_stability_limit(p, speed, rho)
+    if dt > DT_STABILITY_FRACTION * limit:
+        raise UserError(f"dt = {dt:g} s is too large at {speed:g} m/s: RK4 is stable up to {limit:.5f} s for the "
+                        f"nacelle's eigenvalue {lam.real:.0f}{lam.imag:+.0f}j 1/s; use dt <= "
+                        f"{DT_STABILITY_FRACTION * limit:.5f} s ({DT_STABILITY_FRACTION:g} of the limit)")

@@ -14,10 +14,14 @@ from .errors import UserError
 
 CHOICES = {
     "rotation": ("co", "counter"),
-    "flow": ("aircraft", "local"),
+    "flow": ("local", "aircraft"),
+    "base_motion": ("kinematic", "paper"),
     "load_path": ("aero", "mount"),
     "control": ("off", "on"),
+    "excitation": ("all", "elevator", "antisymmetric"),
 }
+#: the paper's formulation, by name (``--set formulation=paper`` sets both)
+PAPER_FORMULATION = {"flow": "aircraft", "base_motion": "paper"}
 BOOLEANS = ("rotor_gyro", "match_density", "thrust_tilt")
 
 
@@ -30,20 +34,43 @@ class RunOptions:
     rotation : {"co", "counter"}
         "co" (default): both rotors turn the same way (sense +1, as eqs 5-6 are
         printed). "counter": the right rotor is the mirror image (sense -1).
-    flow : {"aircraft", "local"}
-        Flow angles each nacelle sees. "aircraft" (default): the aircraft-level
-        alpha, beta and their rates of eqs 7-10. "local": the flow at each hub,
-        adding the velocity omega x r of the body rates p, q, r (linearised).
+    flow : {"local", "aircraft"}
+        Flow angles the angle terms of eqs 11-14 see. "local" (default): the
+        flow at each hub, the aircraft's alpha and beta plus the hub velocity
+        omega x r of the body rates (linearised: (p y - q x)/V and
+        (r x - p z)/V). "aircraft": the aircraft-level alpha and beta at both
+        hubs (the paper's eqs 7-8). Changes only the angle terms.
+    base_motion : {"kinematic", "paper"}
+        What the rate, inertia and gyroscopic terms of eqs 5-14 see of the
+        airframe's motion (:mod:`pyjsb_whirl.core.nacelle`). "kinematic"
+        (default, physically consistent): the body's rotation q, r and q', r';
+        the hub-translation terms see the nacelle's own rotation. "paper":
+        theta* = theta + alpha, psi* = psi + beta in every term, as eqs 5-10
+        print them (alpha'' and beta'' in the inertia terms).
     load_path : {"aero", "mount"}
-        Moment applied to the airframe at each pivot. "aero" (default, eq 20):
-        the aerodynamic pivot moment (-M_y + aR F_z, M_z + aR F_y). "mount":
-        the moment transmitted by the spring and damper (K theta + C theta').
+        Moment the nacelle puts on the airframe at its pivot. "aero" (default):
+        eqs 20 + 22 term by term, the aerodynamic pivot moment, the nacelle's
+        inertial reaction -I_n (theta'' + q') and the rotor's gyroscopic
+        moment. "mount": the moment of the spring and damper
+        (K theta + C theta'), which by eqs 5-6 is the same sum (a check).
     rotor_gyro : bool
-        Add each rotor's gyroscopic moment due to the airframe's rotation,
-        -omega x h with h = I_x Omega along the rotor axis (default True). The
-        engines are thrust-only (JSBSim's propeller cannot hold this rotor's
-        tiny inertia, see aircraft/whirl12/NOTES.md), so this is its only place;
-        Reed's equations see the base motion through alpha', beta' only.
+        With ``load_path=aero``: include the rotor's gyroscopic moment
+        -omega x h (h = I_x Omega along the rotor axis, omega the nacelle's
+        inertial rate) in the moment on the airframe (default True). False is
+        eqs 20-22 as printed, which leave it out. The engines are thrust-only
+        (JSBSim's propeller cannot hold this rotor's tiny inertia, see
+        aircraft/whirl12/NOTES.md), so the coupling is its only place; it is
+        counted once in either load path. ``load_path=mount`` carries it
+        always (False is refused there).
+    excitation : {"all", "elevator", "antisymmetric"}
+        What starts the response at ``doublet_start_s``. "elevator": the
+        paper's elevator doublet (symmetric: reaches the symmetric whirl mode
+        only). "antisymmetric": an antisymmetric offset of the nacelles,
+        ``offset_deg`` in theta and psi, opposite on the two sides (as their
+        rotors' symmetry maps one side onto the other). "all" (default): both,
+        so that every whirl mode of the twin is excited.
+    offset_deg : float
+        Size of the antisymmetric nacelle offset, deg (default 0.02).
     match_density : bool
         Offset JSBSim's atmospheric temperature so that the air density at the
         start of the run equals the nacelle's ``rho`` (Table 1: 1.225 kg/m^3);
@@ -70,7 +97,8 @@ class RunOptions:
     """
 
     rotation: str = "co"
-    flow: str = "aircraft"
+    flow: str = "local"
+    base_motion: str = "kinematic"
     load_path: str = "aero"
     rotor_gyro: bool = True
     match_density: bool = True
@@ -83,6 +111,8 @@ class RunOptions:
     doublet_step_s: float = 0.1
     amplitude_bound_deg: float = 10.0
     altitude_m: float = 300.0
+    excitation: str = "all"
+    offset_deg: float = 0.02
 
     def __post_init__(self) -> None:
         for name, allowed in CHOICES.items():
@@ -92,12 +122,16 @@ class RunOptions:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise UserError(f"option '{name}' must be a positive number, got {v!r}")
-        for name in ("doublet_deg", "doublet_start_s", "altitude_m"):
+        for name in ("doublet_deg", "doublet_start_s", "altitude_m", "offset_deg"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v)):
                 raise UserError(f"option '{name}' must be a finite number, got {v!r}")
-        if self.dt > 0.02:
-            raise UserError(f"option 'dt' must be at most 0.02 s to resolve the whirl mode, got {self.dt}")
+        for name in BOOLEANS:
+            if not isinstance(getattr(self, name), bool):
+                raise UserError(f"option '{name}' must be true or false, got {getattr(self, name)!r}")
+        if self.load_path == "mount" and not self.rotor_gyro:
+            raise UserError("option 'rotor_gyro' false needs load_path=aero: the mount's moment always carries "
+                            "the rotor's gyroscopic moment")
 
     def replace(self, **changes) -> "RunOptions":
         return dataclasses.replace(self, **changes)

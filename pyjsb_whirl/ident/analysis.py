@@ -146,8 +146,74 @@ def summarize(result, omega_hint: float) -> dict:
     out["peak_command_rate_deg_s"] = cmd_rates
     out["rate_saturated_s"] = saturated
     out["settling_time_s"] = float(np.nanmax(settle)) if settle and not all(map(math.isnan, settle)) else math.nan
-    first = out[f"{result.sites[0]}_theta"]
-    z = [first.get("zeta_pencil", math.nan), first.get("zeta_peak", math.nan)]
-    out["zeta"] = next((v for v in z if not math.isnan(v)), math.nan)
-    out["frequency_rad_s"] = first.get("omega_pencil_rad_s", math.nan)
+    out["modes"] = mode_summaries(result, t, after, omega_hint)
+    ranked = [(m["zeta"], name) for name, m in out["modes"].items() if not math.isnan(m["zeta"])]
+    if ranked:
+        zeta, name = min(ranked)
+        out["zeta"], out["critical_mode"] = zeta, name
+        out["frequency_rad_s"] = out["modes"][name]["frequency_rad_s"]
+    else:
+        out["zeta"], out["critical_mode"], out["frequency_rad_s"] = math.nan, None, math.nan
+    return out
+
+
+#: a mode whose coordinate moves less than this (rad) after the excitation was not excited
+NOT_EXCITED_RAD = 1e-9
+
+
+def mode_signals(result, name: str) -> dict:
+    """One whirl mode's coordinates (theta, psi and their rates) from the sites' logs.
+
+    The weighted sums of :attr:`RunResult.mode_weights` (e.g. (L + R)/2 and
+    (L - R)/2 for a co-rotating pair).
+    """
+    weights = result.mode_weights[name]
+    out = {}
+    for q in ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s"):
+        k = 0 if q.startswith("theta") else 1
+        out[q] = sum(w[k] * result.column(f"{site}_{q}") for site, w in zip(result.sites, weights))
+    return out
+
+
+def mode_summaries(result, t, after, omega_hint: float) -> dict:
+    """Damping, frequency and peaks of every whirl mode of the run (:func:`mode_signals`).
+
+    Each mode's ``zeta`` is the matrix pencil's on its pitch coordinate
+    (the peak fit's where the pencil fails, then the yaw coordinate's);
+    ``excited`` is False when the mode's coordinate did not move (then no
+    damping is reported); ``dominant`` marks the mode with the largest
+    amplitude at the end of the record (the one that diverged, if the run did).
+    """
+    out = {}
+    ends = {}
+    for name in result.mode_weights:
+        sig = mode_signals(result, name)
+        entry = {}
+        for ang in ("theta", "psi"):
+            y = sig[f"{ang}_rad"]
+            dev = y - y[0] if len(y) else y
+            entry[f"peak_{ang}_deg"] = float(np.degrees(np.max(np.abs(dev)))) if len(y) else math.nan
+        y = sig["theta_rad"]
+        moved = len(y) and after.sum() > 0 and float(np.ptp(y[after])) > NOT_EXCITED_RAD
+        entry["excited"] = bool(moved)
+        nan4 = {"zeta_peak": math.nan, "zeta_pencil": math.nan, "omega_peak_rad_s": math.nan,
+                "omega_pencil_rad_s": math.nan}
+        for ang in ("theta", "psi"):
+            if moved and after.sum() > 40:
+                rate = whirl_band(t, sig[f"{ang}_dot_rad_s"], omega_hint)
+                ident = identify(t[after], sig[f"{ang}_rad"][after], omega_hint, rate[after])
+            else:
+                ident = nan4
+            pre = "" if ang == "theta" else "psi_"
+            entry.update({f"{pre}{k}": v for k, v in ident.items()})
+        cands = [entry["zeta_pencil"], entry["zeta_peak"], entry["psi_zeta_pencil"], entry["psi_zeta_peak"]]
+        entry["zeta"] = next((v for v in cands if not math.isnan(v)), math.nan)
+        freqs = [entry["omega_pencil_rad_s"], entry["omega_peak_rad_s"], entry["psi_omega_pencil_rad_s"]]
+        entry["frequency_rad_s"] = next((v for v in freqs if not math.isnan(v)), math.nan)
+        tail = t >= t[-1] - BAND_EDGE_S if len(t) else t > 0
+        ends[name] = float(np.max(np.abs(whirl_band(t, y, omega_hint)[tail]))) if tail.sum() > 3 else 0.0
+        out[name] = entry
+    dominant = max(ends, key=ends.get) if ends else None
+    for name in out:
+        out[name]["dominant"] = name == dominant
     return out

@@ -14,6 +14,10 @@ from typing import Callable
 from ..core.errors import UserError
 
 
+class NoBoundary(UserError):
+    """The search found no stability boundary: no zero crossing in range, or no identifiable damping."""
+
+
 @dataclass
 class BoundaryResult:
     critical_speed_mps: float
@@ -47,10 +51,10 @@ def find_boundary(evaluate: Callable[[float], tuple[float, float]], guess: float
     def f(v: float) -> float:
         if v not in cache:
             if len(cache) >= max_runs:
-                raise UserError(f"boundary search did not converge in {max_runs} runs")
+                raise NoBoundary(f"boundary search did not converge in {max_runs} runs")
             z, w = evaluate(v)
             if math.isnan(z):
-                raise UserError(f"damping could not be identified at {v:g} m/s")
+                raise NoBoundary(f"damping could not be identified at {v:g} m/s")
             cache[v] = (z, w)
             hist.append((v, z, w))
         return cache[v][0]
@@ -62,7 +66,7 @@ def find_boundary(evaluate: Callable[[float], tuple[float, float]], guess: float
     zb = f(b)
     while (za > 0) == (zb > 0):
         if (b >= hi and zb > 0) or (b <= lo and zb <= 0):
-            raise UserError(f"no damping zero crossing between {lo:g} and {hi:g} m/s")
+            raise NoBoundary(f"no damping zero crossing between {lo:g} and {hi:g} m/s")
         # secant extrapolation outward, between half a step and four steps
         width = b - a
         est = b - zb * width / (zb - za) if zb != za else b + width

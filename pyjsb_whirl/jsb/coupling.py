@@ -75,7 +75,7 @@ NACELLE_LOG = kernel.STATE_NAMES + kernel.LOAD_NAMES
 FCS_LOG = ("elevator_pos_deg", "aileron_cmd_deg", "aileron_pos_deg", "rudder_cmd_deg", "rudder_pos_deg")
 
 _STATE = kernel.span(kernel.STEP_NAMES, kernel.STATE_NAMES)
-_BASE = kernel.span(kernel.STEP_NAMES, kernel.BASE_NAMES)
+_CHANNELS = kernel.span(kernel.STEP_NAMES, kernel.CHANNEL_NAMES)
 _LOADS = kernel.span(kernel.STEP_NAMES, kernel.LOAD_NAMES)
 _SIGNALS = kernel.span(kernel.STEP_NAMES, kernel.SIGNAL_NAMES)
 _OUT_LOADS = kernel.span(kernel.OUTPUT_NAMES, kernel.LOAD_NAMES)
@@ -103,10 +103,9 @@ def airframe_loads(theta: float, psi: float, fy: float, fz_up: float, m_theta: f
     uses). The engine's thruster already applies T0 along body x, so T0 x is
     subtracted; with ``thrust_tilt`` False the thrust is left out altogether.
     The moment of the force about the CG (r x F, eq 24) is added by JSBSim
-    from the force's location. The rotor's gyroscopic moment from the
-    airframe's rotation, -omega x h with h = -sense I_x Omega x_body (sense +1,
-    the paper's, has the angular momentum aft), is added by
-    :func:`pyjsb_whirl.core.kernel.outputs`.
+    from the force's location. The pivot moment here is whatever the load
+    path gives (:func:`pyjsb_whirl.core.kernel.outputs`: eqs 20 + 22 and the
+    rotor's gyroscopic moment, or the mount's spring and damper).
     """
     f = kernel.airframe_loads(theta, psi, fy, fz_up, m_theta, m_psi, thrust if thrust_tilt else 0.0)
     return list(f[:3]), list(f[3:])
@@ -124,19 +123,45 @@ def site_params(sites, params: NacelleParams, options: RunOptions) -> tuple[Nace
     return tuple(mirrored if options.rotation == "counter" and s.location_in[1] > 0 else params for s in sites)
 
 
+MODES = ("symmetric", "antisymmetric")
+
+
+def mode_weights(sites, params) -> dict:
+    """Weights (w_theta, w_psi) per site that make each whirl mode's coordinate from the sites' angles.
+
+    A mirror pair of nacelles moves in two whirl modes: "symmetric", both as
+    their rotors' symmetry maps one side onto the other (co-rotating: both
+    alike; counter-rotating: the mirror image, psi opposite), and
+    "antisymmetric", the opposite. With sign = +1 left of the plane of
+    symmetry and -1 right, and rel = sense_i / sense_first, the symmetric
+    coordinate is mean(theta_i), mean(rel psi_i) and the antisymmetric one
+    mean(sign theta_i), mean(sign rel psi_i): for two sites (L + R)/2 and
+    (L - R)/2. The same weights, unscaled, give the antisymmetric offset of
+    the excitation.
+    """
+    n = len(sites)
+    ref = params[0].sense
+    sym, anti = [], []
+    for s, p in zip(sites, params):
+        sign = -1.0 if s.location_in[1] > 0 else 1.0
+        rel = float(p.sense * ref)
+        sym.append((1.0 / n, rel / n))
+        anti.append((sign / n, sign * rel / n))
+    return {"symmetric": sym, "antisymmetric": anti}
+
+
 class StepState:
     """The airframe seen by the nacelles at one instant.
 
-    ``base[i]`` is site i's base motion (:data:`pyjsb_whirl.core.kernel.BASE_NAMES`,
+    ``channels[i]`` is what site i sees (:data:`pyjsb_whirl.core.kernel.CHANNEL_NAMES`,
     paper sense); ``coef[i]`` its load derivatives
-    (:func:`pyjsb_whirl.core.kernel.coefficients`); ``rates`` the body rates
-    p, q, r (rad/s) for the rotor gyroscopic moment (zeros without it).
+    (:func:`pyjsb_whirl.core.kernel.coefficients`).
     """
 
-    __slots__ = ("speed", "rho", "base", "coef", "rates")
+    __slots__ = ("speed", "rho", "channels", "coef")
 
-    def __init__(self, speed, rho, base, coef, rates):
-        self.speed, self.rho, self.base, self.coef, self.rates = speed, rho, base, coef, rates
+    def __init__(self, speed, rho, channels, coef):
+        self.speed, self.rho, self.channels, self.coef = speed, rho, channels, coef
 
 
 class WhirlCoupling:
@@ -152,11 +177,12 @@ class WhirlCoupling:
         The nacelle (mirrored on the right for counter-rotation, :func:`site_params`).
     options : RunOptions
 
-    Every site is integrated as its own system at every step. The per-step
-    arithmetic is :mod:`pyjsb_whirl.core.kernel`; the property setters are
-    built from its signal names (:data:`SIGNAL_PROPERTIES`). Use:
-    :meth:`base_motion`, :meth:`apply_loads` before the first ``fdm.run()``,
-    then :meth:`step` after each.
+    Every site is integrated as its own system at every step, in the
+    base-motion form of ``options.base_motion``. The per-step arithmetic is
+    :mod:`pyjsb_whirl.core.kernel`; the property setters are built from its
+    signal names (:data:`SIGNAL_PROPERTIES`). Use: :meth:`base_motion`,
+    :meth:`apply_loads` before the first ``fdm.run()``, then :meth:`step`
+    after each.
     """
 
     def __init__(self, fdm, sites: tuple[NacelleSite, ...], params: NacelleParams, options: RunOptions):
@@ -164,7 +190,7 @@ class WhirlCoupling:
         self.sites = tuple(sites)
         self.names = tuple(s.name for s in self.sites)
         self.params = site_params(self.sites, params, options)
-        self.consts = tuple(kernel.constants(p) for p in self.params)
+        self.consts = tuple(kernel.constants(p, options.base_motion) for p in self.params)
         n = len(self.sites)
         self.x = [(0.0, 0.0, 0.0, 0.0)] * n
         # the hub coefficients do not depend on the rotation sense: one set per distinct rotor
@@ -176,9 +202,8 @@ class WhirlCoupling:
         get = lambda name: pm.get_node(name, True).get_double_value
         getters = {k: get(n) for k, n in AIRFRAME_INPUTS.items()}
         pick = lambda *keys: tuple(getters[k] for k in keys)
-        self._flow_in = pick("vt", "rho", "alpha", "beta", "alphadot", "betadot")
-        self._local_in = pick("p", "q", "r", "pdot", "qdot", "rdot")
-        self._gyro_in = pick("pi", "qi", "ri")
+        self._flow_in = pick("vt", "rho", "alpha", "beta", "alphadot", "betadot", "qi", "qdot", "ri", "rdot")
+        self._local_in = pick("p", "q", "r")
         self._log_in = pick("t", "alpha", "beta", "alphadot", "betadot", "p", "q", "r", "phi", "theta", "h")
         self._fcs_in = pick("elev", "ail_cmd", "ail", "rud_cmd", "rud")
         self._thrust = tuple(get(f"propulsion/engine[{s.engine}]/thrust-lbs") for s in self.sites)
@@ -192,37 +217,35 @@ class WhirlCoupling:
                                        True).set_double_value for q in kernel.SIGNAL_NAMES)
                      for s in self.sites]
         self.loads = [(0.0,) * len(kernel.LOAD_NAMES)] * n
+        self.mode_weights = mode_weights(self.sites, self.params)
 
     # ---- airframe state -------------------------------------------------
     def _read(self):
-        """Airspeed (m/s), density (kg/m^3), each site's (alpha, alpha', beta, beta') and p, q, r.
+        """Airspeed (m/s), density (kg/m^3) and what each site reads (:data:`~pyjsb_whirl.core.kernel.READ_NAMES`).
 
-        Paper sense (beta = -beta_JSBSim); the rates are JSBSim's, one step late.
+        Paper sense (beta = -beta_JSBSim; r nose-right as psi). The
+        derivatives are JSBSim's, one step late. With ``flow=local`` the
+        hub's velocity omega x r, linearised, corrects the angles:
+        d(alpha) = (p y - q x)/V, d(beta_JSBSim) = (r x - p z)/V (body axes,
+        z down); the correction reaches the angle terms only.
         """
-        vt, rho, alpha, beta, aldot, bedot = self._flow_in
+        vt, rho, alpha, beta, aldot, bedot, qi, qdot, ri, rdot = self._flow_in
         speed = vt() * M_PER_FT
         al, be = flow_angles_paper(alpha(), beta())
         ald, bed = aldot(), -bedot()
+        q, qd, r, rd = qi(), qdot(), ri(), rdot()
         if self.options.flow == "local" and speed > 1.0:
-            # omega x r at the hub, linearised: d(alpha) = (p y - q x)/V,
-            # d(beta_JSBSim) = (r x - p z)/V  (body axes, z down)
-            p, q, r, pd, qd, rd = (g() for g in self._local_in)
-            flow = [(al + (p * ry - q * rx) / speed, ald + (pd * ry - qd * rx) / speed,
-                     be - (r * rx - p * rz) / speed, bed - (rd * rx - pd * rz) / speed)
+            p_, q_, r_ = (g() for g in self._local_in)
+            read = [(al, ald, q, qd, (p_ * ry - q_ * rx) / speed, be, bed, r, rd, -(r_ * rx - p_ * rz) / speed)
                     for rx, ry, rz in self._hub_arm]
         else:
-            flow = [(al, ald, be, bed)] * len(self.sites)
-        if self.options.rotor_gyro:
-            p, q, r = self._gyro_in
-            rates = (p(), q(), r())
-        else:
-            rates = (0.0, 0.0, 0.0)
-        return speed, rho() * KGM3_PER_SLUGFT3, flow, rates
+            read = [(al, ald, q, qd, 0.0, be, bed, r, rd, 0.0)] * len(self.sites)
+        return speed, rho() * KGM3_PER_SLUGFT3, read
 
     def _coefficients(self, speed, rho):
         per_rotor = {}
         out = []
-        for i, j in enumerate(self._rotor_of):
+        for j in self._rotor_of:
             if j not in per_rotor:
                 per_rotor[j] = kernel.coefficients(self.consts[j], speed, rho)
             out.append(per_rotor[j])
@@ -230,19 +253,18 @@ class WhirlCoupling:
 
     def base_motion(self) -> StepState:
         """The airframe state at the current instant, with alpha'' = beta'' = 0 (for the start)."""
-        speed, rho, flow, rates = self._read()
-        base = [(a, ad, 0.0, b, bd, 0.0) for a, ad, b, bd in flow]
-        return StepState(speed, rho, base, self._coefficients(speed, rho), rates)
+        speed, rho, read = self._read()
+        channels = [(a, ad, 0.0, q, qd, da, b, bd, 0.0, r, rd, db) for a, ad, q, qd, da, b, bd, r, rd, db in read]
+        return StepState(speed, rho, channels, self._coefficients(speed, rho))
 
     # ---- loads ----------------------------------------------------------
     def apply_loads(self, state: StepState) -> None:
         """Compute hub loads at the current nacelle states, write properties and reactions."""
         dt = self.options.dt
-        p, q, r = state.rates
         for i in range(len(self.sites)):
             thrust = self._thrust[i]() * N_PER_LBF
-            o = kernel.outputs(self.consts[i], state.coef[i], self.x[i], state.base[i], dt, p, q, r,
-                               thrust, *self._flags)
+            o = kernel.outputs(self.consts[i], state.coef[i], self.x[i], state.channels[i], dt, thrust,
+                               *self._flags)
             self.loads[i] = o[_OUT_LOADS]
             for setter, v in zip(self._out[i], o[_OUT_SIGNALS]):
                 setter(v)
@@ -250,31 +272,37 @@ class WhirlCoupling:
     def step(self, state: StepState) -> StepState:
         """After ``fdm.run()``: advance every nacelle from ``state`` (time t) to t + dt, write the loads there.
 
-        The base motion over the step is the quadratic through the flow angle
-        at both ends with the slope at t, which is the rate JSBSim reports at
-        t + dt (its rates lag one step); its second derivative is the alpha''
-        (beta'') of eqs 5-10, its end slope the rate at t + dt
-        (:func:`pyjsb_whirl.core.kernel.advance`). The hub coefficients over the
-        step are those of time t. Returns the state at t + dt.
+        Over the step each angle and body rate is the quadratic through both
+        ends with the slope JSBSim reports at t + dt, which is the rate at t
+        (its rates lag one step) (:func:`pyjsb_whirl.core.kernel.advance`).
+        The hub coefficients over the step are those of time t. Returns the
+        state at t + dt.
         """
-        speed, rho, flow, (p, q, r) = self._read()
+        speed, rho, read = self._read()
         dt = self.options.dt
         coef = self._coefficients(speed, rho)
-        base = []
+        channels = []
         for i in range(len(self.sites)):
             thrust = self._thrust[i]() * N_PER_LBF
-            res = kernel.advance_and_outputs(self.consts[i], state.coef[i], self.x[i], state.base[i], dt, coef[i],
-                                             *flow[i], p, q, r, thrust, *self._flags)
+            res = kernel.advance_and_outputs(self.consts[i], state.coef[i], self.x[i], state.channels[i], dt,
+                                             coef[i], read[i], thrust, *self._flags)
             self.x[i], self.loads[i] = res[_STATE], res[_LOADS]
-            base.append(res[_BASE])
+            channels.append(res[_CHANNELS])
             for setter, v in zip(self._out[i], res[_SIGNALS]):
                 setter(v)
-        return StepState(speed, rho, base, coef, (p, q, r))
+        return StepState(speed, rho, channels, coef)
 
     def equilibrate(self, state: StepState) -> None:
         """Put each nacelle at its static equilibrium for the current flow angles (the step's kernel)."""
         for i in range(len(self.sites)):
-            self.x[i] = kernel.equilibrium(self.consts[i], state.coef[i], state.base[i])
+            self.x[i] = kernel.equilibrium(self.consts[i], state.coef[i],
+                                           kernel.base_of(self.consts[i], state.channels[i]))
+
+    def displace(self, deltas) -> None:
+        """Add ``deltas[i]`` (theta, psi in rad) to site i's angles: an initial-condition excitation."""
+        for i, (dth, dps) in enumerate(deltas):
+            th, ps, thd, psd = self.x[i]
+            self.x[i] = (th + dth, ps + dps, thd, psd)
 
     def max_angle(self) -> float:
         return max(max(abs(x[0]), abs(x[1])) for x in self.x)

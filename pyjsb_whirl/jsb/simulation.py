@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import UserError
+from ..core.flutter import check_step
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
 from . import fcs
@@ -58,6 +59,10 @@ class RunResult:
         The nacelle sites, left to right.
     rate_limit_deg_s : float
         The actuators' rate limit in force during the run.
+    mode_weights : dict
+        Per whirl mode ("symmetric", "antisymmetric"), the weights
+        (w_theta, w_psi) per site that make the mode's coordinate
+        (:func:`pyjsb_whirl.jsb.coupling.mode_weights`).
     """
 
     log: np.ndarray
@@ -69,6 +74,7 @@ class RunResult:
     columns: list = field(default_factory=list)
     sites: tuple = ("left", "right")
     rate_limit_deg_s: float = math.nan
+    mode_weights: dict = field(default_factory=dict)
 
     def column(self, name: str) -> np.ndarray:
         return self.log[:, self.columns.index(name)]
@@ -206,8 +212,18 @@ class Simulation:
 
     # ---- 4. step and log ----------------------------------------------------
     def run(self) -> RunResult:
-        """Step to ``options.t_end``; stop early at the amplitude bound or a non-finite state."""
+        """Step to ``options.t_end``; stop early at the amplitude bound or a non-finite state.
+
+        Excitation (``options.excitation``) at ``doublet_start_s``: the elevator
+        doublet (speed runs; a script run has its own events) and/or the
+        antisymmetric nacelle offset (:func:`pyjsb_whirl.jsb.coupling.mode_weights`).
+        """
         fdm, coupling, options = self.fdm, self.coupling, self.options
+        check_step(self.params, self.speed_mps, options.dt, self.trim_info.get("rho_kg_m3"))
+        doublet = self.doublet and options.excitation in ("all", "elevator")
+        offset_at = options.doublet_start_s if options.excitation in ("all", "antisymmetric") else math.inf
+        delta = math.radians(options.offset_deg) * len(coupling.sites)
+        offsets = [(w_th * delta, w_ps * delta) for w_th, w_ps in coupling.mode_weights["antisymmetric"]]
         n_steps = int(round(options.t_end / options.dt))
         columns = log_columns(coupling.names)
         bound = math.radians(options.amplitude_bound_deg)
@@ -232,10 +248,14 @@ class Simulation:
                 break
             if k == n_steps:
                 break
-            if self.doublet:
-                # the rule of the scripts' events ("sim-time-sec ge 1.0" ...): JSBSim advances the
-                # clock before it runs the script, so an event sees the time at the END of the step
-                t = fdm["simulation/sim-time-sec"] - t0 + options.dt
+            # the rule of the scripts' events ("sim-time-sec ge 1.0" ...): JSBSim advances the
+            # clock before it runs the script, so an event sees the time at the END of the step
+            t = fdm["simulation/sim-time-sec"] - t0 + options.dt
+            if t >= offset_at:
+                coupling.displace(offsets)          # the state at the start of this step
+                coupling.apply_loads(state)
+                offset_at = math.inf
+            if doublet:
                 amp = options.doublet_deg if d0 <= t < d1 else (-options.doublet_deg if d1 <= t < d2 else 0.0)
                 doublet_node.set_double_value(amp)
             if not fdm.run():
@@ -243,7 +263,7 @@ class Simulation:
                 break
             state = coupling.step(state)        # nacelles to the new time, their loads written
         return RunResult(rows[:n], diverged, reason, self.speed_mps, options, dict(self.trim_info), columns,
-                         coupling.names, fcs.rate_limit_deg_s(fdm))
+                         coupling.names, fcs.rate_limit_deg_s(fdm), coupling.mode_weights)
 
     def start(self) -> RunResult:
         """:meth:`trim`, :meth:`close_loop`, :meth:`run`."""

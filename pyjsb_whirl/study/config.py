@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.errors import UserError
-from ..core.options import RunOptions, coerce_option, option_names
+from ..core.options import PAPER_FORMULATION, RunOptions, coerce_option, option_names
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
 from ..jsb.paths import ROOT
@@ -29,8 +29,13 @@ class Config:
     root: Path = ROOT                            # JSBSim root directory (aircraft/, engine/, systems/)
 
 
+#: presets of several options: ``formulation=paper`` is the paper's eqs 5-10 literally
+#: (aircraft-level flow angles, theta* = theta + alpha in every term); "consistent" the defaults
+FORMULATIONS = {"paper": PAPER_FORMULATION, "consistent": {"flow": "local", "base_motion": "kinematic"}}
+
+
 def valid_names(root: Path = ROOT) -> list[str]:
-    return field_names() + option_names() + fcs.setting_names(root)
+    return field_names() + option_names() + ["formulation"] + fcs.setting_names(root)
 
 
 def build_config(params_file: str | None = None, sets: list[str] | None = None,
@@ -58,7 +63,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     for name, value in parse_set_options(sets).items():
         if name in field_names():
             nac[name] = value
-        elif name in option_names():
+        elif name in option_names() or name == "formulation":
             run[name] = value
         elif name in control_names:
             ctl[name] = value
@@ -67,6 +72,12 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     for name in nac:
         if name not in field_names():
             raise UserError(f"unknown parameter '{name}' in [nacelle]; valid names: {', '.join(field_names())}")
+    if "formulation" in run:
+        form = str(run.pop("formulation"))
+        if form not in FORMULATIONS:
+            raise UserError(f"formulation must be one of {', '.join(FORMULATIONS)}, got {form!r}")
+        for k, v in FORMULATIONS[form].items():
+            run.setdefault(k, v)
     for name in run:
         if name not in option_names():
             raise UserError(f"unknown option '{name}' in [run]; valid names: {', '.join(option_names())}")

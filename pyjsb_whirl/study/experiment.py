@@ -8,52 +8,112 @@ from __future__ import annotations
 
 import math
 
-from ..core.flutter import critical_speed
+from ..core.errors import UserError
+from ..core.flutter import critical_speed, gyroscopic_frequencies
 from ..ident.analysis import summarize
-from ..ident.boundary import find_boundary
+from ..jsb.coupling import MODES
+from ..ident.boundary import NoBoundary, find_boundary
 from ..jsb.simulation import TRIM_SPEED_RANGE_MPS, simulate_speed
 from .config import Config
 
 SATURATION_ALLOWANCE_S = 0.05   # rate-limited time a stable loop may spend (doublet-edge kicks)
 
 
-def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint: float | None = None) -> dict:
-    """Simulate at ``speed`` and summarise (damping, peaks, actuator rates, settling)."""
-    hint = omega_hint or critical_speed(cfg.nacelle).frequency_rad_s
-    res = simulate_speed(speed, cfg.nacelle, cfg.options, cfg.gains if gains is None else gains, root=cfg.root)
+def whirl_hint(p) -> float:
+    """The frequency (rad/s) the identification looks near: the isolated nacelle's at flutter, or,
+    when it diverges statically or not at all, its backward whirl in vacuum."""
+    try:
+        iso = critical_speed(p)
+        if iso.kind == "flutter":
+            return iso.frequency_rad_s
+    except UserError:
+        pass
+    return gyroscopic_frequencies(p)[0]
+
+
+def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint: float | None = None,
+                excitation: str | None = None) -> dict:
+    """Simulate at ``speed`` and summarise (damping per mode, peaks, actuator rates, settling)."""
+    hint = omega_hint or whirl_hint(cfg.nacelle)
+    options = cfg.options if excitation is None else cfg.options.replace(excitation=excitation)
+    res = simulate_speed(speed, cfg.nacelle, options, cfg.gains if gains is None else gains, root=cfg.root)
     return summarize(res, omega_hint=hint)
+
+
+#: the excitation that reaches each whirl mode alone (a fallback when another mode diverged first)
+MODE_EXCITATION = {"symmetric": "elevator", "antisymmetric": "antisymmetric"}
 
 
 def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
                      gains: dict | None = None, report_run: bool = True) -> dict:
-    """Coupled critical speed of ``cfg`` (open or closed loop per ``cfg.options.control``).
+    """Coupled critical speed of every whirl mode of ``cfg`` and of the aircraft (the lowest).
 
+    Open or closed loop per ``cfg.options.control``. Each mode's boundary is
+    searched on that mode's identified damping (:func:`effective_zeta`); the
+    runs are shared between the modes (every run excites every mode, option
+    ``excitation``). Where a run diverged in another mode before this
+    mode's damping could be identified, the speed is run again with this
+    mode's excitation alone. A mode that stays stable (or is not excited)
+    over the trim range has ``critical_speed_mps`` None and a ``note``.
     With ``report_run`` one more simulation at the critical speed gives the
     peak actuator rates, deflections and settling time there.
     """
-    iso = critical_speed(cfg.nacelle)
+    hint = whirl_hint(cfg.nacelle)
+    try:
+        iso_speed = critical_speed(cfg.nacelle).critical_speed_mps
+    except UserError:
+        iso_speed = math.nan
     gains = cfg.gains if gains is None else gains
+    cache: dict = {}
 
-    def evaluate(v: float):
-        s = run_summary(cfg, v, gains, iso.frequency_rad_s)
-        return effective_zeta(s), s["frequency_rad_s"]
+    def summary_at(v: float, excitation: str | None = None) -> dict:
+        if (v, excitation) not in cache:
+            cache[(v, excitation)] = run_summary(cfg, v, gains, hint, excitation)
+        return cache[(v, excitation)]
 
     lo, hi = TRIM_SPEED_RANGE_MPS
     if guess is None:
-        guess = iso.critical_speed_mps * (1.0 if cfg.options.control == "off" else 1.15)
-    b = find_boundary(evaluate, guess, lo, hi, tol=tol)
+        base = iso_speed if math.isfinite(iso_speed) else 0.5 * (lo + hi)
+        guess = min(max(base * (1.0 if cfg.options.control == "off" else 1.15), lo), hi)
+    modes, searched = [], {}
+    for mode in MODES:
+        def evaluate(v: float, mode=mode):
+            s = summary_at(v)
+            z = effective_zeta(s, mode)
+            if math.isnan(z) and s.get("diverged") and cfg.options.excitation == "all":
+                s = summary_at(v, MODE_EXCITATION[mode])
+                z = effective_zeta(s, mode)
+            return z, s["modes"][mode]["frequency_rad_s"]
+
+        entry = {"name": f"whirl {mode}", "symmetry": mode}
+        try:
+            b = find_boundary(evaluate, guess, lo, hi, tol=tol)
+            entry.update(critical_speed_mps=b.critical_speed_mps, frequency_rad_s=b.frequency_rad_s,
+                         bracket_mps=list(b.bracket),
+                         history=[{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in sorted(b.history)])
+            searched[mode] = b
+        except NoBoundary as exc:
+            entry.update(critical_speed_mps=None, frequency_rad_s=None, note=str(exc))
+        modes.append(entry)
+    found = [m for m in modes if m["critical_speed_mps"] is not None]
+    if not found:
+        raise UserError("no whirl mode has a stability boundary in the trim range: "
+                        + "; ".join(f"{m['symmetry']}: {m['note']}" for m in modes))
+    crit = min(found, key=lambda m: m["critical_speed_mps"])
     doc = {
         "model": "coupled",
         "control": cfg.options.control,
-        "critical_speed_mps": b.critical_speed_mps,
-        "frequency_rad_s": b.frequency_rad_s,
-        "bracket_mps": list(b.bracket),
-        "simulations": b.simulations,
-        "isolated_critical_speed_mps": iso.critical_speed_mps,
-        "history": [{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in sorted(b.history)],
+        "critical_speed_mps": crit["critical_speed_mps"],
+        "critical_mode": crit["symmetry"],
+        "frequency_rad_s": crit["frequency_rad_s"],
+        "bracket_mps": crit["bracket_mps"],
+        "modes": modes,
+        "simulations": len(cache),
+        "isolated_critical_speed_mps": iso_speed,
+        "history": crit["history"],
     }
     if report_run:
-        at = run_summary(cfg, b.critical_speed_mps, gains, iso.frequency_rad_s)
+        at = run_summary(cfg, crit["critical_speed_mps"], gains, hint)
         doc["simulations"] += 1
         doc["peak_actuator_rate_deg_s"] = at["peak_actuator_rate_deg_s"]
         doc["peak_command_rate_deg_s"] = at["peak_command_rate_deg_s"]
@@ -63,22 +123,29 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     return doc
 
 
-def effective_zeta(summary: dict, allowance_s: float = SATURATION_ALLOWANCE_S) -> float:
-    """Whirl damping, counted negative once the controller saturates its actuators.
+def effective_zeta(summary: dict, mode: str | None = None, allowance_s: float = SATURATION_ALLOWANCE_S) -> float:
+    """A whirl mode's damping (default: the least damped mode's), counted negative once the
+    controller saturates its actuators.
 
     A loop whose surfaces move at the rate limit for longer than
     ``allowance_s`` after the doublet (``rate_saturated_s`` of the summary)
     is in a rate-limited limit cycle, whose identified damping is about zero
-    whatever the linear damping; such a run is past the usable boundary. Its
-    damping is taken as ``min(zeta, -saturated time / allowance)``, so the
-    boundary search finds the speed where the loop first saturates when that
-    comes before the linear zero crossing. A run that diverged or saturated
-    and whose damping could not be identified counts as unstable too.
+    whatever the linear damping; such a run is past the usable boundary (of
+    every mode: the surfaces serve them all). Its damping is taken as
+    ``min(zeta, -saturated time / allowance)``, so the boundary search finds
+    the speed where the loop first saturates when that comes before the
+    linear zero crossing. A run that diverged in this mode (its dominant
+    mode) or saturated, and whose damping could not be identified, counts as
+    unstable; one that diverged in another mode gives NaN (unknown).
     """
-    z = summary["zeta"]
+    if mode is None:
+        z, dominant = summary["zeta"], True
+    else:
+        m = summary["modes"][mode]
+        z, dominant = m["zeta"], m.get("dominant", False)
     sat = max(summary.get("rate_saturated_s", {}).values(), default=0.0)
     over = sat / allowance_s if sat > allowance_s else 0.0
-    if math.isnan(z) and (summary.get("diverged") or over > 0):
+    if math.isnan(z) and ((summary.get("diverged") and dominant) or over > 0):
         return -max(over, 1.0)       # grew to the amplitude bound, or saturated: unstable
     return min(z, -over) if over > 0 else z
 
