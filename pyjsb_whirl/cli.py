@@ -39,9 +39,9 @@ def _cmd_flutter(args) -> int:
     if args.model not in ("isolated", "coupled"):
         raise UserError(f"unknown model '{args.model}'; valid models: isolated, coupled")
     cfg = _config(args, control=args.control)
-    iso = flutter.critical_speed(cfg.nacelle)
     if args.model == "coupled":
-        return _flutter_coupled(args, cfg, iso)
+        return _flutter_coupled(args, cfg)
+    iso = flutter.critical_speed(cfg.nacelle)
     if args.match_speed is not None:
         return _match_speed(cfg.nacelle, iso, args.match_speed, args.json)
     res = iso
@@ -52,12 +52,17 @@ def _cmd_flutter(args) -> int:
             "frequency_rad_s": round(res.frequency_rad_s, 6),
             "frequency_hz": round(res.frequency_rad_s / (2 * math.pi), 6),
             "mode": res.mode,
+            "kind": res.kind,
             "params": cfg.nacelle.as_dict(),
         })
         return 0
     p = cfg.nacelle
-    print(f"isolated nacelle (aircraft held fixed): whirl flutter at "
-          f"{res.critical_speed_mps:.4f} m/s, {res.frequency_rad_s:.3f} rad/s, {res.mode} whirl")
+    if res.kind == "divergence":
+        print(f"isolated nacelle (aircraft held fixed): static divergence at {res.critical_speed_mps:.4f} m/s "
+              f"(a real eigenvalue crosses zero; no flutter below it)")
+    else:
+        print(f"isolated nacelle (aircraft held fixed): whirl flutter at "
+              f"{res.critical_speed_mps:.4f} m/s, {res.frequency_rad_s:.3f} rad/s, {res.mode} whirl")
     print(f"{'V m/s':>8} {'backward zeta':>14} {'w rad/s':>9} {'forward zeta':>13} {'w rad/s':>9}")
     vc = res.critical_speed_mps
     for v in sorted({0.0, 0.25 * vc, 0.5 * vc, 0.75 * vc, vc, 1.25 * vc}):
@@ -92,19 +97,24 @@ def _match_speed(p, iso, target: float, as_json: bool) -> int:
     return 0
 
 
-def _flutter_coupled(args, cfg, iso) -> int:
+def _flutter_coupled(args, cfg) -> int:
     from .study.experiment import coupled_boundary
 
     doc = coupled_boundary(cfg, tol=args.tol)
     if args.json:
         _print_json(doc)
         return 0
-    print(f"coupled aircraft, control {cfg.options.control}: whirl flutter at {doc['critical_speed_mps']:.3f} m/s, "
-          f"{doc['frequency_rad_s']:.2f} rad/s ({doc['simulations']} simulations; isolated nacelle "
-          f"{iso.critical_speed_mps:.3f} m/s)")
+    print(f"coupled aircraft, control {cfg.options.control}: whirl flutter at {doc['critical_speed_mps']:.3f} m/s "
+          f"in the {doc['critical_mode']} mode, {doc['frequency_rad_s']:.2f} rad/s ({doc['simulations']} "
+          f"simulations; isolated nacelle {doc['isolated_critical_speed_mps']:.3f} m/s)")
+    for m in doc["modes"]:
+        v = "stable or not found in range (" + m.get("note", "") + ")" if m["critical_speed_mps"] is None else \
+            f"{m['critical_speed_mps']:.3f} m/s, {m['frequency_rad_s']:.2f} rad/s"
+        print(f"  {m['name']:24s} {v}")
     r, c = doc["peak_actuator_rate_deg_s"], doc["peak_command_rate_deg_s"]
     print(f"at that speed: peak actuator rate aileron {r['aileron']:.1f}, rudder {r['rudder']:.1f} deg/s "
           f"(commanded {c['aileron']:.1f}, {c['rudder']:.1f})")
+    print(f"{doc['critical_mode']} mode's search:")
     print(f"{'V m/s':>8} {'zeta':>9} {'w rad/s':>9}")
     for h in doc["history"]:
         print(f"{h['speed_mps']:8.3f} {h['zeta']:9.4f} {h['frequency_rad_s']:9.2f}")
@@ -229,12 +239,12 @@ def _cmd_sweep(args) -> int:
     if args.json:
         _print_json(info)
         return 0
-    print(f"{'V m/s':>8} {'control':>7} {'zeta peak':>10} {'zeta pencil':>11} {'w rad/s':>8} {'theta deg':>10} "
+    print(f"{'V m/s':>8} {'control':>7} {'zeta sym':>9} {'zeta anti':>9} {'w rad/s':>8} {'theta deg':>10} "
           f"{'psi deg':>9} {'ail deg/s':>9} {'rud deg/s':>9}  status")
     for r in df.itertuples(index=False):
-        print(f"{r.speed_mps:8.3f} {r.control:>7} {r.zeta_peak:10.4f} {r.zeta_pencil:11.4f} {r.frequency_rad_s:8.2f} "
-              f"{r.peak_theta_deg:10.4f} {r.peak_psi_deg:9.4f} {r.peak_aileron_rate_deg_s:9.1f} "
-              f"{r.peak_rudder_rate_deg_s:9.1f}  {r.status}")
+        print(f"{r.speed_mps:8.3f} {r.control:>7} {r.zeta_symmetric_pencil:9.4f} {r.zeta_antisymmetric_pencil:9.4f} "
+              f"{r.frequency_symmetric_rad_s:8.2f} {r.peak_theta_deg:10.4f} {r.peak_psi_deg:9.4f} "
+              f"{r.peak_aileron_rate_deg_s:9.1f} {r.peak_rudder_rate_deg_s:9.1f}  {r.status}")
     print(f"{info['n_cases']} cases: {info['n_done']} run, {info['n_skipped']} reused, "
           f"{info['n_error']} failed; written {info['path']}")
     return 0

@@ -49,10 +49,11 @@ def growth_and_frequency(res, t_from=1.4):
     return est.sigma_1_s, est.omega_d_rad_s
 
 
+@pytest.mark.parametrize("base_motion", ["kinematic", "paper"])
 @pytest.mark.parametrize("speed", [33.0, 44.0])
-def test_heavy_airframe_reproduces_isolated_eigenvalue(tmp_path, speed):
+def test_heavy_airframe_reproduces_isolated_eigenvalue(tmp_path, speed, base_motion):
     root = heavy_root(tmp_path)
-    res = simulate_speed(speed, options=RunOptions(t_end=4.0), root=root)
+    res = simulate_speed(speed, options=RunOptions(t_end=4.0, base_motion=base_motion), root=root)
     assert res.trim["rho_kg_m3"] == pytest.approx(1.225, rel=1e-6)
     sigma, omega = growth_and_frequency(res)
     lam = flutter.modes(NacelleParams(), speed)[0].eigenvalue
@@ -102,3 +103,38 @@ def test_script_run_matches_speed_run():
     for col in ("left_theta_rad", "elevator_pos_deg", "q_rad_s"):
         a, b = script.column(col), speed.column(col)
         assert np.max(np.abs(a - b)) <= 1e-3 * np.max(np.abs(b - b[0])) + 1e-9, col
+
+
+@pytest.mark.parametrize("base_motion", ["kinematic", "paper"])
+def test_difference_of_co_rotating_nacelles_is_the_isolated_nacelle(base_motion):
+    """flow=aircraft, co-rotating: both nacelles see the same alpha, beta, q, r, so their
+    difference (L - R)/2 obeys the isolated nacelle's equations exactly, whatever the airframe
+    does. An antisymmetric start excites it; its growth rate and frequency are the isolated
+    eigenvalue's. A symmetric excitation leaves it exactly zero."""
+    from pyjsb_whirl.ident.analysis import mode_signals
+    speed = 36.0
+    opt = RunOptions(t_end=4.0, flow="aircraft", base_motion=base_motion)
+    res = simulate_speed(speed, options=opt.replace(excitation="antisymmetric"))
+    t = res.column("time_s")
+    y = mode_signals(res, "antisymmetric")["theta_rad"]
+    keep = t > 1.1
+    est = damping.matrix_pencil(t[keep], y[keep], omega_hint=55.0)
+    assert est.ok, est
+    lam = flutter.modes(NacelleParams(), speed)[0].eigenvalue        # the backward whirl
+    assert est.omega_d_rad_s == pytest.approx(lam.imag, rel=0.02)
+    assert est.sigma_1_s == pytest.approx(lam.real, rel=0.02, abs=0.02 * abs(lam))
+    sym = simulate_speed(speed, options=opt.replace(excitation="elevator"))
+    assert np.array_equal(sym.column("left_theta_rad"), sym.column("right_theta_rad"))
+    assert np.array_equal(sym.column("left_psi_rad"), sym.column("right_psi_rad"))
+
+
+def test_local_flow_couples_roll_into_the_antisymmetric_mode():
+    """flow=local: the roll rate gives the hubs opposite angles of attack (p y / V), so an
+    aileron-driven roll reaches (L - R)/2 (the path the aileron controls that mode by)."""
+    from pyjsb_whirl.ident.analysis import mode_signals
+    res = {f: simulate_speed(36.0, options=RunOptions(t_end=2.0, flow=f, excitation="elevator", control="on"),
+                             gains={"aileron.kp": -0.3})
+           for f in ("aircraft", "local")}
+    anti = {f: np.max(np.abs(mode_signals(r, "antisymmetric")["theta_rad"])) for f, r in res.items()}
+    assert anti["aircraft"] == 0.0
+    assert anti["local"] > 1e-6

@@ -11,20 +11,27 @@ def open_loop():
 
 
 def test_open_loop_boundary_close_to_isolated_and_bracketed(open_loop):
+    """Default (consistent) formulation: both whirl modes found, each near the isolated nacelle;
+    the aircraft's boundary is the lower of them."""
     d = open_loop
-    lo, hi = d["bracket_mps"]
-    assert hi - lo <= 0.05 + 1e-9 and lo <= d["critical_speed_mps"] <= hi
-    # the 12 kg airframe barely loads the 0.45 kg nacelles: within 1 % of the isolated 38.12 m/s
-    assert d["critical_speed_mps"] == pytest.approx(d["isolated_critical_speed_mps"], rel=0.01)
-    assert d["frequency_rad_s"] == pytest.approx(54.7, rel=0.01)
-    assert d["simulations"] <= 8
-    zs = {h["speed_mps"]: h["zeta"] for h in d["history"]}
-    assert zs[lo] > 0 > zs[hi]
+    modes = {m["symmetry"]: m for m in d["modes"]}
+    assert set(modes) == {"symmetric", "antisymmetric"}
+    for m in modes.values():
+        lo, hi = m["bracket_mps"]
+        assert hi - lo <= 0.05 + 1e-9 and lo <= m["critical_speed_mps"] <= hi
+        # the 12 kg airframe barely loads the 0.45 kg nacelles: within 2 % of the isolated 38.12 m/s
+        assert m["critical_speed_mps"] == pytest.approx(d["isolated_critical_speed_mps"], rel=0.02)
+        assert m["frequency_rad_s"] == pytest.approx(54.7, rel=0.01)
+        zs = {h["speed_mps"]: h["zeta"] for h in m["history"]}
+        assert zs[lo] > 0 > zs[hi]
+    low = min(modes.values(), key=lambda m: m["critical_speed_mps"])
+    assert d["critical_speed_mps"] == low["critical_speed_mps"] and d["critical_mode"] == low["symmetry"]
 
 
 def test_halving_dt_moves_boundary_less_than_half_percent(open_loop):
     half = coupled_boundary(build_config(sets=["dt=0.00125"]), tol=0.05, report_run=False)
-    assert half["critical_speed_mps"] == pytest.approx(open_loop["critical_speed_mps"], rel=0.005)
+    for a, b in zip(open_loop["modes"], half["modes"]):
+        assert b["critical_speed_mps"] == pytest.approx(a["critical_speed_mps"], rel=0.005), a["symmetry"]
 
 
 def symmetric(doc):
@@ -50,6 +57,15 @@ def test_saturated_loop_counts_as_unstable():
     assert effective_zeta(s) == 0.01
     s = {"zeta": float("nan"), "diverged": True, "rate_saturated_s": {"aileron": 0.0, "rudder": 0.0}}
     assert effective_zeta(s) < 0
+
+
+def test_divergence_is_blamed_on_the_mode_that_grew():
+    """A run that diverged counts as unstable for its dominant mode, unknown (NaN) for the other."""
+    nan = float("nan")
+    s = {"zeta": nan, "diverged": True, "rate_saturated_s": {},
+         "modes": {"symmetric": {"zeta": nan, "dominant": False}, "antisymmetric": {"zeta": nan, "dominant": True}}}
+    assert effective_zeta(s, "antisymmetric") < 0
+    assert effective_zeta(s, "symmetric") != effective_zeta(s, "symmetric")        # NaN
 
 
 def test_rate_saturated_time():

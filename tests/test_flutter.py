@@ -77,3 +77,38 @@ def test_stiffer_mount_flutters_later():
 def test_anisotropic_mount_needs_eigen_solver():
     with pytest.raises(ValueError):
         flutter.closed_form_critical_speed(NacelleParams(k_psi=7.0))
+
+
+def test_static_divergence_is_not_flutter():
+    """A stiff pitch mount (k_theta = 100) loses its yaw stiffness to the aerodynamic a A1'
+    term first: a real root crosses zero, reported as divergence at frequency 0."""
+    from pyjsb_whirl.core.params import NacelleParams
+    p = NacelleParams(k_theta=100.0)
+    res = flutter.critical_speed(p)
+    assert res.kind == "divergence" and res.frequency_rad_s == 0.0
+    vals = np.linalg.eigvals(flutter.state_matrix(p, flutter.hub_coefficients(p, res.critical_speed_mps)))
+    top = vals[np.argmax(vals.real)]
+    assert abs(top.real) < 1e-6 and top.imag == 0.0
+    assert flutter.critical_speed(NacelleParams()).kind == "flutter"
+
+
+def test_rk4_limit_is_where_the_step_stops_decaying():
+    """The accepted step follows RK4's stability region for the nacelle's fastest eigenvalue,
+    checked against the spectral radius of RK4's own step matrix for the isolated nacelle."""
+    from pyjsb_whirl.core.errors import UserError
+    p = NacelleParams()
+    limit, lam = flutter.rk4_stability_limit(p, 30.0)
+    assert lam.real < -200 and abs(lam.imag) > 500                     # the forward whirl
+    a = flutter.state_matrix(p, flutter.hub_coefficients(p, 30.0))
+
+    def radius(dt):
+        m, term = np.eye(4), np.eye(4)
+        for n in range(1, 5):
+            term = term @ (a * dt) / n
+            m = m + term
+        return np.max(np.abs(np.linalg.eigvals(m)))
+
+    assert radius(0.99 * limit) < 1.0 < radius(1.01 * limit)
+    flutter.check_step(p, 30.0, 0.0025)
+    with pytest.raises(UserError, match="RK4 is stable up to 0.0043"):
+        flutter.check_step(p, 30.0, 0.005)

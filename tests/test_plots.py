@@ -33,8 +33,9 @@ def sweep_table():
             z = 0.004 * (vc - v)
             diverged = v > vc + 3
             row = {c: math.nan for c in COLUMNS}
-            row.update(speed_mps=v, control=control, diverged=diverged, reason="", zeta_peak=z, zeta_pencil=z * 1.02,
-                       zeta_psi_peak=z, zeta_psi_pencil=z * 0.98, frequency_rad_s=55.0,
+            row.update(speed_mps=v, control=control, diverged=diverged, reason="", zeta_symmetric_peak=z,
+                       zeta_symmetric_pencil=z * 1.02, zeta_antisymmetric_peak=z, zeta_antisymmetric_pencil=z * 0.98,
+                       frequency_symmetric_rad_s=55.0,
                        peak_theta_deg=10.0 if diverged else 0.05 * math.exp(-20 * z),
                        peak_psi_deg=10.0 if diverged else 0.06 * math.exp(-20 * z),
                        status="diverged" if diverged else "ok", config_hash="h")
@@ -105,8 +106,10 @@ def test_figure11_from_real_sweep_frame(tmp_path):
 
     def fake(cfg, speed):
         e = {"peak_deg": 0.1, "zeta_peak": 0.01, "zeta_pencil": 0.01}
+        m = {"zeta": 0.01, "zeta_peak": 0.01, "zeta_pencil": 0.01, "frequency_rad_s": 55.0}
         return {"speed_mps": speed, "diverged": False, "reason": "completed", "control": cfg.options.control,
-                "left_theta": e, "left_psi": e, "right_theta": e, "right_psi": e, "frequency_rad_s": 55.0}
+                "left_theta": e, "left_psi": e, "right_theta": e, "right_psi": e, "frequency_rad_s": 55.0,
+                "modes": {"symmetric": m, "antisymmetric": m}, "zeta": 0.01, "critical_mode": "symmetric"}
 
     df = sweep(build_config(), [50.0, 60.0], ["off"], tmp_path, progress=False, case_runner=fake)
     fig = plots.figure11(df, tmp_path / "f.png")

@@ -27,8 +27,11 @@ def fake_summary(cfg, speed):
     z = (38.0 - speed) / 50.0
     entry = {"peak_deg": speed / 100.0, "zeta_peak": z, "zeta_pencil": z + 1e-4,
              "omega_peak_rad_s": 55.0, "omega_pencil_rad_s": 55.0, "settling_time_s": 1.0}
+    mode = {"zeta": z, "zeta_peak": z, "zeta_pencil": z + 1e-4, "psi_zeta_peak": z, "psi_zeta_pencil": z,
+            "frequency_rad_s": 55.0}
     return {"speed_mps": speed, "diverged": False, "reason": "completed", "control": cfg.options.control,
             "left_theta": entry, "left_psi": entry, "right_theta": entry, "right_psi": entry,
+            "modes": {"symmetric": mode, "antisymmetric": mode}, "critical_mode": "symmetric",
             "peak_aileron_deg": 1.0, "peak_rudder_deg": 0.5,
             "peak_actuator_rate_deg_s": {"aileron": 10.0, "rudder": 5.0},
             "peak_command_rate_deg_s": {"aileron": 10.0, "rudder": 5.0},
@@ -126,14 +129,14 @@ def test_sweep_rows_and_columns(reference):
     assert set(df.status) == {"ok"} and not df.diverged.any()
     assert df.config_hash.nunique() == 1
     off = df[df.control == "off"].set_index("speed_mps")
-    assert off.loc[36.0, "zeta_peak"] > 0.01 and off.loc[40.0, "zeta_peak"] < -0.01   # the boundary lies between
-    assert off.loc[36.0, "zeta_pencil"] == pytest.approx(off.loc[36.0, "zeta_peak"], abs=0.01)
-    assert off.frequency_rad_s.between(40, 70).all()
+    assert off.loc[36.0, "zeta_symmetric_peak"] > 0.01 and off.loc[40.0, "zeta_symmetric_peak"] < -0.01   # the boundary lies between
+    assert off.loc[36.0, "zeta_symmetric_pencil"] == pytest.approx(off.loc[36.0, "zeta_symmetric_peak"], abs=0.01)
+    assert off.frequency_symmetric_rad_s.between(40, 70).all()
     assert off.loc[40.0, "peak_theta_deg"] > off.loc[36.0, "peak_theta_deg"]
     lines = data.decode().splitlines()
     assert lines[0] == ",".join(sw.COLUMNS) and len(lines) == 7
     on_disk = pd.read_csv(pd.io.common.StringIO(data.decode()))
-    assert on_disk.zeta_peak.tolist() == pytest.approx(df.zeta_peak.tolist(), rel=1e-9, nan_ok=True)
+    assert on_disk.zeta.tolist() == pytest.approx(df.zeta.tolist(), rel=1e-9, nan_ok=True)
 
 
 def test_rerun_skips_every_case(reference, cfg, tmp_path):
@@ -226,7 +229,7 @@ def test_case_that_raises_is_recorded_and_retried(tmp_path, cfg):
     df = sw.sweep(cfg, SPEEDS, ("off", "on"), tmp_path, progress=False, case_runner=raise_at_38)
     assert len(df) == 6 and df.attrs["sweep"]["n_error"] == 2
     bad = df[df.speed_mps == 38.0]
-    assert (bad.status == "error: ValueError: bad case").all() and bad.zeta_peak.isna().all()
+    assert (bad.status == "error: ValueError: bad case").all() and bad.zeta.isna().all()
     assert (df[df.speed_mps != 38.0].status == "ok").all()
     ran = []
 

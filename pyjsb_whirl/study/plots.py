@@ -114,9 +114,10 @@ def figure11(df, path, open_loop_critical: float | None = None,
     """The paper's Figure 11 from a sweep DataFrame (:func:`pyjsb_whirl.sweep.sweep`).
 
     Upper row: peak nacelle pitch and yaw deviation, deg (log scale), against
-    airspeed; lower row: their damping ratios, by oscillation peaks (the
-    paper's method, solid) and matrix pencil (dotted), with the zero-damping
-    line. Open loop red, closed loop blue; diverged cases are crosses (in the
+    airspeed; lower row: the damping ratio of each whirl mode (left
+    symmetric, right antisymmetric: the paper's figure has one, this aircraft
+    two), by oscillation peaks (the paper's method, solid) and matrix pencil
+    (dotted), on the mode's pitch coordinate, with the zero-damping line. Open loop red, closed loop blue; diverged cases are crosses (in the
     damping panels, along the bottom: a diverged run has no damping estimate);
     rows with an error or lost status are left out. Dashed vertical lines
     mark the critical speeds when given.
@@ -125,8 +126,8 @@ def figure11(df, path, open_loop_critical: float | None = None,
     -------
     matplotlib.figure.Figure
     """
-    missing = {"speed_mps", "control", "status", "peak_theta_deg", "peak_psi_deg", "zeta_peak",
-               "zeta_pencil", "zeta_psi_peak", "zeta_psi_pencil"} - set(df.columns)
+    missing = {"speed_mps", "control", "status", "peak_theta_deg", "peak_psi_deg", "zeta_symmetric_peak",
+               "zeta_symmetric_pencil", "zeta_antisymmetric_peak", "zeta_antisymmetric_pencil"} - set(df.columns)
     if missing:
         raise UserError(f"not a sweep table: missing column {sorted(missing)[0]}")
     rows = df[df["status"].isin(("ok", "diverged"))].sort_values("speed_mps")
@@ -145,7 +146,7 @@ def figure11(df, path, open_loop_critical: float | None = None,
             if div.any():
                 ax.plot(v[div.to_numpy()], sel.loc[div, col], "x", color=color, ms=7, mew=1.5,
                         label=f"{label}, diverged")
-        for ax, prefix in ((ax_zt, "zeta"), (ax_zp, "zeta_psi")):
+        for ax, prefix in ((ax_zt, "zeta_symmetric"), (ax_zp, "zeta_antisymmetric")):
             ax.plot(v, sel[f"{prefix}_peak"], "o-", color=color, ms=3, lw=1.2, label=f"{label} (peaks)")
             ax.plot(v, sel[f"{prefix}_pencil"], ":", color=color, lw=1.2, label=f"{label} (matrix pencil)")
             if div.any():
@@ -164,8 +165,8 @@ def figure11(df, path, open_loop_critical: float | None = None,
         ax.axhline(0.0, color="black", lw=0.9, label="zero damping")
     ax_pt.set_title("peak nacelle pitch \u03b8")
     ax_pp.set_title("peak nacelle yaw \u03c8")
-    ax_zt.set_title("damping ratio, pitch \u03b8")
-    ax_zp.set_title("damping ratio, yaw \u03c8")
+    ax_zt.set_title("damping ratio, symmetric whirl mode")
+    ax_zp.set_title("damping ratio, antisymmetric whirl mode")
     ax_pt.set_ylabel("peak |\u03b8 - \u03b8 trim|, deg")
     ax_pp.set_ylabel("peak |\u03c8 - \u03c8 trim|, deg")
     ax_zt.set_ylabel("damping ratio \u03b6, -")

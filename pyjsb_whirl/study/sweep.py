@@ -40,14 +40,17 @@ from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # n
 
 CSV_NAME = "sweep.csv"
 CONTROLS = ("off", "on")
+MODE_NAMES = ("symmetric", "antisymmetric")
+MODE_COLUMNS = [f"{q}_{m}{s}" for m in MODE_NAMES for q, s in (
+    ("zeta", "_peak"), ("zeta", "_pencil"), ("zeta", "_psi_peak"), ("zeta", "_psi_pencil"), ("frequency", "_rad_s"))]
 COLUMNS = [
-    "speed_mps", "control", "diverged", "reason",
-    "zeta_peak", "zeta_pencil", "frequency_rad_s", "zeta_psi_peak", "zeta_psi_pencil",
+    "speed_mps", "control", "diverged", "reason", "zeta", "critical_mode",
+    *MODE_COLUMNS,
     "peak_theta_deg", "peak_psi_deg", "peak_aileron_deg", "peak_rudder_deg",
     "peak_aileron_rate_deg_s", "peak_rudder_rate_deg_s", "settling_time_s",
     "status", "config_hash",
 ]
-TEXT_COLUMNS = ("control", "diverged", "reason", "status", "config_hash")
+TEXT_COLUMNS = ("control", "diverged", "reason", "critical_mode", "status", "config_hash")
 DONE_STATUSES = ("ok", "diverged")     # rows a rerun keeps; "error: ..." and "lost: ..." are retried
 LOST_STATUS = "lost: worker died"
 FLOAT_FORMAT = "%.10g"
@@ -137,28 +140,37 @@ def config_hash(cfg: Config) -> str:
 
 
 def summary_row(summary: dict) -> dict:
-    """One sweep row (values, not yet formatted) from a :func:`pyjsb_whirl.experiment.run_summary` dict.
+    """One sweep row (values, not yet formatted) from a :func:`pyjsb_whirl.study.experiment.run_summary` dict.
 
-    Damping ``zeta_*`` and ``frequency_rad_s`` are the left nacelle's (pitch,
-    and yaw for ``zeta_psi_*``); peak angles are the larger of both nacelles'
-    deviations from trim.
+    Per whirl mode (``symmetric``, ``antisymmetric``): its damping by the
+    peak fit and the matrix pencil, on its pitch coordinate and (``_psi_``)
+    its yaw coordinate, and its frequency; ``zeta`` and ``critical_mode``
+    are the least damped mode's. Peak angles are the largest of every
+    nacelle site's deviations from trim.
     """
     nan = math.nan
-    th, ps = summary.get("left_theta", {}), summary.get("left_psi", {})
+    modes = summary.get("modes", {})
 
     def peak(ang):
-        vals = [summary.get(f"{side}_{ang}", {}).get("peak_deg", nan) for side in ("left", "right")]
+        vals = [e.get("peak_deg", nan) for k, e in summary.items()
+                if isinstance(e, dict) and k.endswith(f"_{ang}") and "peak_deg" in e]
         vals = [v for v in vals if not math.isnan(v)]
         return max(vals) if vals else nan
+
+    per_mode = {}
+    for m in MODE_NAMES:
+        e = modes.get(m, {})
+        per_mode.update({f"zeta_{m}_peak": e.get("zeta_peak", nan), f"zeta_{m}_pencil": e.get("zeta_pencil", nan),
+                         f"zeta_{m}_psi_peak": e.get("psi_zeta_peak", nan),
+                         f"zeta_{m}_psi_pencil": e.get("psi_zeta_pencil", nan),
+                         f"frequency_{m}_rad_s": e.get("frequency_rad_s", nan)})
 
     rates = summary.get("peak_actuator_rate_deg_s", {})
     diverged = bool(summary.get("diverged"))
     return {
         "speed_mps": summary["speed_mps"], "control": summary["control"], "diverged": diverged,
-        "reason": summary.get("reason", ""),
-        "zeta_peak": th.get("zeta_peak", nan), "zeta_pencil": th.get("zeta_pencil", nan),
-        "frequency_rad_s": summary.get("frequency_rad_s", nan),
-        "zeta_psi_peak": ps.get("zeta_peak", nan), "zeta_psi_pencil": ps.get("zeta_pencil", nan),
+        "reason": summary.get("reason", ""), "zeta": summary.get("zeta", nan),
+        "critical_mode": summary.get("critical_mode") or "", **per_mode,
         "peak_theta_deg": peak("theta"), "peak_psi_deg": peak("psi"),
         "peak_aileron_deg": summary.get("peak_aileron_deg", nan),
         "peak_rudder_deg": summary.get("peak_rudder_deg", nan),
@@ -170,7 +182,8 @@ def summary_row(summary: dict) -> dict:
 
 def failed_row(speed: float, control: str, status: str) -> dict:
     row = {c: math.nan for c in COLUMNS}
-    row.update(speed_mps=speed, control=control, diverged="", reason="", status=" ".join(status.split()))
+    row.update(speed_mps=speed, control=control, diverged="", reason="", critical_mode="",
+               status=" ".join(status.split()))
     return row
 
 
