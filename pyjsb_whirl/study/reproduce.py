@@ -6,8 +6,9 @@
 * ``DIR/response_<speed>.png``: the paper's four-panel time responses at the
   paper's speeds and at this model's own open- and closed-loop boundaries;
 * ``DIR/summary.json`` and ``DIR/summary.md``: critical speeds (coupled
-  boundary search), increase, actuator rates and settling times, beside the
-  paper's values.
+  boundary search, every whirl mode) in the consistent formulation (the
+  defaults) and in the paper's (``formulation=paper``) side by side, the
+  increase, actuator rates and settling times, beside the paper's values.
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from pathlib import Path
 from ..core.errors import UserError
 from ..core.flutter import critical_speed
 from ..jsb.simulation import simulate_speed
+from ..core.options import PAPER_FORMULATION
 from .config import Config
 from .experiment import coupled_boundary, increase_percent
 from .jsonout import jsonable
@@ -65,10 +67,18 @@ def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, l
     t0 = time.time()
     iso = critical_speed(cfg.nacelle)
     log(f"isolated nacelle: {iso.critical_speed_mps:.3f} m/s")
-    ol = coupled_boundary(_with_control(cfg, "off"))
-    log(f"open-loop coupled boundary: {ol['critical_speed_mps']:.3f} m/s ({ol['simulations']} runs)")
-    cl = coupled_boundary(_with_control(cfg, "on"), guess=ol["critical_speed_mps"] * 1.2)
-    log(f"closed-loop coupled boundary: {cl['critical_speed_mps']:.3f} m/s ({cl['simulations']} runs)")
+    formulations = {}
+    for form, opts in (("consistent", {}), ("paper", PAPER_FORMULATION)):
+        fcfg = replace(cfg, options=cfg.options.replace(**opts))
+        entry = {}
+        for control in ("off", "on"):
+            doc = coupled_boundary(_with_control(fcfg, control))
+            entry[control] = doc
+            per = ", ".join(f"{m['symmetry']} {_fmt(m['critical_speed_mps'], 3)}" for m in doc["modes"])
+            log(f"{form} formulation, control {control}: {doc['critical_speed_mps']:.3f} m/s in the "
+                f"{doc['critical_mode']} mode ({per}; {doc['simulations']} runs)")
+        formulations[form] = entry
+    ol, cl = formulations["consistent"]["off"], formulations["consistent"]["on"]
 
     speeds = list(speeds) if speeds is not None else [30.0 + i for i in range(41)]
     df = sweep(cfg, speeds, ("off", "on"), out, workers=workers, progress=False)
@@ -96,6 +106,13 @@ def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, l
         "peak_actuator_rate_deg_s": cl["peak_actuator_rate_deg_s"],
         "peak_command_rate_deg_s": cl["peak_command_rate_deg_s"],
         "settling_time_s": cl["settling_time_s"],
+        "critical_mode": {"open_loop": ol["critical_mode"], "closed_loop": cl["critical_mode"]},
+        "formulations": {form: {c: {"critical_speed_mps": d["critical_speed_mps"], "critical_mode": d["critical_mode"],
+                                    "modes": [{k: m.get(k) for k in ("symmetry", "critical_speed_mps",
+                                                                      "frequency_rad_s", "note")}
+                                              for m in d["modes"]]}
+                                for c, d in entry.items()}
+                         for form, entry in formulations.items()},
         "simulations": {"open_loop_search": ol["simulations"], "closed_loop_search": cl["simulations"],
                         "sweep": len(df)},
         "gains": cfg.gains or "defaults of systems/whirl-suppression.xml",
@@ -115,6 +132,14 @@ def summary_markdown(s: dict) -> str:
     r = s["peak_actuator_rate_deg_s"]
     lines = [
         "# pyjsb_whirl: this model beside the paper", "",
+        "## Critical speeds per formulation and whirl mode (today's gains)", "",
+        "| formulation | control | symmetric m/s | antisymmetric m/s | aircraft m/s (mode) |", "|---|---|---|---|---|",
+        *(f"| {form} | {c} | " + " | ".join(_fmt(next(m["critical_speed_mps"] for m in d["modes"]
+                                                       if m["symmetry"] == sym), 2)
+                                            for sym in ("symmetric", "antisymmetric"))
+          + f" | {_fmt(d['critical_speed_mps'], 2)} ({d['critical_mode']}) |"
+          for form, entry in s["formulations"].items() for c, d in entry.items()),
+        "",
         "| quantity | this model | paper |", "|---|---|---|",
         f"| isolated nacelle critical speed (aircraft fixed) | {s['isolated_critical_speed_mps']:.2f} m/s | - |",
         f"| open-loop critical speed | {s['open_loop_critical_speed_mps']:.2f} m/s | {p['open_loop_critical_speed_mps']} m/s |",
