@@ -12,16 +12,29 @@ Layers, each importing only from those before it (``tests/test_layers.py``):
 * :mod:`pyjsb_whirl.study` - sweeps, experiments, tuning, figures, reproduce;
 * :mod:`pyjsb_whirl.cli` - the command line, a leaf.
 
-Importing this package imports none of them (and sets no environment
-variable); ``NacelleParams`` is loaded on first use.
+The Python API (:mod:`pyjsb_whirl.study.api`): :func:`simulate`,
+:func:`boundary`, :func:`sweep`, :func:`linear`, settings by the names of
+``pyjsb-whirl --set``. Importing this package imports none of the layers
+(and sets no environment variable); each name is loaded on first use.
 """
 
 __version__ = "0.2.0"
-__all__ = ["NacelleParams", "__version__"]
+__all__ = ["simulate", "boundary", "sweep", "linear", "config", "NacelleParams", "RunOptions", "UserError",
+           "__version__"]
+_API = {"simulate", "boundary", "sweep", "linear", "config"}
 
 
 def __getattr__(name):
+    if name in _API:
+        from .study import api
+        return getattr(api, name)
     if name == "NacelleParams":
         from .core.params import NacelleParams
         return NacelleParams
+    if name == "RunOptions":
+        from .core.options import RunOptions
+        return RunOptions
+    if name == "UserError":
+        from .core.errors import UserError
+        return UserError
     raise AttributeError(f"module 'pyjsb_whirl' has no attribute {name!r}")

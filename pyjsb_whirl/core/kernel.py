@@ -231,23 +231,18 @@ def _magnitude_direction(vx, vy, vz, unit):
     return norm * unit, vx / norm, vy / norm, vz / norm
 
 
-def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit):
-    """What one nacelle writes for a step: :data:`OUTPUT_NAMES` (7 loads, then the 16 signals).
+def pivot_loads(k, c, x, b, mount, gyro):
+    """Hub loads, the moment on the airframe at the pivot and the nacelle's acceleration.
 
-    Loads: F_y, F_z, M_y, M_z and the moment the nacelle puts on the airframe
-    at its pivot, M_theta, M_psi (nacelle axes), T0. That moment is, with
-    ``mount``, the spring and damper's (K theta + C theta'); otherwise eqs 20
-    + 22 term by term: the aerodynamic pivot moment, the nacelle's inertial
-    reaction -I_n (theta'' + a_theta) and, with ``gyro``, the rotor's
-    gyroscopic moment -omega x h at the nacelle's inertial rate (equal to the
-    mount's by eqs 5-6; without ``gyro``, eqs 20-22 as printed, which omit
-    it). Signals (:data:`SIGNAL_NAMES`): theta, psi and their rates at
-    mid-step (the FCS holds its output over the step), the four hub loads,
-    the hub force as magnitude (times ``force_unit``) and unit direction, the
-    pivot moment likewise (times ``moment_unit``).
+    Returns (F_y, F_z, M_y, M_z, M_theta, M_psi, theta'', psi''). The pivot
+    moment (nacelle axes) is, with ``mount``, the spring and damper's
+    (K theta + C theta'); otherwise eqs 20 + 22 term by term: the
+    aerodynamic pivot moment, the nacelle's inertial reaction
+    -I_n (theta'' + a_theta) and, with ``gyro``, the rotor's gyroscopic moment
+    -omega x h at the nacelle's inertial rate (equal to the mount's by
+    eqs 5-6; without ``gyro``, eqs 20-22 as printed, which omit it).
     """
     th, ps, thd, psd = x
-    b = base_of(k, ch)
     fy, fz, my, mz, mth, mps = loads(k, c, x, b)
     thdd, psdd = acceleration(k, c, x, b)
     if mount:
@@ -261,6 +256,33 @@ def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit)
             sh = k[_S] * k[_H]
             mth += sh * (psd + b[4])
             mps -= sh * (thd + b[1])
+    return fy, fz, my, mz, mth, mps, thdd, psdd
+
+
+def body_loads(k, c, x, b, thrust, mount, tilt, gyro):
+    """The force (N) and moment (N m) the nacelle puts on the airframe at its pivot, body axes.
+
+    (F_x, F_y, F_z, M_x, M_y, M_z): :func:`pivot_loads` rotated by eq 23
+    (:func:`airframe_loads`), T0 along body x taken off. The linear model
+    differentiates this function.
+    """
+    fy, fz, _, _, mth, mps, _, _ = pivot_loads(k, c, x, b, mount, gyro)
+    return airframe_loads(x[0], x[1], fy, fz, mth, mps, thrust if tilt else 0.0)
+
+
+def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit):
+    """What one nacelle writes for a step: :data:`OUTPUT_NAMES` (7 loads, then the 16 signals).
+
+    Loads: F_y, F_z, M_y, M_z and the moment on the airframe at the pivot,
+    M_theta, M_psi (nacelle axes, :func:`pivot_loads`), T0. Signals
+    (:data:`SIGNAL_NAMES`): theta, psi and their rates at mid-step (the FCS
+    holds its output over the step), the four hub loads, the hub force as
+    magnitude (times ``force_unit``) and unit direction, the pivot moment
+    likewise (times ``moment_unit``).
+    """
+    th, ps, thd, psd = x
+    b = base_of(k, ch)
+    fy, fz, my, mz, mth, mps, thdd, psdd = pivot_loads(k, c, x, b, mount, gyro)
     fbx, fby, fbz, mbx, mby, mbz = airframe_loads(th, ps, fy, fz, mth, mps, thrust if tilt else 0.0)
     h = 0.5 * dt
     return ((fy, fz, my, mz, mth, mps, thrust,

@@ -52,7 +52,7 @@ def declared_defaults(root: Path = ROOT) -> dict[str, float]:
     if not path.is_file():
         raise UserError(f"no FCS system file {path}")
     out = {}
-    for el in check_xml(path).iter("property"):
+    for el in check_xml(path).findall("property"):     # the declarations (settings), not uses in channels
         prop = (el.text or "").strip()
         if prop.startswith(PREFIX):
             try:

@@ -79,17 +79,33 @@ class RunResult:
     def column(self, name: str) -> np.ndarray:
         return self.log[:, self.columns.index(name)]
 
-    def to_frame(self):
-        import pandas as pd
-        return pd.DataFrame(self.log, columns=self.columns)
-
-    def write_csv(self, path: str | Path) -> None:
-        """Write the flight log, with the actuator rates (deg/s, from positions) appended."""
+    def table(self) -> tuple[list, np.ndarray]:
+        """The flight log as written: ``columns`` plus the actuator rates (deg/s, from positions)."""
         from ..ident.analysis import actuator_rate_deg_s
         t = self.column("time_s")
         rates = [actuator_rate_deg_s(t, self.column(f"{s}_pos_deg")) for s in ("aileron", "rudder")]
-        write_log_csv(path, self.columns + ["aileron_rate_deg_s", "rudder_rate_deg_s"],
-                      np.column_stack([self.log, *rates]) if len(self.log) else self.log)
+        data = np.column_stack([self.log, *rates]) if len(self.log) else np.empty((0, len(self.columns) + 2))
+        return self.columns + ["aileron_rate_deg_s", "rudder_rate_deg_s"], data
+
+    def to_frame(self, index: bool = False):
+        """The flight log as a DataFrame, the same columns as the CSV; ``index``: indexed by ``time_s``.
+
+        ``attrs`` holds the run's speed, outcome, trim, options and sites.
+        """
+        import dataclasses
+        import pandas as pd
+        columns, data = self.table()
+        df = pd.DataFrame(data, columns=columns)
+        if index:
+            df = df.set_index("time_s")
+        df.attrs.update(speed_mps=self.speed_mps, diverged=self.diverged, reason=self.reason, trim=dict(self.trim),
+                        options=dataclasses.asdict(self.options), sites=list(self.sites))
+        return df
+
+    def write_csv(self, path: str | Path) -> None:
+        """Write the flight log (:meth:`table`)."""
+        columns, data = self.table()
+        write_log_csv(path, columns, data)
 
 
 def write_log_csv(path: str | Path, columns, log: np.ndarray) -> None:
