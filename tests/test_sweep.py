@@ -216,11 +216,6 @@ def test_bad_workers(tmp_path, cfg):
         sw.sweep(cfg, SPEEDS, ["off"], tmp_path, workers=0, progress=False, case_runner=fake_summary)
 
 
-def test_progress_lines_when_not_a_tty(tmp_path, cfg, capsys):
-    sw.sweep(cfg, SPEEDS, ["off"], tmp_path, progress=True, case_runner=fake_summary)
-    err = capsys.readouterr().err.splitlines()
-    assert len(err) == 3 and err[0].strip().startswith("1/3 cases") and "ok" in err[0]
-
 
 # ---------------------------------------------------------------- faults
 
@@ -401,3 +396,21 @@ def test_cli_sweep_bad_input(tmp_path, capsys, argv, words):
     code, out, err = _cli(["sweep", *argv, "--out", tmp_path], capsys)
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "sweep.csv").exists()
+
+
+def test_progress_bar_on_a_terminal_only():
+    """A tqdm bar (count, ETA) on a terminal; not a character when the stream is a file or pipe."""
+    import io
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    tty, pipe = Tty(), io.StringIO()
+    for stream in (tty, pipe):
+        bar = sw._Progress(3, True, stream)
+        for v in (34.0, 36.0, 38.0):
+            bar.case({"speed_mps": v, "control": "off", "status": "ok"})
+        bar.close()
+    assert "3/3" in tty.getvalue() and "38 m/s off: ok" in tty.getvalue()
+    assert pipe.getvalue() == ""

@@ -305,28 +305,23 @@ class _Appender:
 
 
 class _Progress:
+    """A progress bar with ETA (tqdm) on a terminal; nothing when the stream is not one (logs, pipes, --json)."""
+
     def __init__(self, total: int, enabled: bool, stream=None):
-        self.total, self.enabled = total, enabled
         self.stream = stream or sys.stderr
-        self.tty = enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.n, self.t0 = 0, time.monotonic()
+        self.bar = None
+        if enabled and total and hasattr(self.stream, "isatty") and self.stream.isatty():
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, file=self.stream, unit="case", dynamic_ncols=True, leave=True)
 
     def case(self, row: dict) -> None:
-        self.n += 1
-        if not self.enabled:
-            return
-        msg = (f"{self.n:{len(str(self.total))}d}/{self.total} cases  {float(row['speed_mps']):g} m/s "
-               f"control {row['control']}: {row['status']}  ({time.monotonic() - self.t0:.0f} s)")
-        if self.tty:
-            self.stream.write("\r  " + msg[:100].ljust(100))
-        else:
-            self.stream.write("  " + msg + "\n")
-        self.stream.flush()
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"{float(row['speed_mps']):g} m/s {row['control']}: {row['status']}")
+            self.bar.update(1)
 
     def close(self) -> None:
-        if self.tty and self.n:
-            self.stream.write("\n")
-            self.stream.flush()
+        if self.bar is not None:
+            self.bar.close()
 
 
 # ---------------------------------------------------------------- executors
