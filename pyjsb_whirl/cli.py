@@ -242,6 +242,9 @@ def _cmd_sweep(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Whirl flutter of a twin prop-rotor aircraft in JSBSim")
+    # the package's __version__ (its one place; pyproject.toml reads it too), read from the loaded
+    # package rather than imported: no module imports the package facade (tests/test_layers.py)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {sys.modules[__package__].__version__}")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser)
 
     def common(sp):

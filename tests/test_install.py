@@ -1,0 +1,141 @@
+"""The installed package: a wheel built from this tree works from any folder, on its own JSBSim root.
+
+The wheel is built from a copy of the tree (``pip wheel``, isolated build:
+setuptools comes from the registry) and installed with ``pip install
+--no-deps --target T``. The commands then run with the current folder a
+temporary one and ``PYTHONPATH=T``, on this interpreter, whose environment
+supplies the dependencies (and also holds the editable install of the
+repository: ``T`` must win over it).
+"""
+from __future__ import annotations
+
+import email.parser
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+import pyjsb_whirl
+from pyjsb_whirl.cli import PROG, main
+
+REPO = Path(__file__).resolve().parents[1]
+JSBSIM_DIRS = ("aircraft", "engine", "systems", "scripts")
+#: what the tree may hold besides the sources (never part of a build)
+NOT_SOURCE = shutil.ignore_patterns(".git", ".venv", "build", "dist", "*.egg-info", "__pycache__",
+                                    ".pytest_cache", "out")
+#: the isolated coupled critical speed of Table 1 (DESIGN.md: isolated nacelle 38.12 m/s)
+COUPLED_CRITICAL_MPS = 38.1
+
+
+def test_version_flag_prints_the_package_version(capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out == f"{PROG} {pyjsb_whirl.__version__}\n"
+
+
+def source_files() -> dict[str, Path]:
+    """What the wheel must carry, by its path inside the wheel: the package's modules, the JSBSim root."""
+    out = {}
+    for p in (REPO / "pyjsb_whirl").rglob("*.py"):
+        if "__pycache__" not in p.parts:
+            out[p.relative_to(REPO).as_posix()] = p
+    for d in JSBSIM_DIRS:
+        for p in (REPO / d).rglob("*"):
+            if p.suffix in (".xml", ".md"):
+                out[f"pyjsb_whirl/_root/{p.relative_to(REPO).as_posix()}"] = p
+    return out
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    """(wheel, T, a clean working folder, the environment that puts T first)."""
+    base = tmp_path_factory.mktemp("install")
+    src, dist, target, cwd = base / "src", base / "dist", base / "T", base / "elsewhere"
+    shutil.copytree(REPO, src, ignore=NOT_SOURCE)      # pip would leave build/ in the tree
+    cwd.mkdir()
+    pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
+
+    def call(*args):
+        proc = subprocess.run(pip + list(args), capture_output=True, text=True, cwd=base, timeout=300)
+        assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+
+    call("wheel", str(src), "--no-deps", "-w", str(dist))
+    wheels = sorted(dist.glob("*.whl"))
+    assert len(wheels) == 1, wheels
+    call("install", "--no-deps", "--target", str(target), str(wheels[0]))
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    env["PYTHONPATH"] = str(target)
+    return wheels[0], target, cwd, env
+
+
+def run_installed(installed, *args, check=True):
+    _, _, cwd, env = installed
+    proc = subprocess.run([sys.executable, *args], capture_output=True, text=True, cwd=cwd, env=env, timeout=120)
+    if check:
+        assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return proc
+
+
+def test_wheel_carries_the_package_and_the_jsbsim_root(installed):
+    wheel = installed[0]
+    with zipfile.ZipFile(wheel) as zf:
+        names = {n for n in zf.namelist() if not n.startswith("pyjsb_whirl-")}
+        expected = source_files()
+        assert names == set(expected)
+        for name, path in expected.items():
+            assert zf.read(name) == path.read_bytes(), name
+        meta_name = next(n for n in zf.namelist() if n.endswith(".dist-info/METADATA"))
+        meta = email.parser.Parser().parsestr(zf.read(meta_name).decode())
+    assert meta["Version"] == pyjsb_whirl.__version__
+    assert meta["Requires-Python"] == ">=3.11"
+    assert meta["License-Expression"] == "MIT" and meta["License-File"] == "LICENSE"
+
+
+def test_installed_package_runs_from_another_folder_on_its_own_root(installed):
+    _, target, cwd, _ = installed
+    where = json.loads(run_installed(installed, "-c", (
+        "import json, sys, pyjsb_whirl; heavy = sorted(m for m in ('numpy', 'scipy', 'pandas', 'jsbsim') "
+        "if m in sys.modules); from pyjsb_whirl.jsb.paths import ROOT; "
+        "print(json.dumps({'package': pyjsb_whirl.__file__, 'root': str(ROOT), 'heavy': heavy}))")).stdout)
+    assert Path(where["package"]).is_relative_to(target)
+    root = Path(where["root"])
+    assert root.is_relative_to(target) and not root.is_relative_to(REPO)
+    assert (root / "aircraft" / "whirl12" / "whirl12.xml").is_file()
+    assert where["heavy"] == []                       # importing the package loads no numpy, no JSBSim
+
+    version = run_installed(installed, "-m", "pyjsb_whirl", "--version").stdout
+    assert version == f"{PROG} {pyjsb_whirl.__version__}\n"
+
+    doc = json.loads(run_installed(installed, "-m", "pyjsb_whirl", "flutter", "--model", "coupled", "--json").stdout)
+    assert doc["model"] == "coupled" and doc["control"] == "off"
+    assert doc["critical_speed_mps"] == pytest.approx(COUPLED_CRITICAL_MPS, abs=0.1)
+    assert list(cwd.iterdir()) == []                 # nothing written where it ran
+
+
+def test_root_option_still_selects_another_root(installed, tmp_path):
+    """``--root`` wins over the packaged root: a setting only the other root declares is accepted there only."""
+    _, target, _, _ = installed
+    other = tmp_path / "other-root"
+    shutil.copytree(target / "pyjsb_whirl" / "_root", other)
+    system = other / "systems" / "whirl-suppression.xml"
+    text = system.read_text()
+    anchor = '<property value="0">whirl/control/enabled</property>'
+    assert anchor in text
+    system.write_text(text.replace(anchor, anchor + '\n  <property value="0">whirl/control/test-only</property>'))
+    args = ["-m", "pyjsb_whirl", "flutter", "--set", "test-only=1", "--json"]
+
+    refused = run_installed(installed, *args, check=False)
+    assert refused.returncode == 2 and "unknown parameter 'test-only'" in refused.stderr
+    assert refused.stderr.count("\n") == 1 and refused.stdout == ""
+    accepted = run_installed(installed, *args, "--root", str(other))
+    assert json.loads(accepted.stdout)["model"] == "isolated"
+
+    missing = run_installed(installed, *args[:3], "--root", str(tmp_path / "nowhere"), check=False)
+    assert missing.returncode == 2 and "not a JSBSim root directory" in missing.stderr
+    assert missing.stderr.count("\n") == 1
