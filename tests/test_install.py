@@ -12,6 +12,7 @@ from __future__ import annotations
 import email.parser
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -37,6 +38,13 @@ def test_version_flag_prints_the_package_version(capsys):
         main(["--version"])
     assert stop.value.code == 0
     assert capsys.readouterr().out == f"{PROG} {pyjsb_whirl.__version__}\n"
+
+
+def test_citation_file_cites_this_version():
+    """CITATION.cff repeats the version (the Citation File Format wants it): it must be the package's."""
+    text = (REPO / "CITATION.cff").read_text()
+    assert re.findall(r"^version: (\S+)$", text, re.M) == [pyjsb_whirl.__version__]
+    assert re.search(r"^cff-version: 1\.2\.0$", text, re.M)
 
 
 def source_files() -> dict[str, Path]:
