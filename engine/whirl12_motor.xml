@@ -16,5 +16,16 @@
   Table 1 blade: CT ~ 0.08 at J = 1.47 -> 47 N at 80 m/s).
 -->
 <electric_engine name="whirl12_motor">
+  <fileheader>
+    <author> pyjsb_whirl developers </author>
+    <license licenseName="MIT" licenseURL="https://opensource.org/licenses/MIT"/>
+    <filecreationdate> 2026-12-14 </filecreationdate>
+    <version> 1.0 </version>
+    <description>
+      whirl12 prop-rotor drive, one per nacelle: an electric engine whose output,
+      passed to the direct thruster engine/whirl12_thrust.xml, is the thrust;
+      power sets the maximum thrust, 60 N (constant rotor speed, Table 1).
+    </description>
+  </fileheader>
   <power unit="WATTS"> 18.288 </power>
 </electric_engine>

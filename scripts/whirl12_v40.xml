@@ -2,6 +2,17 @@
 <runscript xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
     xsi:noNamespaceSchemaLocation="http://jsbsim.sourceforge.net/JSBSimScript.xsd"
     name="whirl12: trimmed level flight at 40 m/s, 0.25 deg elevator doublet">
+  <fileheader>
+    <author> pyjsb_whirl developers </author>
+    <license licenseName="MIT" licenseURL="https://opensource.org/licenses/MIT"/>
+    <filecreationdate> 2026-12-14 </filecreationdate>
+    <version> 1.0 </version>
+    <description>
+      The paper's experiment at 40 m/s: level-flight trim, then a 0.25 deg
+      elevator doublet. pyjsb-whirl run adds the whirl dynamics; the stock
+      jsbsim command runs the airframe and the FCS alone.
+    </description>
+  </fileheader>
   <description>
     Paper experiment at 40 m/s true airspeed, 300 m: trim in level flight, then a
     0.25 deg elevator doublet, 0.1 s up and 0.1 s down, from t = 1.0 s; 6 s in all.

@@ -56,6 +56,18 @@
   delay line and the backlash element use that on purpose.
 -->
 <system name="whirl-suppression">
+  <fileheader>
+    <author> pyjsb_whirl developers </author>
+    <license licenseName="MIT" licenseURL="https://opensource.org/licenses/MIT"/>
+    <filecreationdate> 2026-12-14 </filecreationdate>
+    <version> 1.0 </version>
+    <description>
+      Active whirl-flutter suppression (paper eqs 25-26): nacelle-rate sensor
+      model, PID from nacelle pitch rate to aileron and from yaw rate to rudder,
+      rate-limited actuators, backlash. Every setting is a declared property
+      under whirl/control/ with its default.
+    </description>
+  </fileheader>
 
   <!-- Inputs written by the Python coupling (declared so stock JSBSim loads). -->
   <property value="0">whirl/left/theta-dot-rad_sec</property>

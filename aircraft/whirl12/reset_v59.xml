@@ -3,6 +3,17 @@
      standard atmosphere (sea-level density differs from 1.225 by 3 % at 300 m).
      Engines running; trim after loading sets alpha, throttle and elevator. -->
 <initialize name="reset_v59">
+  <fileheader>
+    <author> pyjsb_whirl developers </author>
+    <license licenseName="MIT" licenseURL="https://opensource.org/licenses/MIT"/>
+    <filecreationdate> 2026-12-14 </filecreationdate>
+    <version> 1.0 </version>
+    <description>
+      whirl12 initial condition: level flight at 59 m/s true airspeed, 300 m,
+      wings level, standard atmosphere, engines running; the trim event of
+      the script that loads it sets alpha, throttle and elevator.
+    </description>
+  </fileheader>
   <ubody unit="FT/SEC"> 193.5696 </ubody>
   <vbody unit="FT/SEC"> 0.0 </vbody>
   <wbody unit="FT/SEC"> 0.0 </wbody>
