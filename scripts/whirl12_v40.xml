@@ -12,6 +12,13 @@
       elevator doublet. pyjsb-whirl run adds the whirl dynamics; the stock
       jsbsim command runs the airframe and the FCS alone.
     </description>
+    <note>
+      dt = 0.0025 s is the coupled rate (400 Hz). The jsbsim command of the
+      jsbsim wheel (1.3.3) overrides it with its own step, 1/120 s, unless
+      given --simulation-rate=400; scripts/whirl12_output.xml logs a run:
+      jsbsim --root=. --script=scripts/whirl12_v40.xml --simulation-rate=400
+             --logdirectivefile=scripts/whirl12_output.xml --outputpath="$PWD"
+    </note>
   </fileheader>
   <description>
     Paper experiment at 40 m/s true airspeed, 300 m: trim in level flight, then a
@@ -21,6 +28,13 @@
   </description>
   <use aircraft="whirl12" initialize="reset_v40"/>
   <run start="0.0" end="6.0" dt="0.0025">
+    <!-- The nacelle angles pyjsb-whirl writes each step, declared here so that
+         stock JSBSim can log them (scripts/whirl12_output.xml); the rates are
+         declared by systems/whirl-suppression.xml. -->
+    <property value="0"> whirl/left/theta-rad </property>
+    <property value="0"> whirl/left/psi-rad </property>
+    <property value="0"> whirl/right/theta-rad </property>
+    <property value="0"> whirl/right/psi-rad </property>
     <event name="trim">
       <description>Level-flight trim at the initial speed.</description>
       <condition>simulation/sim-time-sec ge 0.0</condition>
