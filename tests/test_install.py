@@ -29,7 +29,8 @@ JSBSIM_DIRS = ("aircraft", "engine", "systems", "scripts")
 #: what the tree may hold besides the sources (never part of a build)
 NOT_SOURCE = shutil.ignore_patterns(".git", ".venv", "build", "dist", "*.egg-info", "__pycache__",
                                     ".pytest_cache", "out")
-#: the isolated coupled critical speed of Table 1 (DESIGN.md: isolated nacelle 38.12 m/s)
+#: the coupled aircraft's open-loop critical speed with Table 1, m/s (DESIGN.md: coupled ~= isolated,
+#: 38.12 m/s; the airframe's rotational impedance dwarfs the nacelle mount's)
 COUPLED_CRITICAL_MPS = 38.1
 
 
