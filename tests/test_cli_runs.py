@@ -134,3 +134,13 @@ def test_flight_log_is_byte_identical_run_to_run(tmp_path, capsys):
         code, _, err = run_cli(["run", SCRIPT, "--control", "on", "--csv", path], capsys)
         assert code == 0, err
     assert a.read_bytes() == b.read_bytes()
+
+
+@pytest.mark.parametrize("control", ["off", "on"])
+@pytest.mark.parametrize("script", sorted(p.name for p in (ROOT / "scripts").glob("whirl12_v*.xml")))
+def test_every_script_runs_with_control_off_and_on(script, control):
+    """Each shipped script trims and runs, loop open or closed (0.1 crashed in the trim at 40, 64, 66 m/s)."""
+    from pyjsb_whirl.core.options import RunOptions
+    res = simulate_script(ROOT / "scripts" / script, options=RunOptions(control=control))
+    assert len(res.log) > 100 and np.all(np.isfinite(res.log))
+    assert res.speed_mps == pytest.approx(float(script[len("whirl12_v"):-4].replace("_", ".")), abs=0.05)
