@@ -22,7 +22,7 @@ from pyjsb_whirl.core.options import RunOptions  # noqa: E402
 from pyjsb_whirl.jsb import linear_airframe as la  # noqa: E402
 from pyjsb_whirl.jsb.airframe import airframe_modes  # noqa: E402
 from pyjsb_whirl.jsb.simulation import Simulation  # noqa: E402
-from pyjsb_whirl.jsb.units import M_PER_FT  # noqa: E402
+from pyjsb_whirl.jsb.units import LBF_PER_N, LBFFT_PER_NM, M_PER_FT  # noqa: E402
 
 SPEED = 40.0
 BARE = RunOptions(match_density=False)      # the airframe command's atmosphere: standard, no density matching
@@ -149,15 +149,25 @@ _STATE_PROPS = ("velocities/vt-fps", "aero/alpha-rad", "attitude/theta-rad", "ve
                 "velocities/r-rad_sec")
 
 
-def jsbsim_step(command, step_norm, dt, t_end):
-    """JSBSim's response of the first 9 states (SI) to a command step, loop open, loads held.
+def jsbsim_step(command, step, dt, t_end):
+    """JSBSim's response of the first 9 states (SI) to a step, loop open, nacelle loads held.
 
-    A command set before run n moves the surface in run n and the state from run n + 1, so the
-    state after run n + 1 is the response at n dt."""
+    ``command``: an FCS property (``step`` in its units) or ``(site, component)`` of a load input
+    (``step`` in N or N m). A command or load set before run n acts in run n and moves the state
+    from run n + 1, so the state after run n + 1 is the response at n dt."""
     sim = trimmed(options=RunOptions(dt=dt))
     fdm = sim.fdm
     x0 = np.array([fdm[p] for p in _STATE_PROPS])
-    fdm[command] = fdm[command] + step_norm
+    if isinstance(command, str):
+        fdm[command] = fdm[command] + step
+    else:
+        site = next(s for s in sim.coupling.sites if s.name == command[0])
+        k = la.LOAD_COMPONENTS.index(command[1])
+        moment = k >= 3
+        name = site.moment if moment else site.force
+        v = la._reaction_vector(fdm, name, moment)
+        v[k % 3] += step * (LBFFT_PER_NM if moment else LBF_PER_N)
+        la._write_reaction(fdm, name, moment, v)
     out = []
     for _ in range(int(round(t_end / dt)) + 1):
         fdm.run()
@@ -185,11 +195,8 @@ def test_surface_columns_give_jsbsim_step_response(model, surface, outputs):
     first-order term of the integration) against the model's response to the same radians."""
     command = la.SURFACE_PROPERTIES[surface][0]
     step_norm, t_end, dt = 1e-3, 0.5, 1.0 / 1600
-    resp = {}
-    for h in (dt, dt / 2):
-        resp[h] = (jsbsim_step(command, step_norm, h, t_end) - jsbsim_step(command, -step_norm, h, t_end)) / 2
+    truth = richardson_step(command, step_norm, dt, t_end)
     times = np.arange(0.0, t_end + 1e-9, dt)
-    truth = 2 * resp[dt / 2][::2] - resp[dt]
     du = step_norm * model.surface_scale_rad[surface]
     lin = linear_step(model, surface, du, times)
     idx = [la.STATE_NAMES.index(n) for n in outputs]
@@ -200,6 +207,30 @@ def test_surface_columns_give_jsbsim_step_response(model, surface, outputs):
         lin_raw = linear_step(raw, surface, du, times)
         err_raw = np.abs(lin_raw[:, idx] - truth[:, idx]).max(axis=0) / np.abs(truth[:, idx]).max(axis=0)
         assert err_raw.max() > 2 * err.max()
+
+
+def richardson_step(command, step, dt, t_end):
+    """The linear part (central in +-step) of JSBSim's step response, first-order dt error removed."""
+    resp = {h: (jsbsim_step(command, step, h, t_end) - jsbsim_step(command, -step, h, t_end)) / 2
+            for h in (dt, dt / 2)}
+    return 2 * resp[dt / 2][::2] - resp[dt]
+
+
+@pytest.mark.parametrize("site, component, outputs", [
+    ("left", "force_z_n", ("alpha_rad", "q_rad_s", "beta_rad", "phi_rad", "p_rad_s", "r_rad_s")),
+    ("right", "force_y_n", ("beta_rad", "phi_rad", "p_rad_s", "r_rad_s")),
+    ("right", "moment_y_nm", ("speed_mps", "alpha_rad", "theta_body_rad", "q_rad_s")),
+    ("left", "moment_z_nm", ("beta_rad", "phi_rad", "p_rad_s", "r_rad_s")),
+])
+def test_load_columns_give_jsbsim_step_response(model, site, component, outputs):
+    """A +-0.1 N (N m) step of a nacelle's load on the airframe in JSBSim against the model."""
+    t_end, dt, step = 0.5, 1.0 / 1600, 0.1
+    truth = richardson_step((site, component), step, dt, t_end)
+    times = np.arange(0.0, t_end + 1e-9, dt)
+    lin = linear_step(model, f"{site}_{component}", step, times)
+    idx = [la.STATE_NAMES.index(n) for n in outputs]
+    err = np.abs(lin[:, idx] - truth[:, idx]).max(axis=0) / np.abs(truth[:, idx]).max(axis=0)
+    assert np.all(err < 2e-3), dict(zip(outputs, err))
 
 
 def test_load_columns_two_ways():
