@@ -554,7 +554,7 @@ def rate_sensitivity(fdm, site, delta_n: float = 1.0) -> np.ndarray:
             responses.append(state_rates(fdm) - base)
             rate_changes.append(np.array([fdm["aero/alphadot-rad_sec"], fdm["aero/betadot-rad_sec"]]) - rates0)
         frames.settle()
-    # responses[i] = S @ rate_changes[i]  ->  S = R dA^-1
+    # responses = rate_changes @ S.T (one row per pulse)  ->  S.T = rate_changes^-1 responses
     return np.linalg.solve(np.array(rate_changes), np.array(responses)).T
 
 
