@@ -146,7 +146,7 @@ def summarize(result, omega_hint: float) -> dict:
     out["peak_command_rate_deg_s"] = cmd_rates
     out["rate_saturated_s"] = saturated
     out["settling_time_s"] = float(np.nanmax(settle)) if settle and not all(map(math.isnan, settle)) else math.nan
-    out["modes"] = mode_summaries(result, t, after, omega_hint)
+    out["modes"] = mode_summaries(result, t, after, omega_hint, t >= t_after)
     ranked = [(m["zeta"], name) for name, m in out["modes"].items() if not math.isnan(m["zeta"])]
     if ranked:
         zeta, name = min(ranked)
@@ -175,41 +175,69 @@ def mode_signals(result, name: str) -> dict:
     return out
 
 
-def mode_summaries(result, t, after, omega_hint: float) -> dict:
+def mode_summaries(result, t, after, omega_hint: float, raw=None) -> dict:
     """Damping, frequency and peaks of every whirl mode of the run (:func:`mode_signals`).
 
-    Each mode's ``zeta`` is the matrix pencil's on its pitch coordinate
-    (the peak fit's where the pencil fails, then the yaw coordinate's);
-    ``excited`` is False when the mode's coordinate did not move (then no
-    damping is reported); ``dominant`` marks the mode with the largest
-    amplitude at the end of the record (the one that diverged, if the run did).
+    The modes' coordinates (e.g. (L + R)/2 and (L - R)/2) are analysed
+    together by the multi-channel matrix pencil
+    (:func:`pyjsb_whirl.ident.damping.modal_pencil`): the whirl poles are
+    common to both, and each mode takes the pole that lives most in its
+    coordinate (:func:`~pyjsb_whirl.ident.damping.assign_poles`). (With
+    co-rotating rotors and the hub flow the aircraft is not mirror
+    symmetric and a mode shows in both coordinates; the least damped pole
+    of one coordinate may be the other mode's.) ``zeta`` is that pole's;
+    the peak fit (the paper's method) and the single-channel pencil of each
+    coordinate are reported beside it. The modal pencil works on the raw
+    coordinates, so it takes the record to its end (``raw``; the filtered
+    estimates stop ``BAND_EDGE_S`` short of it). ``excited`` is False when the mode's
+    coordinate did not move (then no damping is reported); ``dominant``
+    marks the mode with the largest amplitude at the end of the record (the
+    one that diverged, if the run did).
     """
     out = {}
     ends = {}
-    for name in result.mode_weights:
-        sig = mode_signals(result, name)
+    names = list(result.mode_weights)
+    sigs = {name: mode_signals(result, name) for name in names}
+    moved = {}
+    for name in names:
+        y = sigs[name]["theta_rad"]
+        moved[name] = bool(len(y) and after.sum() > 0 and float(np.ptp(y[after])) > NOT_EXCITED_RAD)
+    live = [n for n in names if moved[n]]
+    poles = {}
+    raw = after if raw is None else raw
+    if live and raw.sum() > 40:
+        cands = damping.modal_pencil(t[raw], [sigs[n]["theta_rad"][raw] for n in live], omega_hint=omega_hint,
+                                      min_energy=1e-6)
+        poles = dict(zip(live, damping.assign_poles(cands, len(live))))
+    for name in names:
+        sig = sigs[name]
         entry = {}
         for ang in ("theta", "psi"):
             y = sig[f"{ang}_rad"]
             dev = y - y[0] if len(y) else y
             entry[f"peak_{ang}_deg"] = float(np.degrees(np.max(np.abs(dev)))) if len(y) else math.nan
-        y = sig["theta_rad"]
-        moved = len(y) and after.sum() > 0 and float(np.ptp(y[after])) > NOT_EXCITED_RAD
-        entry["excited"] = bool(moved)
+        entry["excited"] = moved[name]
         nan4 = {"zeta_peak": math.nan, "zeta_pencil": math.nan, "omega_peak_rad_s": math.nan,
                 "omega_pencil_rad_s": math.nan}
         for ang in ("theta", "psi"):
-            if moved and after.sum() > 40:
+            if moved[name] and after.sum() > 40:
                 rate = whirl_band(t, sig[f"{ang}_dot_rad_s"], omega_hint)
                 ident = identify(t[after], sig[f"{ang}_rad"][after], omega_hint, rate[after])
             else:
                 ident = nan4
             pre = "" if ang == "theta" else "psi_"
             entry.update({f"{pre}{k}": v for k, v in ident.items()})
-        cands = [entry["zeta_pencil"], entry["zeta_peak"], entry["psi_zeta_pencil"], entry["psi_zeta_peak"]]
-        entry["zeta"] = next((v for v in cands if not math.isnan(v)), math.nan)
-        freqs = [entry["omega_pencil_rad_s"], entry["omega_peak_rad_s"], entry["psi_omega_pencil_rad_s"]]
+        pole = poles.get(name)
+        if pole is not None:
+            entry["zeta_modal"] = -pole.real / abs(pole)
+            entry["omega_modal_rad_s"] = pole.imag
+        else:
+            entry["zeta_modal"] = entry["omega_modal_rad_s"] = math.nan
+        cands = [entry["zeta_modal"], entry["zeta_pencil"], entry["zeta_peak"]]
+        entry["zeta"] = next((v for v in cands if not math.isnan(v)), math.nan) if moved[name] else math.nan
+        freqs = [entry["omega_modal_rad_s"], entry["omega_pencil_rad_s"], entry["omega_peak_rad_s"]]
         entry["frequency_rad_s"] = next((v for v in freqs if not math.isnan(v)), math.nan)
+        y = sig["theta_rad"]
         tail = t >= t[-1] - BAND_EDGE_S if len(t) else t > 0
         ends[name] = float(np.max(np.abs(whirl_band(t, y, omega_hint)[tail]))) if tail.sum() > 3 else 0.0
         out[name] = entry

@@ -448,3 +448,81 @@ def estimate(t, y, omega_hint: float | None = None, **kwargs) -> dict:
     """
     return {"peak_fit": peak_fit(t, y, omega_hint=omega_hint, **kwargs),
             "matrix_pencil": matrix_pencil(t, y, omega_hint=omega_hint, **kwargs)}
+
+
+def modal_pencil(t, ys, *, omega_hint: float, min_energy: float = 1e-2, sv_tol: float = 1e-9,
+                 max_order: int = 40):
+    """Common poles of several channels (multi-channel matrix pencil) and each pole's amplitude per channel.
+
+    The channels' Hankel matrices are stacked, so their poles are shared
+    (the modes of one system seen through several coordinates); each
+    channel's complex amplitudes are then a least-squares fit on those
+    poles. Preprocessing as :func:`matrix_pencil` (mean removed, decimated).
+
+    Returns
+    -------
+    list of (s, amplitudes) for the oscillatory poles in ``[omega_hint/2,
+    2 omega_hint]`` with at least ``min_energy`` of the band's largest energy;
+    ``amplitudes[i]`` is the pole's |amplitude| in channel i at the first sample.
+    An empty list when the record is too short.
+    """
+    ys = [np.asarray(y, float) for y in ys]
+    prep = _prepare(t, ys[0], None, None)
+    if isinstance(prep, str):
+        return []
+    _, _, dt = prep
+    t = np.asarray(t, float)
+    q_max = int(2 * np.pi / (1.5 * omega_hint * dt * 10))
+    q = max(1, min(q_max, int(math.ceil(t.size / 500))))
+    yd = [_decimate(y - np.mean(y), q) for y in ys]
+    n = yd[0].size
+    if n < 32:
+        return []
+    scale = [np.max(np.abs(y)) or 1.0 for y in yd]
+    yd = [y / s for y, s in zip(yd, scale)]
+    pencil = n // 3
+    rows = n - pencil
+    hank = np.vstack([np.lib.stride_tricks.sliding_window_view(y, pencil + 1)[:rows] for y in yd])
+    _, sv, vt = np.linalg.svd(hank, full_matrices=False)
+    noise = max(noise_std(y) for y in yd) / math.sqrt(q)
+    thresh = max(sv_tol * sv[0], 2.0 * noise * (math.sqrt(rows * len(yd)) + math.sqrt(pencil + 1)))
+    order = max(1, min(int(np.count_nonzero(sv > thresh)), max_order, pencil))
+    v = vt[:order].T
+    zs = np.linalg.eigvals(np.linalg.pinv(v[:-1]) @ v[1:])
+    zs = zs[np.abs(zs) > 0]
+    s = np.log(zs.astype(complex)) / (dt * q)
+    vander = zs[np.newaxis, :] ** np.arange(n)[:, np.newaxis]
+    amps, energy = [], np.zeros(zs.size)
+    for y, sc in zip(yd, scale):
+        b = np.linalg.lstsq(vander, y.astype(complex), rcond=None)[0]
+        amps.append(np.abs(b) * sc)
+        energy += np.sum(np.abs(vander * b) ** 2, axis=0)
+    good = np.isfinite(s) & (s.imag >= 0.5 * omega_hint) & (s.imag <= 2.0 * omega_hint)
+    idx = np.flatnonzero(good)
+    if idx.size == 0:
+        return []
+    idx = idx[energy[idx] >= min_energy * np.max(energy[idx])]
+    return [(complex(s[i]), [float(a[i]) for a in amps]) for i in idx]
+
+
+def assign_poles(candidates, n_channels: int):
+    """Give each channel the pole that lives most in it (one pole per channel, Hungarian).
+
+    A pole's score in channel i is its share of its own amplitude there,
+    |b_i| / sum_j |b_j|, times its amplitude there relative to the channel's
+    largest, |b_i| / max_p |b_i,p| (so that a noise pole with a large share
+    of a tiny amplitude does not win). Amplitudes are those at the start of
+    the record, where a decaying mode is not yet buried under a growing one.
+    Returns one pole (or None) per channel.
+    """
+    from scipy.optimize import linear_sum_assignment
+    if not candidates:
+        return [None] * n_channels
+    amp = np.array([a for _, a in candidates], float)             # poles x channels
+    share = amp / np.maximum(amp.sum(axis=1, keepdims=True), 1e-300)
+    rel = amp / np.maximum(amp.max(axis=0, keepdims=True), 1e-300)
+    rows, cols = linear_sum_assignment(-(share * rel))
+    out = [None] * n_channels
+    for r, c in zip(rows, cols):
+        out[c] = candidates[r][0]
+    return out

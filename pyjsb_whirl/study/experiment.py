@@ -53,7 +53,7 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     runs are shared between the modes (every run excites every mode, option
     ``excitation``). Where a run diverged in another mode before this
     mode's damping could be identified, the speed is run again with this
-    mode's excitation alone. A mode that stays stable (or is not excited)
+    mode's excitation alone (:data:`MODE_EXCITATION`). A mode that stays stable (or is not excited)
     over the trim range has ``critical_speed_mps`` None and a ``note``.
     With ``report_run`` one more simulation at the critical speed gives the
     peak actuator rates, deflections and settling time there.
@@ -79,11 +79,11 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     for mode in MODES:
         def evaluate(v: float, mode=mode):
             s = summary_at(v)
-            z = effective_zeta(s, mode)
-            if math.isnan(z) and s.get("diverged") and cfg.options.excitation == "all":
+            if s.get("diverged") and not s["modes"][mode].get("dominant") and cfg.options.excitation == "all":
+                # another mode grew to the amplitude bound: its large motion leaks into this mode's
+                # coordinate (eq 23 is not linear) and shortens the record; excite this mode alone
                 s = summary_at(v, MODE_EXCITATION[mode])
-                z = effective_zeta(s, mode)
-            return z, s["modes"][mode]["frequency_rad_s"]
+            return effective_zeta(s, mode), s["modes"][mode]["frequency_rad_s"]
 
         entry = {"name": f"whirl {mode}", "symmetry": mode}
         try:
