@@ -100,7 +100,17 @@ def _match_speed(p, iso, target: float, as_json: bool) -> int:
 def _flutter_coupled(args, cfg) -> int:
     from .study.experiment import coupled_boundary
 
-    doc = coupled_boundary(cfg, tol=args.tol)
+    predictions = None
+    if args.guess == "linear":
+        from .core.flutter import critical_speed
+        from .study.linear import predict
+        try:
+            around = critical_speed(cfg.nacelle).critical_speed_mps
+        except UserError:
+            around = None
+        if around is not None:
+            predictions = predict(cfg, around, half_width=12.0 if cfg.options.control == "on" else 6.0)
+    doc = coupled_boundary(cfg, tol=args.tol, predictions=predictions)
     if args.json:
         _print_json(doc)
         return 0
@@ -190,6 +200,63 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+def _cmd_linear(args) -> int:
+    import numpy as np
+
+    from .study import linear, plots
+    from .study.sweep import parse_speeds
+
+    cfg = _config(args, control=args.control)
+    speeds = parse_speeds(args.speeds)
+    if len(speeds) < 2:
+        raise UserError("--speeds needs at least two speeds to follow the modes")
+    doc = linear.analyse(cfg, speeds)
+    out = linear.public(doc)
+    if args.plot:
+        folder = Path(args.plot)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UserError(f"cannot create {folder}: {exc.strerror}") from None
+        figures = []
+        plots.vg_vf_figure(doc, folder / "vg_vf.png", whirl_only=False)
+        figures.append("vg_vf.png")
+        # margins and root locus of the controller at the open-loop critical speed
+        open_cfg = cfg if cfg.options.control == "off" else _config(args, control="off")
+        ol = doc if cfg.options.control == "off" else linear.analyse(open_cfg, speeds)
+        v_ol = ol["critical_speed_mps"] or speeds[len(speeds) // 2]
+        model = linear.linearize(cfg, v_ol)
+        from .jsb import fcs
+        settings = {**fcs.declared_defaults(cfg.root), **cfg.gains}
+        ctrl = linear.paper_controller(model.sites, settings, cfg.options.dt)
+        omega = np.logspace(-1, 3.5, 1500)
+        m = linear.margins(model, ctrl, omega)
+        resp = {s_: linear.loop_gain(model, ctrl, s_, omega) for s_ in ctrl.outputs}
+        plots.loop_figure(resp, m, omega, folder / "loops.png", v_ol)
+        locus = linear.root_locus(cfg, v_ol, np.linspace(0.0, 3.0, 31))
+        plots.root_locus_figure(locus, folder / "root_locus.png", v_ol)
+        figures += ["loops.png", "root_locus.png"]
+        out["margins_at_open_loop_critical_speed"] = {"speed_mps": v_ol, "loops": m}
+        out["figures"] = [str(folder / f) for f in figures]
+    if args.json:
+        _print_json(out)
+        return 0
+    print(f"linear model, control {cfg.options.control}, {len(speeds)} speeds {speeds[0]:g}-{speeds[-1]:g} m/s: "
+          + (f"whirl flutter at {out['critical_speed_mps']:.3f} m/s in the {out['critical_mode']} mode"
+             if out["critical_speed_mps"] is not None else "no whirl mode crosses zero in this range"))
+    for mo in out["modes"]:
+        if mo["name"].startswith("whirl") or mo["critical_speed_mps"] is not None:
+            crit = "stable over the range" if mo["critical_speed_mps"] is None else \
+                f"critical {mo['critical_speed_mps']:.3f} m/s at {mo['frequency_rad_s']:.2f} rad/s"
+            print(f"  {mo['name']:30s} {crit}")
+    for o in out["other_instabilities"]:
+        print(f"  (not flutter) {o['name']} crosses zero at {o['critical_speed_mps']:.2f} m/s")
+    if args.plot:
+        for f in out["figures"]:
+            print(f"  figure: {f}")
+    return 0
+
+
 def _cmd_airframe(args) -> int:
     from .jsb.airframe import airframe_modes
     from .study.sweep import parse_speeds
@@ -268,6 +335,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="isolated (aircraft held fixed, eigenvalues) or coupled (JSBSim runs)")
     fl.add_argument("--control", choices=("off", "on"), default="off", help="active suppression (coupled)")
     fl.add_argument("--tol", type=float, default=0.05, help="final bracket width, m/s (coupled)")
+    fl.add_argument("--guess", choices=("linear", "isolated"), default="linear",
+                    help="coupled: start each mode's bracket at the linear model's prediction (default) or "
+                         "search from the isolated nacelle's speed")
     fl.add_argument("--match-speed", type=float, metavar="V",
                     help="isolated: the single parameter changes that would put flutter at V m/s")
     common(fl)
@@ -291,6 +361,17 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--workers", type=int, default=2, help="processes for the sweep")
     common(rp)
     rp.set_defaults(func=_cmd_reproduce)
+
+    li = sub.add_parser("linear", help="linear model of the whole aircraft: every mode against airspeed",
+                        description="Linearise the coupled aircraft (JSBSim's airframe linearisation, both "
+                                    "nacelles, the controller as blocks) at each speed; follow every mode by "
+                                    "eigenvector continuity; report each whirl mode's critical speed.",
+                        epilog="example: pyjsb-whirl linear --speeds 30:50:0.5 --control on --plot out/linear")
+    li.add_argument("--control", choices=("off", "on"), default="off", help="close the loop (default off)")
+    li.add_argument("--speeds", default="30:50:1", help="START:STOP:STEP or a list, m/s (default 30:50:1)")
+    li.add_argument("--plot", metavar="DIR", help="write V-g/V-f, root locus and loop (margins) figures")
+    common(li)
+    li.set_defaults(func=_cmd_linear)
 
     af = sub.add_parser("airframe", help="bare airframe: trim and rigid-body modes (JSBSim linearisation)")
     af.add_argument("--speeds", default="30:80:10", help="speeds, m/s (START:STOP:STEP or a list)")

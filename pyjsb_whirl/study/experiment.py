@@ -45,7 +45,8 @@ MODE_EXCITATION = {"symmetric": "elevator", "antisymmetric": "antisymmetric"}
 
 
 def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
-                     gains: dict | None = None, report_run: bool = True) -> dict:
+                     gains: dict | None = None, report_run: bool = True, predictions: dict | None = None,
+                     prediction_step: float = 0.15) -> dict:
     """Coupled critical speed of every whirl mode of ``cfg`` and of the aircraft (the lowest).
 
     Open or closed loop per ``cfg.options.control``. Each mode's boundary is
@@ -57,6 +58,9 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     over the trim range has ``critical_speed_mps`` None and a ``note``.
     With ``report_run`` one more simulation at the critical speed gives the
     peak actuator rates, deflections and settling time there.
+    ``predictions`` (mode -> speed, e.g. the linear model's,
+    :func:`pyjsb_whirl.study.linear.whirl_predictions`) start each mode's
+    bracket at its predicted speed with a step of ``prediction_step`` m/s.
     """
     hint = whirl_hint(cfg.nacelle)
     try:
@@ -85,13 +89,18 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
                 s = summary_at(v, MODE_EXCITATION[mode])
             return effective_zeta(s, mode), s["modes"][mode]["frequency_rad_s"]
 
-        entry = {"name": f"whirl {mode}", "symmetry": mode}
+        entry = {"name": f"whirl {mode}", "symmetry": mode,
+                 "predicted_speed_mps": (predictions or {}).get(mode)}
         try:
-            b = find_boundary(evaluate, guess, lo, hi, tol=tol)
+            if predictions and predictions.get(mode) is not None and lo < predictions[mode] < hi:
+                b = find_boundary(evaluate, predictions[mode], lo, hi, tol=tol, step=prediction_step)
+            else:
+                b = find_boundary(evaluate, guess, lo, hi, tol=tol)
             entry.update(critical_speed_mps=b.critical_speed_mps, frequency_rad_s=b.frequency_rad_s,
                          bracket_mps=list(b.bracket),
                          history=[{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in sorted(b.history)])
             searched[mode] = b
+            entry["simulations"] = b.simulations
         except NoBoundary as exc:
             entry.update(critical_speed_mps=None, frequency_rad_s=None, note=str(exc))
         modes.append(entry)

@@ -502,6 +502,15 @@ def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = Tr
     }
 
 
+def predict(cfg: Config, around: float, half_width: float = 6.0, step: float = 2.0, tol: float = 0.01) -> dict:
+    """The linear model's critical speed of each whirl mode near ``around`` (m/s): a coarse grid,
+    then Brent's method on the crossing (:func:`analyse`); mode -> speed."""
+    from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
+    lo, hi = TRIM_SPEED_RANGE_MPS
+    grid = [v for v in np.arange(around - half_width, around + half_width + 1e-9, step) if lo <= v <= hi]
+    return whirl_predictions(analyse(cfg, grid, tol=tol))
+
+
 def whirl_predictions(doc: dict) -> dict:
     """The lowest critical speed per whirl-mode symmetry of an :func:`analyse` document."""
     out = {}
@@ -509,3 +518,68 @@ def whirl_predictions(doc: dict) -> dict:
         if m["symmetry"] in MODES and m["critical_speed_mps"] is not None and m["name"].startswith("whirl"):
             out[m["symmetry"]] = min(out.get(m["symmetry"], math.inf), m["critical_speed_mps"])
     return out
+
+
+# ---------------------------------------------------------------- loops, gains
+
+def rename_outputs(ctrl: Descriptor, renames: dict) -> Descriptor:
+    return replace(ctrl, outputs=[renames.get(o, o) for o in ctrl.outputs])
+
+
+def loop_gain(model: LinearModel, ctrl: Descriptor, surface: str, omega) -> np.ndarray:
+    """Loop-at-a-time return ratio at the surface input ``surface``, the other loops closed.
+
+    The loop is broken at the plant's ``surface`` input: L(j w) is minus the
+    response of the controller's ``surface`` command to that input
+    (negative-feedback convention, so that the usual gain and phase margins
+    of ``control.stability_margins`` apply).
+    """
+    broken = rename_outputs(ctrl, {surface: surface + "_cmd"})
+    sys = feedback(model.plant, broken)
+    return -sys.frequency_response(np.asarray(omega, float), surface + "_cmd", surface)
+
+
+def margins(model: LinearModel, ctrl: Descriptor, omega=None) -> dict:
+    """Gain (dB) and phase (deg) margins of each surface loop (loop at a time), with their frequencies.
+
+    Computed by python-control's ``stability_margins`` on the frequency
+    response of the descriptor loop (an FRD), so the descriptor form needs
+    no conversion.
+    """
+    omega = np.logspace(-1, 3.5, 3000) if omega is None else np.asarray(omega, float)
+    out = {}
+    for surface in ctrl.outputs:
+        resp = loop_gain(model, ctrl, surface, omega)
+        gm, pm, sm, wg, wp, ws = control.stability_margins(control.frd(resp, omega), returnall=False)
+        out[surface] = {"gain_margin_db": 20 * math.log10(gm) if gm and math.isfinite(gm) and gm > 0 else None,
+                        "phase_margin_deg": pm if math.isfinite(pm) else None,
+                        "stability_margin": sm if math.isfinite(sm) else None,
+                        "gain_crossover_rad_s": wp if math.isfinite(wp) else None,
+                        "phase_crossover_rad_s": wg if math.isfinite(wg) else None}
+    return out
+
+
+def scaled_settings(settings: dict, scale: float, names) -> dict:
+    return {**settings, **{n: settings.get(n, 0.0) * scale for n in names}}
+
+
+GAIN_NAMES = tuple(f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd"))
+
+
+def root_locus(cfg: Config, speed: float, scales, settings: dict | None = None) -> list[dict]:
+    """Closed-loop whirl eigenvalues at ``speed`` with every PID gain times each of ``scales``."""
+    model = linearize(cfg, speed, settings)
+    base = {**fcs.declared_defaults(cfg.root), **cfg.gains, **(settings or {})}
+    out = []
+    for k in scales:
+        ctrl = paper_controller(model.sites, scaled_settings(base, k, GAIN_NAMES), cfg.options.dt)
+        sys = closed_loop(model, ctrl)
+        tab = mode_table(model, sys, np.linalg.eigvals(ctrl.A) if ctrl.A.size else ())
+        out.append({"scale": float(k), "eigenvalues": [{"mode": e["name"], "real": e["eigenvalue"].real,
+                                                        "imag": e["eigenvalue"].imag} for e in tab]})
+    return out
+
+
+def public(doc: dict) -> dict:
+    """The JSON part of an :func:`analyse` document (no matrices or tracks)."""
+    return {k: v for k, v in doc.items() if not k.startswith("_")}

@@ -183,3 +183,112 @@ def figure11(df, path, open_loop_critical: float | None = None,
     _save(fig, path)
     return fig
 
+
+
+MODE_COLORS = {"whirl backward symmetric": "tab:blue", "whirl backward antisymmetric": "tab:red",
+               "whirl forward symmetric": "tab:cyan", "whirl forward antisymmetric": "tab:pink"}
+
+
+def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = False) -> Figure:
+    """V-g and V-f diagrams of the linear model (:func:`pyjsb_whirl.study.linear.analyse`).
+
+    Upper: damping ratio zeta of every tracked mode against airspeed (the
+    structural-damping g of a V-g diagram is about 2 zeta); lower: its
+    frequency. Modes are followed by eigenvector continuity, so a line is
+    one mode; whirl modes solid and coloured, oscillatory airframe and
+    controller modes thin grey (real roots have no frequency to draw). Each
+    whirl mode's critical speed is marked.
+    """
+    speeds = [s["speed_mps"] for s in doc["speeds"]]
+    fig = _new_figure(9.0, 8.0)
+    ax_g, ax_f = fig.subplots(2, 1, sharex=True)
+    tables, tracks = doc["_tables"], doc["_tracks"]
+    for m, track in zip(doc["modes"], tracks):
+        whirl = m["name"].startswith("whirl")
+        if whirl_only and not whirl:
+            continue
+        v = [speeds[k] for k, j in enumerate(track) if j is not None]
+        z = [tables[k][j]["damping_ratio"] for k, j in enumerate(track) if j is not None]
+        f = [tables[k][j]["frequency_rad_s"] for k, j in enumerate(track) if j is not None]
+        if min(f, default=0.0) < 1e-3:
+            continue                 # real roots (roll, spiral, neutral states): no place on a V-g diagram
+        if whirl:
+            c = MODE_COLORS.get(m["name"], "black")
+            ax_g.plot(v, z, "-", color=c, lw=1.6, label=m["name"])
+            ax_f.plot(v, f, "-", color=c, lw=1.6, label=m["name"])
+            if m["critical_speed_mps"] is not None:
+                for ax in (ax_g, ax_f):
+                    ax.axvline(m["critical_speed_mps"], color=c, ls="--", lw=0.8)
+                ax_g.annotate(f"{m['critical_speed_mps']:.2f} m/s", (m["critical_speed_mps"], 0.0), color=c,
+                              fontsize=7, rotation=90, va="bottom", ha="right")
+        else:
+            ax_g.plot(v, z, "-", color="0.6", lw=0.7)
+            ax_f.plot(v, f, "-", color="0.6", lw=0.7)
+    ax_g.plot([], [], "-", color="0.6", lw=0.7, label="airframe and controller modes (oscillatory)")
+    ax_g.axhline(0.0, color="black", lw=0.9)
+    ax_g.set_ylim(-0.15, 0.35)
+    ax_g.set_ylabel("damping ratio \u03b6 (g \u2248 2\u03b6), -")
+    ax_f.set_yscale("log")
+    ax_f.set_ylabel("frequency, rad/s")
+    ax_f.set_xlabel("airspeed, m/s")
+    for ax in (ax_g, ax_f):
+        ax.grid(True, which="both", alpha=0.4)
+    ax_g.legend(fontsize=7, loc="upper right")
+    fig.suptitle(title or f"V-g and V-f, linear model, control {doc.get('control')}")
+    fig.tight_layout()
+    _save(fig, path)
+    return fig
+
+
+def root_locus_figure(locus: list[dict], path, speed: float) -> Figure:
+    """Closed-loop eigenvalues against a common scale on the controller gains (0 = open loop)."""
+    fig = _new_figure(9.0, 7.0)
+    ax = fig.subplots()
+    scales = np.array([p["scale"] for p in locus])
+    norm = (scales - scales.min()) / (np.ptp(scales) or 1.0)
+    for p, c in zip(locus, norm):
+        pts = [(e["real"], e["imag"]) for e in p["eigenvalues"] if 20 < e["imag"] < 150]
+        if pts:
+            x, y = zip(*pts)
+            ax.plot(x, y, "o", ms=3, color=(c, 0.2, 1 - c))
+    for p, label in ((locus[0], f"scale {locus[0]['scale']:g}"), (locus[-1], f"scale {locus[-1]['scale']:g}")):
+        pts = [(e["real"], e["imag"]) for e in p["eigenvalues"] if 20 < e["imag"] < 150]
+        if pts:
+            x, y = zip(*pts)
+            ax.plot(x, y, "s", ms=6, mfc="none", color="black" if p is locus[0] else "tab:green", label=label)
+    ax.axvline(0.0, color="black", lw=0.9)
+    ax.set_xlabel("real part, 1/s")
+    ax.set_ylabel("imaginary part, rad/s")
+    ax.set_title(f"Root locus of the whirl band at {speed:.2f} m/s: every PID gain times the scale "
+                 f"(blue {scales.min():g} \u2192 red {scales.max():g})")
+    ax.grid(True, alpha=0.4)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)
+    return fig
+
+
+def loop_figure(responses: dict, margins: dict, omega, path, speed: float) -> Figure:
+    """Bode plots of each surface's loop (loop at a time) with its gain and phase margins."""
+    fig = _new_figure(10.0, 7.5)
+    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
+    for (surf, resp), color in zip(responses.items(), ("tab:blue", "tab:orange", "tab:green")):
+        m = margins[surf]
+        gm = "inf" if m["gain_margin_db"] is None else f"{m['gain_margin_db']:.1f} dB"
+        pm = "inf" if m["phase_margin_deg"] is None else f"{m['phase_margin_deg']:.0f} deg"
+        label = f"{surf.replace('_rad', '')} loop: GM {gm}, PM {pm}"
+        ax_m.semilogx(omega, 20 * np.log10(np.abs(resp)), color=color, label=label)
+        ax_p.semilogx(omega, np.degrees(np.unwrap(np.angle(resp))), color=color)
+    ax_m.axhline(0.0, color="black", lw=0.8)
+    for k in range(-3, 3):
+        ax_p.axhline(-180.0 + 360.0 * k, color="black", lw=0.6, ls=":")
+    ax_m.set_ylabel("|L(j\u03c9)|, dB")
+    ax_p.set_ylabel("phase of L, deg")
+    ax_p.set_xlabel("frequency, rad/s")
+    ax_m.set_title(f"Loop at a time at {speed:.2f} m/s (broken at the surface, the other loop closed)")
+    for ax in (ax_m, ax_p):
+        ax.grid(True, which="both", alpha=0.4)
+    ax_m.legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)
+    return fig
