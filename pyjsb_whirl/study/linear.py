@@ -109,6 +109,12 @@ def nacelle_jacobians(k, consts_fn, speed, rho, x0, b0, thrust, mount, tilt, gyr
     return _jacobian(acc, z0, steps), _jacobian(loads, z0, steps)
 
 
+#: how the airframe block is linearised (:func:`pyjsb_whirl.jsb.linear_airframe.airframe_model`):
+#: "fglinearization" (JSBSim's own, corrected for its one-step alpha' lag) or "direct"
+#: (converged central differences through JSBSim, the same model to ~1e-6, 4 times faster)
+AIRFRAME_METHOD = {"method": "fglinearization"}
+
+
 def linearize(cfg: Config, speed_mps: float, settings: dict | None = None) -> LinearModel:
     """Trim at ``speed_mps`` (loop open) and assemble the open-loop descriptor model."""
     opts = cfg.options
@@ -120,7 +126,7 @@ def linearize(cfg: Config, speed_mps: float, settings: dict | None = None) -> Li
     trim = sim.trim()
     coupling = sim.coupling
     sites = coupling.sites
-    air = airframe_model(fdm, sites, trim=trim)
+    air = airframe_model(fdm, sites, trim=trim, method=AIRFRAME_METHOD["method"])
     state0 = coupling.base_motion()
     na = len(AIR_STATES)
     paper = opts.base_motion == "paper"
