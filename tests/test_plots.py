@@ -56,24 +56,30 @@ def legend_texts(ax):
 
 
 def test_time_response_figure(runs, tmp_path):
+    """One column per run on its own scale; both nacelles; the excitation shaded; the rate limit."""
     assert runs["open loop"].diverged and not runs["closed loop"].diverged
     path = tmp_path / "response.png"
-    fig = plots.time_response_figure(runs, path, title="36 and 46 m/s")
+    fig = plots.time_response_figure(runs, path, title="46 m/s")
     check_png(path)
-    assert fig.get_dpi() > 0 and len(fig.axes) == 4
-    ax_th, ax_ps, ax_def, ax_rate = fig.axes
+    assert len(fig.axes) == 8
+    order = list(runs)                                        # one column per run, in the given order
+    col = {label: fig.axes[i::2] for i, label in enumerate(order)}
+    ax_th, ax_ps, ax_def, ax_rate = fig.axes[0::2]
     assert "deg" in ax_th.get_ylabel() and "\u03b8" in ax_th.get_ylabel()
     assert "deg" in ax_ps.get_ylabel() and "\u03c8" in ax_ps.get_ylabel()
     assert ax_def.get_ylabel() == "deflection, deg" and ax_rate.get_ylabel() == "rate, deg/s"
-    assert ax_def.get_xlabel() == ax_rate.get_xlabel() == "time, s"
-    assert fig.get_suptitle() == "36 and 46 m/s"
+    assert fig.get_suptitle() == "46 m/s"
+    assert "diverged" in col["open loop"][0].get_title() and "diverged" not in col["closed loop"][0].get_title()
     for ax in fig.axes:
-        assert ax.get_title() and legend_texts(ax)
-    assert "open loop (diverged)" in legend_texts(ax_th) and "closed loop" in legend_texts(ax_th)
-    assert any("aileron" in t for t in legend_texts(ax_def)) and any("rudder" in t for t in legend_texts(ax_def))
-    limits = sorted(line.get_ydata()[0] for line in ax_rate.lines if line.get_linestyle() == "--"
-                    and line.get_color() == "black")
-    assert limits == [-RATE_LIMIT_DEG_S, RATE_LIMIT_DEG_S]
+        assert ax.get_title() and "excitation" in legend_texts(ax)
+    assert {"left nacelle", "right nacelle"} <= set(legend_texts(ax_th))
+    assert {"aileron", "rudder", "elevator"} <= set(legend_texts(ax_def))
+    # each column its own scale: the closed loop's pitch axis is far smaller than the diverging one's
+    assert col["closed loop"][0].get_ylim()[1] < 0.2 * col["open loop"][0].get_ylim()[1]
+    # the rate limit: drawn where the rates come near it, stated in the title where they do not
+    for ax in (col["open loop"][3], col["closed loop"][3]):
+        limits = sorted(line.get_ydata()[0] for line in ax.lines if line.get_linestyle() == "--")
+        assert limits == [-RATE_LIMIT_DEG_S, RATE_LIMIT_DEG_S] or "off scale" in ax.get_title()
     # theta is drawn as the deviation from trim: starts at zero
     first = ax_th.lines[0].get_ydata()
     assert first[0] == 0.0 and np.max(np.abs(first)) > 0

@@ -42,24 +42,28 @@ def _save(fig: Figure, path) -> None:
 
 def time_response_figure(results: Mapping[str, object], path, title: str | None = None,
                          side: str | None = None) -> Figure:
-    """The paper's four-panel time response (Figs 5-10), several runs overlaid.
+    """The paper's time response (Figs 5-10), one column per run, each on its own scale.
 
-    Upper left: nacelle pitch theta, upper right: nacelle yaw psi (deg,
-    deviation from the trimmed value, ``side`` nacelle); lower left: aileron
-    (solid) and rudder (dashed) deflection, deg; lower right: their actuator
-    rates, deg/s (backward differences of the logged positions), with the
-    +-460 deg/s rate limit dashed.
+    Rows: nacelle pitch theta and yaw psi (deg, deviation from the trimmed
+    value; every nacelle site, dashed for the second, so that the sites show
+    where they differ); the surface deflections (aileron, rudder, elevator,
+    deg, deviation from trim); their actuator rates (deg/s, backward
+    differences of the logged positions), with the rate limit drawn where it
+    is within reach of the data and stated in the title otherwise. The
+    excitation window (doublet, antisymmetric offset) is shaded in every
+    panel. A diverged run says so in its column title. Each run has its own
+    axes: a diverging open loop does not set the scale of a 0.2 deg
+    closed-loop response.
 
     Parameters
     ----------
-    results : mapping of label -> :class:`pyjsb_whirl.run.RunResult`
-        E.g. ``{"open loop": r_off, "closed loop": r_on}``; a diverged run is
-        labelled "(diverged)".
+    results : mapping of label -> :class:`pyjsb_whirl.jsb.simulation.RunResult`
+        E.g. ``{"open loop": r_off, "closed loop": r_on}``.
     path : path
         PNG file to write.
     title : str, optional
     side : str, optional
-        Nacelle site whose angles are drawn (default: the runs' first site).
+        Draw only this nacelle site (default: every site).
 
     Returns
     -------
@@ -68,40 +72,55 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
     if not results:
         raise UserError("no runs to plot")
     first = next(iter(results.values()))
-    side = first.sites[0] if side is None else side
-    if side not in first.sites:
-        raise UserError(f"side must be one of {', '.join(first.sites)}, got {side!r}")
-    limit = first.rate_limit_deg_s
-    fig = _new_figure()
-    ax_th, ax_ps, ax_def, ax_rate = fig.subplots(2, 2, sharex=True).ravel()
-    colors = [f"C{i}" for i in range(10)]
-    for i, (label, res) in enumerate(results.items()):
-        color = colors[i % len(colors)]
-        name = f"{label} (diverged)" if res.diverged else label
+    sites = list(first.sites) if side is None else [side]
+    for s_ in sites:
+        if s_ not in first.sites:
+            raise UserError(f"side must be one of {', '.join(first.sites)}, got {s_!r}")
+    n = len(results)
+    fig = _new_figure(5.5 * n + 1.0, 10.0)
+    axes = np.array(fig.subplots(4, n, sharex="col", squeeze=False))
+    for c, (label, res) in enumerate(results.items()):
+        ax_th, ax_ps, ax_def, ax_rate = axes[:, c]
         t = res.column("time_s")
-        for ax, ang in ((ax_th, "theta"), (ax_ps, "psi")):
-            y = np.degrees(res.column(f"{side}_{ang}_rad"))
-            ax.plot(t, y - y[0] if len(y) else y, color=color, lw=1.0, label=name)
-        for surf, ls in (("aileron", "-"), ("rudder", "--")):
+        opt = res.options
+        t0, t1 = opt.doublet_start_s, opt.doublet_start_s + 2 * opt.doublet_step_s
+        for k, s_ in enumerate(sites):
+            ls = "-" if k == 0 else "--"
+            for ax, ang in ((ax_th, "theta"), (ax_ps, "psi")):
+                y = np.degrees(res.column(f"{s_}_{ang}_rad"))
+                ax.plot(t, y - y[0] if len(y) else y, ls=ls, lw=1.0, label=f"{s_} nacelle")
+        limit = res.rate_limit_deg_s
+        peak_rate = 0.0
+        for surf, color in (("aileron", "tab:blue"), ("rudder", "tab:orange"), ("elevator", "tab:green")):
             pos = res.column(f"{surf}_pos_deg")
-            ax_def.plot(t, pos, color=color, ls=ls, lw=1.0, label=f"{name}: {surf}")
-            ax_rate.plot(t, actuator_rate_deg_s(t, pos), color=color, ls=ls, lw=1.0, label=f"{name}: {surf}")
-    for lim in (limit, -limit):
-        ax_rate.axhline(lim, color="black", ls="--", lw=0.9,
-                        label=f"rate limit \u00b1{limit:g} deg/s" if lim > 0 else None)
-    ax_th.set_title(f"nacelle pitch \u03b8 ({side} nacelle)")
-    ax_ps.set_title(f"nacelle yaw \u03c8 ({side} nacelle)")
-    ax_def.set_title("control surface deflection")
-    ax_rate.set_title("actuator rate")
-    ax_th.set_ylabel("\u03b8 - \u03b8 trim, deg")
-    ax_ps.set_ylabel("\u03c8 - \u03c8 trim, deg")
-    ax_def.set_ylabel("deflection, deg")
-    ax_rate.set_ylabel("rate, deg/s")
-    for ax in (ax_th, ax_ps, ax_def, ax_rate):
-        ax.grid(True, alpha=0.4)
-        ax.legend(fontsize=7, loc="best")
-    for ax in (ax_def, ax_rate):
-        ax.set_xlabel("time, s")
+            ax_def.plot(t, pos - pos[0] if len(pos) else pos, color=color, lw=1.0, label=surf)
+            if surf != "elevator":
+                rate = actuator_rate_deg_s(t, pos)
+                peak_rate = max(peak_rate, float(np.max(np.abs(rate))) if len(rate) else 0.0)
+                ax_rate.plot(t, rate, color=color, lw=1.0, label=surf)
+        if peak_rate >= 0.5 * limit:
+            for lim in (limit, -limit):
+                ax_rate.axhline(lim, color="black", ls="--", lw=0.9,
+                                label=f"rate limit \u00b1{limit:g} deg/s" if lim > 0 else None)
+            ax_rate.set_title("actuator rate")
+        else:
+            ax_rate.set_title(f"actuator rate (limit \u00b1{limit:g} deg/s, off scale)")
+        state = f"{label} (diverged: {res.reason})" if res.diverged else label
+        ax_th.set_title(f"{state}\nnacelle pitch \u03b8", fontsize=9)
+        ax_ps.set_title("nacelle yaw \u03c8")
+        ax_def.set_title("surface deflection from trim")
+        for ax in axes[:, c]:
+            ax.axvspan(t0, t1, color="0.85", lw=0, label="excitation")
+            ax.grid(True, alpha=0.4)
+            handles, labels = ax.get_legend_handles_labels()
+            uniq = dict(zip(labels, handles))
+            ax.legend(uniq.values(), uniq.keys(), fontsize=7, loc="best")
+        ax_rate.set_xlabel("time, s")
+        if c == 0:
+            ax_th.set_ylabel("\u03b8 - \u03b8 trim, deg")
+            ax_ps.set_ylabel("\u03c8 - \u03c8 trim, deg")
+            ax_def.set_ylabel("deflection, deg")
+            ax_rate.set_ylabel("rate, deg/s")
     if title:
         fig.suptitle(title)
     fig.tight_layout()
@@ -147,12 +166,18 @@ def figure11(df, path, open_loop_critical: float | None = None,
                 ax.plot(v[div.to_numpy()], sel.loc[div, col], "x", color=color, ms=7, mew=1.5,
                         label=f"{label}, diverged")
         for ax, prefix in ((ax_zt, "zeta_symmetric"), (ax_zp, "zeta_antisymmetric")):
-            ax.plot(v, sel[f"{prefix}_peak"], "o-", color=color, ms=3, lw=1.2, label=f"{label} (peaks)")
-            ax.plot(v, sel[f"{prefix}_pencil"], ":", color=color, lw=1.2, label=f"{label} (matrix pencil)")
+            pk, pc = sel[f"{prefix}_peak"].to_numpy(float), sel[f"{prefix}_pencil"].to_numpy(float)
+            ok_pk, ok_pc = ~np.isnan(pk), ~np.isnan(pc)
+            failed = int(np.sum(~ok_pk & ~ok_pc & ~div.to_numpy()))
+            note = f", {failed} not identified" if failed else ""
+            ax.plot(v[ok_pk], pk[ok_pk], "o-", color=color, ms=3, lw=1.2, label=f"{label} (peaks{note})")
+            ax.plot(v[ok_pc], pc[ok_pc], ":", color=color, lw=1.2, label=f"{label} (matrix pencil)")
             if div.any():
                 trans = blended_transform_factory(ax.transData, ax.transAxes)
                 ax.plot(v[div.to_numpy()], np.full(int(div.sum()), 0.04), "x", color=color, ms=7, mew=1.5,
                         transform=trans, label=f"{label}, diverged")
+                ax.axvspan(float(v[div.to_numpy()].min()) - 0.5, float(v[div.to_numpy()].max()) + 0.5,
+                           color=color, alpha=0.07, lw=0)
     for ax in (ax_pt, ax_pp):
         if all(line.get_ydata().size == 0 or np.all(np.asarray(line.get_ydata(), float) > 0) for line in ax.lines):
             ax.set_yscale("log")

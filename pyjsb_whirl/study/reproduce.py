@@ -3,6 +3,7 @@
 ``pyjsb-whirl reproduce --out DIR`` writes
 
 * ``DIR/sweep.csv`` and ``DIR/figure11.png``: speed sweep, open and closed loop;
+* ``DIR/vg_vf_off.png``, ``DIR/vg_vf_on.png``: V-g and V-f of the linear model;
 * ``DIR/response_<speed>.png``: the paper's four-panel time responses at the
   paper's speeds and at this model's own open- and closed-loop boundaries;
 * ``DIR/summary.json`` and ``DIR/summary.md``: critical speeds (coupled
@@ -80,6 +81,14 @@ def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, l
         formulations[form] = entry
     ol, cl = formulations["consistent"]["off"], formulations["consistent"]["on"]
 
+    from . import linear
+    vg = {}
+    for control in ("off", "on"):
+        doc = linear.analyse(_with_control(cfg, control), [30.0 + 0.5 * i for i in range(41)])
+        plots.vg_vf_figure(doc, out / f"vg_vf_{control}.png",
+                           title=f"V-g and V-f, linear model, control {control} (consistent formulation)")
+        vg[control] = {m["name"]: m["critical_speed_mps"] for m in doc["modes"] if m["name"].startswith("whirl")}
+        log(f"linear model, control {control}: " + ", ".join(f"{k} {_fmt(v, 2)}" for k, v in vg[control].items()))
     speeds = list(speeds) if speeds is not None else [30.0 + i for i in range(41)]
     df = sweep(cfg, speeds, ("off", "on"), out, workers=workers, progress=False)
     log(f"sweep: {len(df)} cases -> {out / 'sweep.csv'}")
@@ -118,7 +127,8 @@ def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, l
         "gains": cfg.gains or "defaults of systems/whirl-suppression.xml",
         "responses": responses,
         "paper": {k: v for k, v in PAPER.items() if k != "responses"},
-        "figures": ["figure11.png", *figures],
+        "linear_critical_speed_mps": vg,
+        "figures": ["figure11.png", "vg_vf_off.png", "vg_vf_on.png", *figures],
         "wall_time_s": time.time() - t0,
     }
     (out / "summary.json").write_text(json.dumps(jsonable(summary), indent=2, allow_nan=False) + "\n")
