@@ -141,10 +141,12 @@ def _cmd_tune(args) -> int:
         if not args.json:
             print(f"  evaluation {n:3d}: {score:8.3f} m/s (best {best:.3f})", file=sys.stderr, flush=True)
 
+    if args.evaluations < 8:
+        raise UserError(f"--evaluations must be at least 8 (a simplex of 7 points and one step), got {args.evaluations}")
     res = tune(cfg, max_evaluations=args.evaluations, progress=progress)
-    if not args.no_write:
+    if args.write:
         write_defaults(res["gains"], cfg.root)
-    doc = {"gains": res["gains"], "evaluations": res["evaluations"], "written": not args.no_write,
+    doc = {"gains": res["gains"], "evaluations": res["evaluations"], "written": bool(args.write),
            "critical_speed_mps": res["report"]["critical_speed_mps"],
            "peak_actuator_rate_deg_s": res["report"]["peak_actuator_rate_deg_s"],
            "peak_command_rate_deg_s": res["report"]["peak_command_rate_deg_s"]}
@@ -154,7 +156,7 @@ def _cmd_tune(args) -> int:
     print(f"best closed-loop critical speed {doc['critical_speed_mps']:.3f} m/s after {doc['evaluations']} evaluations")
     for name, v in res["gains"].items():
         print(f"  {name:12s} {v: .6g}")
-    if not args.no_write:
+    if args.write:
         print("written as the defaults of systems/whirl-suppression.xml")
     return 0
 
@@ -261,7 +263,8 @@ def _cmd_airframe(args) -> int:
     from .jsb.airframe import airframe_modes
     from .study.sweep import parse_speeds
 
-    rows = [airframe_modes(v) for v in parse_speeds(args.speeds)]
+    cfg = _config(args)
+    rows = [airframe_modes(v, cfg.options.altitude_m, cfg.options.dt, cfg.root) for v in parse_speeds(args.speeds)]
     if args.json:
         _print_json(rows)
         return 0
@@ -281,7 +284,12 @@ def _cmd_airframe(args) -> int:
 def _register_sweep(sub, common) -> None:
     """``pyjsb-whirl sweep`` (``common`` adds --params/--set/--json/--root)."""
     from .study.sweep import START_METHODS
-    sw = sub.add_parser("sweep", help="batch of coupled runs over airspeed, open and closed loop, to a CSV")
+    sw = sub.add_parser("sweep", help="batch of coupled runs over airspeed, open and closed loop, to a CSV",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+                        description="One coupled JSBSim run per (speed, control) case, every whirl mode excited "
+                                    "and identified; each finished case is appended to OUT/sweep.csv at once, and a "
+                                    "rerun skips the cases already there.",
+                        epilog="example: pyjsb-whirl sweep --speeds 30:50:1 --control off,on --out out/sweep --workers 2")
     sw.add_argument("--speeds", required=True, metavar="SPEC",
                     help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
     sw.add_argument("--control", default="off,on", metavar="LIST", help="off, on or off,on (default off,on)")
@@ -322,15 +330,22 @@ def build_parser() -> argparse.ArgumentParser:
     # the package's __version__ (its one place; pyproject.toml reads it too), read from the loaded
     # package rather than imported: no module imports the package facade (tests/test_layers.py)
     parser.add_argument("--version", action="version", version=f"%(prog)s {sys.modules[__package__].__version__}")
-    sub = parser.add_subparsers(dest="command", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
 
     def common(sp):
         sp.add_argument("--params", metavar="FILE", help="TOML file with [nacelle], [run], [control] tables")
         sp.add_argument("--set", action="append", metavar="NAME=VALUE", help="override one parameter (repeatable)")
         sp.add_argument("--json", action="store_true", help="print one JSON object")
-        sp.add_argument("--root", metavar="DIR", help="JSBSim root directory (default: this repository)")
+        sp.add_argument("--root", metavar="DIR",
+                        help="another JSBSim root directory (default: the one shipped with the package)")
 
-    fl = sub.add_parser("flutter", help="critical whirl-flutter speed")
+    fl = sub.add_parser("flutter", help="critical whirl-flutter speed (isolated nacelle or coupled aircraft)",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+                        description="The isolated nacelle's stability boundary (eigenvalues, aircraft held fixed), "
+                                    "or the coupled aircraft's for every whirl mode (JSBSim runs, each mode's "
+                                    "bracket started at the linear model's prediction).",
+                        epilog="examples: pyjsb-whirl flutter --model isolated; "
+                               "pyjsb-whirl flutter --model coupled --control on --set formulation=paper --json")
     fl.add_argument("--model", default="isolated",
                     help="isolated (aircraft held fixed, eigenvalues) or coupled (JSBSim runs)")
     fl.add_argument("--control", choices=("off", "on"), default="off", help="active suppression (coupled)")
@@ -343,39 +358,58 @@ def build_parser() -> argparse.ArgumentParser:
     common(fl)
     fl.set_defaults(func=_cmd_flutter)
 
-    rn = sub.add_parser("run", help="run a JSBSim script with the whirl dynamics")
+    rn = sub.add_parser("run", help="run a JSBSim script with the whirl dynamics",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+                        description="Run a JSBSim script (its initial condition, events, dt and end time) with both "
+                                    "nacelles coupled, and summarise every whirl mode's damping.",
+                        epilog="example: pyjsb-whirl run scripts/whirl12_v38.xml --control on --csv log.csv")
     rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml")
     rn.add_argument("--csv", metavar="PATH", help="write the flight log")
-    rn.add_argument("--control", choices=("off", "on"), default="off")
+    rn.add_argument("--control", choices=("off", "on"), default="off", help="active suppression")
     common(rn)
     rn.set_defaults(func=_cmd_run)
 
-    tu = sub.add_parser("tune", help="search the PID gains for the largest closed-loop critical speed")
-    tu.add_argument("--evaluations", type=int, default=120, help="objective evaluations (boundary searches)")
-    tu.add_argument("--no-write", action="store_true", help="do not write the gains into systems/")
+    tu = sub.add_parser("tune", help="time-domain search of the PID gains (slow; a check of a design)",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+                        description="Nelder-Mead over the six PID gains of eqs 25-26, each scored by JSBSim "
+                                    "boundary searches at dt, dt/2 and dt/4 (about 20 s an evaluation). Prints the "
+                                    "best gains; writes them into the FCS system only with --write.",
+                        epilog="example: pyjsb-whirl tune --evaluations 24 --json")
+    tu.add_argument("--evaluations", type=int, default=24, help="objective evaluations (at least 8)")
+    tu.add_argument("--write", action="store_true", help="write the gains as the defaults of the FCS system file")
     common(tu)
     tu.set_defaults(func=_cmd_tune)
 
-    rp = sub.add_parser("reproduce", help="the paper's experiment: boundaries, sweep, figures, summary")
+    rp = sub.add_parser("reproduce", help="the paper's experiment: boundaries, sweep, figures, summary",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+                        description="Every whirl mode's boundary in both formulations, open and closed loop; the "
+                                    "linear V-g/V-f; the 30-70 m/s sweep and Figure 11; time responses at the "
+                                    "paper's speeds; summary.md and summary.json beside the paper's numbers.",
+                        epilog="example: pyjsb-whirl reproduce --out out")
     rp.add_argument("--out", required=True, metavar="DIR", help="output folder")
     rp.add_argument("--workers", type=int, default=2, help="processes for the sweep")
     common(rp)
     rp.set_defaults(func=_cmd_reproduce)
 
     li = sub.add_parser("linear", help="linear model of the whole aircraft: every mode against airspeed",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
                         description="Linearise the coupled aircraft (JSBSim's airframe linearisation, both "
                                     "nacelles, the controller as blocks) at each speed; follow every mode by "
                                     "eigenvector continuity; report each whirl mode's critical speed.",
                         epilog="example: pyjsb-whirl linear --speeds 30:50:0.5 --control on --plot out/linear")
-    li.add_argument("--control", choices=("off", "on"), default="off", help="close the loop (default off)")
-    li.add_argument("--speeds", default="30:50:1", help="START:STOP:STEP or a list, m/s (default 30:50:1)")
+    li.add_argument("--control", choices=("off", "on"), default="off", help="close the loop")
+    li.add_argument("--speeds", default="30:50:1", help="START:STOP:STEP or a list, m/s")
     li.add_argument("--plot", metavar="DIR", help="write V-g/V-f, root locus and loop (margins) figures")
     common(li)
     li.set_defaults(func=_cmd_linear)
 
-    af = sub.add_parser("airframe", help="bare airframe: trim and rigid-body modes (JSBSim linearisation)")
+    af = sub.add_parser("airframe", help="bare airframe: trim and rigid-body modes (JSBSim linearisation)",
+                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+                        description="Trim the bare airframe (no nacelle loads) and name the eigenvalues of JSBSim's "
+                                    "own linearisation: short period, phugoid, Dutch roll, roll, spiral.",
+                        epilog="example: pyjsb-whirl airframe --speeds 30:80:10 --json")
     af.add_argument("--speeds", default="30:80:10", help="speeds, m/s (START:STOP:STEP or a list)")
-    af.add_argument("--json", action="store_true")
+    common(af)
     af.set_defaults(func=_cmd_airframe)
 
     _register_sweep(sub, common)
