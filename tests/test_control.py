@@ -41,3 +41,9 @@ def test_each_surface_adds_damping_at_the_open_loop_boundary(surface, kp):
     base = summarize(simulate_speed(40.0, options=opt, gains=zero), 55.0)["modes"]["symmetric"]["zeta"]
     fed = summarize(simulate_speed(40.0, options=opt, gains={**zero, f"{surface}/kp": kp}), 55.0)["modes"]["symmetric"]["zeta"]
     assert base < 0 < fed
+
+
+def test_a_diverged_run_reports_no_settling_time():
+    res = simulate_speed(45.0, options=RunOptions(t_end=4.0))
+    s = summarize(res, 55.0)
+    assert res.diverged and s["settling_time_s"] != s["settling_time_s"]          # NaN

@@ -145,7 +145,8 @@ def summarize(result, omega_hint: float) -> dict:
     out["peak_actuator_rate_deg_s"] = rates
     out["peak_command_rate_deg_s"] = cmd_rates
     out["rate_saturated_s"] = saturated
-    out["settling_time_s"] = float(np.nanmax(settle)) if settle and not all(map(math.isnan, settle)) else math.nan
+    settled = settle and not all(map(math.isnan, settle)) and not result.diverged
+    out["settling_time_s"] = float(np.nanmax(settle)) if settled else math.nan      # a diverged run never settles
     out["modes"] = mode_summaries(result, t, after, omega_hint, t >= t_after)
     ranked = [(m["zeta"], name) for name, m in out["modes"].items() if not math.isnan(m["zeta"])]
     if ranked:
