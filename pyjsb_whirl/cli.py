@@ -163,24 +163,26 @@ def _cmd_tune(args) -> int:
 
 def _cmd_run(args) -> int:
     from .ident.analysis import summarize
-    from .core.flutter import critical_speed
     from .jsb.simulation import simulate_script
+    from .study.experiment import whirl_hint
 
     cfg = _config(args, control=args.control)
     res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
     if args.csv:
         res.write_csv(args.csv)
-    s = summarize(res, omega_hint=critical_speed(cfg.nacelle).frequency_rad_s)
+    s = summarize(res, omega_hint=whirl_hint(cfg.nacelle))
     if args.json:
         _print_json(s)
         return 0
     state = "DIVERGED (" + res.reason + ")" if res.diverged else "completed"
     print(f"{Path(args.script).name}: {res.speed_mps:.2f} m/s, control {cfg.options.control}, {state}, "
           f"{s['duration_s']:.2f} s")
-    for key in ("left_theta", "left_psi", "right_theta", "right_psi"):
-        e = s[key]
-        print(f"  {key:12s} peak {e['peak_deg']:.4f} deg  zeta {e.get('zeta_pencil', math.nan):.4f} (pencil) "
-              f"{e.get('zeta_peak', math.nan):.4f} (peaks)  w {e.get('omega_pencil_rad_s', math.nan):.2f} rad/s")
+    for name, e in s["modes"].items():
+        print(f"  whirl {name:14s} zeta {e['zeta']:.4f}  w {e['frequency_rad_s']:.2f} rad/s  "
+              f"(peak theta {e['peak_theta_deg']:.4f} deg{'' if e['excited'] else ', not excited'})")
+    for site in res.sites:
+        th, ps = s[f"{site}_theta"], s[f"{site}_psi"]
+        print(f"  {site + " nacelle":20s} peak theta {th['peak_deg']:.4f} deg, psi {ps['peak_deg']:.4f} deg")
     r = s["peak_actuator_rate_deg_s"]
     print(f"  peak actuator rate: aileron {r['aileron']:.1f} deg/s, rudder {r['rudder']:.1f} deg/s")
     if args.csv:
