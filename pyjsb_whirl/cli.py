@@ -182,7 +182,7 @@ def _cmd_run(args) -> int:
               f"(peak theta {e['peak_theta_deg']:.4f} deg{'' if e['excited'] else ', not excited'})")
     for site in res.sites:
         th, ps = s[f"{site}_theta"], s[f"{site}_psi"]
-        print(f"  {site + " nacelle":20s} peak theta {th['peak_deg']:.4f} deg, psi {ps['peak_deg']:.4f} deg")
+        print(f"  {site + ' nacelle':20s} peak theta {th['peak_deg']:.4f} deg, psi {ps['peak_deg']:.4f} deg")
     r = s["peak_actuator_rate_deg_s"]
     print(f"  peak actuator rate: aileron {r['aileron']:.1f} deg/s, rudder {r['rudder']:.1f} deg/s")
     if args.csv:
