@@ -33,7 +33,7 @@ def sweep_table():
             z = 0.004 * (vc - v)
             diverged = v > vc + 3
             row = {c: math.nan for c in COLUMNS}
-            row.update(speed_mps=v, control=control, diverged=diverged, reason="", zeta_symmetric_peak=z,
+            row.update(speed_mps=v, control=control, diverged=diverged, reason="", zeta_symmetric_peak=z, zeta_symmetric=z, zeta_antisymmetric=z,
                        zeta_symmetric_pencil=z * 1.02, zeta_antisymmetric_peak=z, zeta_antisymmetric_pencil=z * 0.98,
                        frequency_symmetric_rad_s=55.0,
                        peak_theta_deg=10.0 if diverged else 0.05 * math.exp(-20 * z),

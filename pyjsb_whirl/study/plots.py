@@ -135,8 +135,9 @@ def figure11(df, path, open_loop_critical: float | None = None,
     Upper row: peak nacelle pitch and yaw deviation, deg (log scale), against
     airspeed; lower row: the damping ratio of each whirl mode (left
     symmetric, right antisymmetric: the paper's figure has one, this aircraft
-    two), by oscillation peaks (the paper's method, solid) and matrix pencil
-    (dotted), on the mode's pitch coordinate, with the zero-damping line. Open loop red, closed loop blue; diverged cases are crosses (in the
+    two), by the matrix pencil of both modes' coordinates together (line)
+    and the oscillation peaks of the mode's pitch coordinate (the paper's
+    method, dots), with the zero-damping line. Open loop red, closed loop blue; diverged cases are crosses (in the
     damping panels, along the bottom: a diverged run has no damping estimate);
     rows with an error or lost status are left out. Dashed vertical lines
     mark the critical speeds when given.
@@ -166,12 +167,13 @@ def figure11(df, path, open_loop_critical: float | None = None,
                 ax.plot(v[div.to_numpy()], sel.loc[div, col], "x", color=color, ms=7, mew=1.5,
                         label=f"{label}, diverged")
         for ax, prefix in ((ax_zt, "zeta_symmetric"), (ax_zp, "zeta_antisymmetric")):
-            pk, pc = sel[f"{prefix}_peak"].to_numpy(float), sel[f"{prefix}_pencil"].to_numpy(float)
+            pk = sel[f"{prefix}_peak"].to_numpy(float)
+            pc = (sel[prefix] if prefix in sel else sel[f"{prefix}_pencil"]).to_numpy(float)
             ok_pk, ok_pc = ~np.isnan(pk), ~np.isnan(pc)
             failed = int(np.sum(~ok_pk & ~ok_pc & ~div.to_numpy()))
             note = f", {failed} not identified" if failed else ""
-            ax.plot(v[ok_pk], pk[ok_pk], "o-", color=color, ms=3, lw=1.2, label=f"{label} (peaks{note})")
-            ax.plot(v[ok_pc], pc[ok_pc], ":", color=color, lw=1.2, label=f"{label} (matrix pencil)")
+            ax.plot(v[ok_pc], pc[ok_pc], "-", color=color, lw=1.4, label=f"{label} (matrix pencil{note})")
+            ax.plot(v[ok_pk], pk[ok_pk], "o", color=color, ms=3, label=f"{label} (peaks)")
             if div.any():
                 trans = blended_transform_factory(ax.transData, ax.transAxes)
                 ax.plot(v[div.to_numpy()], np.full(int(div.sum()), 0.04), "x", color=color, ms=7, mew=1.5,

@@ -42,7 +42,8 @@ CSV_NAME = "sweep.csv"
 CONTROLS = ("off", "on")
 MODE_NAMES = ("symmetric", "antisymmetric")
 MODE_COLUMNS = [f"{q}_{m}{s}" for m in MODE_NAMES for q, s in (
-    ("zeta", "_peak"), ("zeta", "_pencil"), ("zeta", "_psi_peak"), ("zeta", "_psi_pencil"), ("frequency", "_rad_s"))]
+    ("zeta", ""), ("zeta", "_peak"), ("zeta", "_pencil"), ("zeta", "_psi_peak"), ("zeta", "_psi_pencil"),
+    ("frequency", "_rad_s"))]
 COLUMNS = [
     "speed_mps", "control", "diverged", "reason", "zeta", "critical_mode",
     *MODE_COLUMNS,
@@ -142,8 +143,10 @@ def config_hash(cfg: Config) -> str:
 def summary_row(summary: dict) -> dict:
     """One sweep row (values, not yet formatted) from a :func:`pyjsb_whirl.study.experiment.run_summary` dict.
 
-    Per whirl mode (``symmetric``, ``antisymmetric``): its damping by the
-    peak fit and the matrix pencil, on its pitch coordinate and (``_psi_``)
+    Per whirl mode (``symmetric``, ``antisymmetric``): its damping
+    (``zeta_<mode>``: the modes' coordinates analysed together, see
+    :func:`pyjsb_whirl.ident.analysis.mode_summaries`), by the peak fit and
+    the single-channel matrix pencil on its pitch coordinate and (``_psi_``)
     its yaw coordinate, and its frequency; ``zeta`` and ``critical_mode``
     are the least damped mode's. Peak angles are the largest of every
     nacelle site's deviations from trim.
@@ -160,7 +163,7 @@ def summary_row(summary: dict) -> dict:
     per_mode = {}
     for m in MODE_NAMES:
         e = modes.get(m, {})
-        per_mode.update({f"zeta_{m}_peak": e.get("zeta_peak", nan), f"zeta_{m}_pencil": e.get("zeta_pencil", nan),
+        per_mode.update({f"zeta_{m}": e.get("zeta", nan), f"zeta_{m}_peak": e.get("zeta_peak", nan), f"zeta_{m}_pencil": e.get("zeta_pencil", nan),
                          f"zeta_{m}_psi_peak": e.get("psi_zeta_peak", nan),
                          f"zeta_{m}_psi_pencil": e.get("psi_zeta_pencil", nan),
                          f"frequency_{m}_rad_s": e.get("frequency_rad_s", nan)})
