@@ -142,12 +142,18 @@ def _cmd_tune(args) -> int:
 def _cmd_run(args) -> int:
     from .ident.analysis import summarize
     from .core.flutter import critical_speed
-    from .jsb.simulation import simulate_script
+    from .core.outputs import check_target
+    from .jsb.fdm import check_aircraft, script_dt_and_end
+    from .jsb.simulation import FLIGHT_LOG, simulate_script
 
     cfg = _config(args, control=args.control)
+    inputs = [args.script, getattr(args, "params", None)]
+    if args.csv:
+        check_aircraft(cfg.root, script_dt_and_end(Path(args.script).resolve())[2])   # inputs' errors first,
+        check_target(args.csv, FLIGHT_LOG, inputs)        # then the output's, before the run
     res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
     if args.csv:
-        res.write_csv(args.csv)
+        res.write_csv(args.csv, inputs)
     s = summarize(res, omega_hint=critical_speed(cfg.nacelle).frequency_rad_s)
     if args.json:
         _print_json(s)

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core import outputs
 from ..core.errors import UserError
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
@@ -77,30 +78,29 @@ class RunResult:
         import pandas as pd
         return pd.DataFrame(self.log, columns=self.columns)
 
-    def write_csv(self, path: str | Path) -> None:
-        """Write the flight log, with the actuator rates (deg/s, from positions) appended."""
+    def write_csv(self, path: str | Path, inputs=()) -> None:
+        """Write the flight log, with the actuator rates (deg/s, from positions) appended.
+
+        ``inputs``: files the run read, which the log must not replace
+        (:func:`pyjsb_whirl.core.outputs.atomic_output`).
+        """
         from ..ident.analysis import actuator_rate_deg_s
         t = self.column("time_s")
         rates = [actuator_rate_deg_s(t, self.column(f"{s}_pos_deg")) for s in ("aileron", "rudder")]
         write_log_csv(path, self.columns + ["aileron_rate_deg_s", "rudder_rate_deg_s"],
-                      np.column_stack([self.log, *rates]) if len(self.log) else self.log)
+                      np.column_stack([self.log, *rates]) if len(self.log) else self.log, inputs)
 
 
-def write_log_csv(path: str | Path, columns, log: np.ndarray) -> None:
-    """Write a flight log; written to a temporary file first so nothing half-written is left."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    try:
-        with open(tmp, "w", newline="") as fh:
-            fh.write(",".join(columns) + "\n")
-            np.savetxt(fh, log, delimiter=",", fmt="%.10g")
-        tmp.replace(path)
-    except OSError as exc:
-        try:
-            tmp.unlink(missing_ok=True)
-        except OSError:
-            pass
-        raise UserError(f"cannot write {path}: {exc.strerror}") from None
+#: a flight log starts with its header, whose first column is the time
+FLIGHT_LOG = outputs.starts_with("flight log", b"time_s,")
+
+
+def write_log_csv(path: str | Path, columns, log: np.ndarray, inputs=()) -> None:
+    """Write a flight log atomically, never over an input or another kind of file
+    (:func:`pyjsb_whirl.core.outputs.atomic_output`)."""
+    with outputs.atomic_output(path, FLIGHT_LOG, inputs) as fh:
+        fh.write(",".join(columns) + "\n")
+        np.savetxt(fh, log, delimiter=",", fmt="%.10g")
 
 
 class Simulation:

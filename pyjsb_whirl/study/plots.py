@@ -7,7 +7,6 @@ each function saves the PNG and returns the Figure.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Mapping
 
 import numpy as np
@@ -15,6 +14,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.transforms import blended_transform_factory
 
+from ..core import outputs
 from ..core.errors import UserError
 from ..ident.analysis import actuator_rate_deg_s
 
@@ -29,15 +29,9 @@ def _new_figure(width_in: float = 11.0, height_in: float = 7.5) -> Figure:
 
 
 def _save(fig: Figure, path) -> None:
-    """Write the PNG through a temporary file, so a failed save leaves nothing half-written."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    try:
-        fig.savefig(tmp, dpi=DPI, format="png")
-        tmp.replace(path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise UserError(f"cannot write {path}: {exc.strerror}") from None
+    """Write the PNG atomically, never over another kind of file (:mod:`pyjsb_whirl.core.outputs`)."""
+    with outputs.atomic_output(path, outputs.PNG, binary=True) as fh:
+        fig.savefig(fh, dpi=DPI, format="png")
 
 
 def time_response_figure(results: Mapping[str, object], path, title: str | None = None,
