@@ -17,9 +17,11 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from ..core import outputs
 from ..core.errors import UserError
 from ..core.flutter import critical_speed
 from ..jsb.simulation import simulate_speed
+from . import store
 from .config import Config
 from .experiment import coupled_boundary, increase_percent
 from .jsonout import jsonable
@@ -36,6 +38,20 @@ PAPER = {
     },
 }
 PAPER_SPEEDS = (50.0, 58.3, 59.0, 64.0, 66.0, 66.8)
+SUMMARY_JSON = outputs.Kind("reproduce summary", lambda head: head.lstrip().startswith(b"{")
+                            and b'"open_loop_critical_speed_mps"' in head)
+SUMMARY_MD = outputs.starts_with("reproduce summary", b"# pyjsb_whirl: this model beside the paper")
+
+
+def check_outputs(out: Path) -> None:
+    """Before hours of runs: every file the experiment will write in ``out`` may be written there."""
+    from .sweep import COLUMNS
+    store.check_sweep_file(out / "sweep.csv", COLUMNS)
+    for name in ("summary.json", "summary.md"):
+        outputs.check_target(out / name, SUMMARY_JSON if name.endswith("json") else SUMMARY_MD)
+    for png in sorted(out.glob("*.png")) + [out / "figure11.png"]:
+        if png.name == "figure11.png" or png.name.startswith("response_"):
+            outputs.check_target(png, outputs.PNG)
 
 
 def _with_control(cfg: Config, control: str) -> Config:
@@ -54,14 +70,20 @@ def _response_entry(res, omega_hint: float) -> dict:
 
 def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, log=print) -> dict:
     """Run the whole experiment; returns the summary (also written to ``out_dir``)."""
-    from . import plots
-    from .sweep import sweep
-
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(f"cannot create output folder {out}: {exc.strerror}") from None
+    with store.FolderLock(out):           # one writer per folder, for the whole experiment
+        return _reproduce(cfg, out, speeds, workers, log)
+
+
+def _reproduce(cfg: Config, out: Path, speeds, workers: int, log) -> dict:
+    from . import plots
+    from .sweep import sweep
+
+    check_outputs(out)
     t0 = time.time()
     iso = critical_speed(cfg.nacelle)
     log(f"isolated nacelle: {iso.critical_speed_mps:.3f} m/s")
@@ -104,8 +126,9 @@ def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, l
         "figures": ["figure11.png", *figures],
         "wall_time_s": time.time() - t0,
     }
-    (out / "summary.json").write_text(json.dumps(jsonable(summary), indent=2, allow_nan=False) + "\n")
-    (out / "summary.md").write_text(summary_markdown(summary))
+    outputs.write_text(out / "summary.json", json.dumps(jsonable(summary), indent=2, allow_nan=False) + "\n",
+                       SUMMARY_JSON)
+    outputs.write_text(out / "summary.md", summary_markdown(summary), SUMMARY_MD)
     log(f"summary: {out / 'summary.json'}, {out / 'summary.md'} ({summary['wall_time_s']:.0f} s)")
     return summary
 

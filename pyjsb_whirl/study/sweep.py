@@ -20,12 +20,9 @@ from __future__ import annotations
 import concurrent.futures as cf
 import csv
 import dataclasses
-import hashlib
 import io
-import json
 import math
 import multiprocessing
-import os
 import sys
 import threading
 import time
@@ -33,8 +30,8 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from ..core.errors import UserError
-from ..jsb import fcs
 from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
+from . import store
 from .config import Config
 from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # noqa: F401 (re-exported)
 
@@ -123,17 +120,13 @@ def parse_controls(text: str | Iterable[str]) -> list[str]:
 
 
 def config_hash(cfg: Config) -> str:
-    """Short sha1 of everything but ``control`` that decides a run's result.
+    """The resume key of everything but speed and control that decides a run's result.
 
-    Nacelle parameters, run options and the effective controller settings
-    (the defaults of ``systems/whirl-suppression.xml`` overlaid with the
-    config's), so that re-tuned default gains do not reuse old rows either.
+    Nacelle parameters, run options, the effective controller settings, the
+    content of every XML the run may load and the package versions
+    (:func:`pyjsb_whirl.study.store.resume_key`).
     """
-    options = dataclasses.asdict(cfg.options)
-    options.pop("control")
-    gains = {**fcs.declared_defaults(cfg.root), **cfg.gains}
-    doc = {"nacelle": cfg.nacelle.as_dict(), "options": options, "gains": gains, "root": str(cfg.root)}
-    return hashlib.sha1(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:12]
+    return store.resume_key(cfg)
 
 
 def summary_row(summary: dict) -> dict:
@@ -229,63 +222,21 @@ def _sort_key(cells: list[str]) -> tuple:
 
 
 def read_rows(path: Path) -> dict[tuple, list[str]]:
-    """Rows of an existing sweep.csv by key, the last one of a key winning; torn lines are dropped."""
-    rows: dict[tuple, list[str]] = {}
-    if not path.exists():
-        return rows
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise UserError(f"cannot read {path}: {exc.strerror}") from None
-    reader = csv.reader(io.StringIO(text))
-    header = next(reader, None)
-    if header is None:
-        return rows
-    if header != COLUMNS:
-        raise UserError(f"{path} is not a sweep file of this version (other columns); "
-                        f"move it away or choose another --out")
-    for cells in reader:
-        if len(cells) != len(COLUMNS):
-            continue            # a line torn by a kill mid-write
-        try:
-            rows[_key(cells)] = cells
-        except ValueError:
-            continue
-    return rows
+    """Rows of an existing sweep.csv by key, the last one of a key winning; torn and corrupt lines
+    are dropped (:func:`pyjsb_whirl.study.store.read_rows`)."""
+    return store.read_rows(path, COLUMNS, TEXT_COLUMNS, _key, log=_note)
 
 
 def write_rows(path: Path, rows: Iterable[list[str]]) -> None:
-    """Rewrite ``path`` atomically (temporary file + os.replace), sorted by (control, speed)."""
-    tmp = path.with_name(path.name + ".part")
-    try:
-        with open(tmp, "w", newline="") as fh:
-            fh.write(_csv_line(COLUMNS))
-            for cells in sorted(rows, key=_sort_key):
-                fh.write(_csv_line(cells))
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise UserError(f"cannot write {path}: {exc.strerror}") from None
+    """Rewrite ``path`` atomically, sorted by (control, speed) (:func:`pyjsb_whirl.study.store.write_rows`)."""
+    store.write_rows(path, COLUMNS, rows, _sort_key)
 
 
-class _Appender:
-    """Appends one formatted row at a time to sweep.csv, flushed and fsynced."""
+def _note(message: str) -> None:
+    print(f"pyjsb-whirl: note: {message}", file=sys.stderr, flush=True)
 
-    def __init__(self, path: Path):
-        self.path = path
-        try:
-            self.fh = open(path, "a", newline="")
-        except OSError as exc:
-            raise UserError(f"cannot write {path}: {exc.strerror}") from None
 
-    def append(self, cells: list[str]) -> None:
-        self.fh.write(_csv_line(cells))
-        self.fh.flush()
-        os.fsync(self.fh.fileno())
-
-    def close(self) -> None:
-        self.fh.close()
+_Appender = store.Appender
 
 
 # ---------------------------------------------------------------- progress
@@ -482,13 +433,14 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
     runner = case_runner or _default_runner
     hash_ = config_hash(cfg)
 
-    rows = read_rows(path)
+    book = store.Book(out_dir, path, read_rows, write_rows)     # one sweep per folder: a second is refused
+    rows = book.open()
     cases = [(v, c) for c in controls for v in speeds]
     keep = {k for k, cells in rows.items() if cells[COLUMNS.index("status")] in DONE_STATUSES}
     todo = [(v, c) for v, c in cases if (v, c, hash_) not in keep]
-    write_rows(path, rows.values())             # drop torn lines and duplicates; header once
+    book.rewrite(rows.values())                 # drop torn lines and duplicates; header once
     bar = _Progress(len(todo), progress)
-    appender = _Appender(path)
+    appender = book.appender()
 
     def record(row: dict) -> None:
         cells = format_row(row, hash_)
@@ -504,7 +456,7 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
     finally:
         appender.close()
         bar.close()
-    write_rows(path, rows.values())
+        book.close(rows.values())               # sorted rewrite (also after an interrupt), unlock
 
     wanted = [rows[(v, c, hash_)] for v, c in cases]
     text = _csv_line(COLUMNS) + "".join(_csv_line(r) for r in sorted(wanted, key=_sort_key))

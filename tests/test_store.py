@@ -1,0 +1,193 @@
+"""The sweep file store: resume key over every loaded XML, torn and corrupt rows, the folder lock."""
+import hashlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from pyjsb_whirl.core.errors import UserError
+from pyjsb_whirl.jsb.model_files import model_files
+from pyjsb_whirl.jsb.paths import ROOT
+from pyjsb_whirl.study import store
+from pyjsb_whirl.study import sweep as sw
+from pyjsb_whirl.study.config import build_config
+
+from test_sweep import SETS, SPEEDS, fake_summary, must_not_run
+
+
+def sha(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.fixture
+def root(tmp_path):
+    """A private copy of the JSBSim root (aircraft, engines, systems)."""
+    r = tmp_path / "root"
+    for sub in ("aircraft", "engine", "systems"):
+        shutil.copytree(ROOT / sub, r / sub)
+    return r
+
+
+def cfg_at(root, *sets):
+    return build_config(sets=[*SETS, *sets], root=root)
+
+
+# ---------------------------------------------------------------- resume key
+
+
+def test_model_files_are_the_aircraft_its_engines_thrusters_and_system(root):
+    names = sorted(p.relative_to(root).as_posix() for p in model_files(root, "whirl12"))
+    assert names == ["aircraft/whirl12/whirl12.xml", "engine/whirl12_motor.xml", "engine/whirl12_thrust.xml",
+                     "systems/whirl-suppression.xml"]
+
+
+@pytest.mark.parametrize("rel", ["aircraft/whirl12/whirl12.xml", "engine/whirl12_motor.xml",
+                                 "engine/whirl12_thrust.xml", "systems/whirl-suppression.xml"])
+def test_a_changed_xml_changes_the_key_and_its_rows_run_again(root, tmp_path, rel):
+    out = tmp_path / "out"
+    sw.sweep(cfg_at(root), SPEEDS, ["off"], out, progress=False, case_runner=fake_summary)
+    before = sw.config_hash(cfg_at(root))
+    f = root / rel
+    f.write_text(f.read_text() + "\n<!-- edited -->\n")
+    after = sw.config_hash(cfg_at(root))
+    assert after != before
+    df = sw.sweep(cfg_at(root), SPEEDS, ["off"], out, progress=False, case_runner=fake_summary)
+    assert df.attrs["sweep"]["n_done"] == 3 and df.attrs["sweep"]["n_skipped"] == 0
+    assert set(df.config_hash) == {after}
+
+
+def test_a_file_the_run_does_not_load_leaves_the_key(root):
+    before = sw.config_hash(cfg_at(root))
+    (root / "aircraft" / "whirl12" / "NOTES.md").write_text("edited")
+    reset = root / "aircraft" / "whirl12" / "reset_v50.xml"      # speed runs set their own IC
+    reset.write_text(reset.read_text() + "<!-- edited -->")
+    assert sw.config_hash(cfg_at(root)) == before
+
+
+def test_the_same_files_elsewhere_give_the_same_key(root):
+    assert sw.config_hash(cfg_at(root)) == sw.config_hash(build_config(sets=SETS))
+
+
+def test_the_package_versions_are_in_the_key(monkeypatch):
+    before = sw.config_hash(build_config(sets=SETS))
+    monkeypatch.setattr(store, "package_versions", lambda: {"pyjsb_whirl": "9.9", "jsbsim": "1.3.3"})
+    assert sw.config_hash(build_config(sets=SETS)) != before
+
+
+@pytest.mark.parametrize("sets", [["k_theta=7"], ["flow=local"], ["dt=0.002"], ["rudder.kp=0.1"],
+                                  ["sensor.lag-s=0.01"]])
+def test_parameters_options_and_settings_are_in_the_key(sets):
+    assert sw.config_hash(build_config(sets=SETS + sets)) != sw.config_hash(build_config(sets=SETS))
+
+
+# ---------------------------------------------------------------- torn and corrupt rows
+
+
+@pytest.fixture
+def good(tmp_path):
+    """A finished sweep file, and its bytes."""
+    cfg = build_config(sets=SETS)
+    sw.sweep(cfg, SPEEDS, ["off"], tmp_path, progress=False, case_runner=fake_summary)
+    return cfg, tmp_path / "sweep.csv", (tmp_path / "sweep.csv").read_bytes()
+
+
+@pytest.mark.parametrize("cut", [3, 8, 15])        # characters cut from the end of the last row's hash
+def test_row_torn_inside_its_hash_is_dropped_and_rerun(good, cut):
+    cfg, path, data = good
+    lines = data.decode().splitlines(True)
+    last = lines[-1].rstrip("\n")
+    path.write_text("".join(lines[:-1]) + last[:-cut])                  # killed mid-write: no newline
+    ran = []
+
+    def counting(case_cfg, speed):
+        ran.append(speed)
+        return fake_summary(case_cfg, speed)
+
+    df = sw.sweep(cfg, SPEEDS, ["off"], path.parent, progress=False, case_runner=counting)
+    assert ran == [SPEEDS[-1]] and len(df) == 3
+    assert path.read_bytes() == data
+
+
+def test_a_short_hash_with_its_newline_is_dropped_too(good):
+    cfg, path, data = good
+    lines = data.decode().splitlines(True)
+    path.write_text("".join(lines) + lines[-1][:-6] + "\n")          # a row whose hash lost 5 digits
+    sw.sweep(cfg, SPEEDS, ["off"], path.parent, progress=False, case_runner=must_not_run)
+    assert path.read_bytes() == data
+
+
+def test_corrupt_rows_are_dropped_with_one_note_and_rerun(good, capsys):
+    cfg, path, data = good
+    lines = data.splitlines(True)
+    path.write_bytes(lines[0] + lines[1] + b"\xff\xfe garbage \x00\n" + lines[3] + b"38,off,x,y\n")
+    df = sw.sweep(cfg, SPEEDS, ["off"], path.parent, progress=False, case_runner=fake_summary)
+    assert df.attrs["sweep"]["n_done"] == 1 and path.read_bytes() == data
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f"pyjsb-whirl: note: dropped 2 unreadable rows of {path}; their cases run again"]
+
+
+def test_an_unreadable_header_is_moved_aside_and_the_sweep_starts_afresh(good, capsys):
+    cfg, path, data = good
+    junk = b"\x89\xff\xfe\x00binary junk\n" + data
+    path.write_bytes(junk)
+    df = sw.sweep(cfg, SPEEDS, ["off"], path.parent, progress=False, case_runner=fake_summary)
+    assert df.attrs["sweep"]["n_done"] == 3 and path.read_bytes() == data
+    assert (path.parent / "sweep.csv.corrupt").read_bytes() == junk
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "was corrupt" in err[0] and "sweep.csv.corrupt" in err[0]
+    path.write_bytes(b"\xff" * 10)                                    # a second time: a second name
+    sw.sweep(cfg, SPEEDS, ["off"], path.parent, progress=False, case_runner=fake_summary)
+    assert (path.parent / "sweep.csv.corrupt.1").read_bytes() == b"\xff" * 10
+    assert (path.parent / "sweep.csv.corrupt").read_bytes() == junk
+
+
+def test_another_commands_file_is_refused_and_kept(tmp_path):
+    log = tmp_path / "sweep.csv"
+    log.write_text("time_s,speed_mps\n0,38\n")
+    with pytest.raises(UserError, match="not a sweep file of this version"):
+        sw.sweep(build_config(sets=SETS), SPEEDS, ["off"], tmp_path, progress=False, case_runner=fake_summary)
+    assert log.read_text() == "time_s,speed_mps\n0,38\n"
+
+
+# ---------------------------------------------------------------- the lock
+
+
+def test_a_held_folder_is_refused_naming_the_holder(tmp_path):
+    import os
+    probe = [sys.executable, "-c", "from pyjsb_whirl.study.store import FolderLock\n"
+             f"try:\n    FolderLock({str(tmp_path)!r})\nexcept ValueError as e:\n    print(e)"]
+    with store.FolderLock(tmp_path):
+        out = subprocess.run(probe, capture_output=True, text=True, check=True).stdout
+    assert out == (f"another sweep or reproduce (pid {os.getpid()}) is writing into {tmp_path}; "
+                   "wait for it to finish or choose another --out\n")
+    assert subprocess.run(probe, capture_output=True, text=True, check=True).stdout == ""   # released
+
+
+def test_the_lock_is_reentrant_in_one_process_and_released_by_the_last(tmp_path):
+    a = store.FolderLock(tmp_path)
+    b = store.FolderLock(tmp_path)
+    b.release()
+    probe = [sys.executable, "-c", f"from pyjsb_whirl.study.store import FolderLock; FolderLock({str(tmp_path)!r})"]
+    assert subprocess.run(probe, capture_output=True).returncode != 0          # a still holds it
+    a.release()
+    assert subprocess.run(probe, capture_output=True).returncode == 0
+
+
+def test_concurrent_sweeps_into_one_folder(tmp_path):
+    """A second sweep into a folder in use is refused in one line; the first ends with the undisturbed file."""
+    argv = [sys.executable, "-m", "pyjsb_whirl", "sweep", "--speeds", "36:40:0.5", "--control", "off",
+            "--set", "t_end=2.5"]
+    ref = subprocess.run(argv + ["--out", str(tmp_path / "ref")], capture_output=True, text=True, timeout=300)
+    assert ref.returncode == 0, ref.stderr
+    out = tmp_path / "shared"
+    first = subprocess.Popen(argv + ["--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = first.stderr.readline()                  # "1/9 cases ...": the first sweep is under way
+    assert "1/9 cases" in line, line
+    second = subprocess.run(argv + ["--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert second.returncode == 2 and second.stdout == ""
+    assert second.stderr.splitlines() == [f"pyjsb-whirl: error: another sweep or reproduce (pid {first.pid}) "
+                                          f"is writing into {out}; wait for it to finish or choose another --out"]
+    rest = first.communicate(timeout=300)
+    assert first.returncode == 0, rest[1]
+    assert (out / "sweep.csv").read_bytes() == (tmp_path / "ref" / "sweep.csv").read_bytes()
