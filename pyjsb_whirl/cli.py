@@ -297,12 +297,16 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     from .study.processes import limit_blas_threads
     limit_blas_threads()          # before numpy loads: one BLAS thread here and in forked workers
+    from .study.console import command_streams, report_warnings
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
             raise UserError("missing command; try 'pyjsb-whirl flutter --model isolated'")
-        return args.func(args)
+        with command_streams() as caught:     # stdout: the output alone; warnings only after a success
+            code = args.func(args)
+        report_warnings(caught, PROG)
+        return code
     except UserError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2

@@ -134,3 +134,32 @@ def test_flight_log_is_byte_identical_run_to_run(tmp_path, capsys):
         code, _, err = run_cli(["run", SCRIPT, "--control", "on", "--csv", path], capsys)
         assert code == 0, err
     assert a.read_bytes() == b.read_bytes()
+
+
+def test_json_is_json_alone_and_jsbsim_talks_on_stderr(tmp_path):
+    """A script whose event notifies: JSBSim's lines go to stderr, stdout is one JSON document."""
+    import subprocess
+    import sys
+    script = tmp_path / "notify.xml"
+    script.write_text(SCRIPT.read_text().replace(
+        '<event name="doublet up">',
+        '<event name="doublet up"><notify><property>velocities/vt-fps</property></notify>'))
+    proc = subprocess.run([sys.executable, "-m", "pyjsb_whirl", "run", str(script), "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["speed_mps"] == pytest.approx(38.0, abs=0.01)
+    assert proc.stderr.splitlines() == ["JSBSim: doublet up (Event 1) executed at time: 1.0025",
+                                        "JSBSim: velocities/vt-fps = 124.672"]
+
+
+def test_jsbsim_exception_becomes_one_line():
+    import jsbsim
+    from pyjsb_whirl.jsb.messages import jsbsim_calls
+
+    @jsbsim_calls
+    def fails():
+        raise jsbsim.BaseError("first line\n  second   line\n")
+
+    with pytest.raises(UserError) as exc:
+        fails()
+    assert str(exc.value) == "JSBSim: first line; second line"

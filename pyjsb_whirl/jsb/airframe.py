@@ -11,6 +11,7 @@ import jsbsim
 import numpy as np
 
 from .fdm import full_trim, level_flight
+from .messages import jsbsim_calls
 from .paths import ROOT
 from .units import N_PER_LBF
 
@@ -33,6 +34,7 @@ def _mode_names(lon: np.ndarray, lat: np.ndarray) -> dict:
     return out
 
 
+@jsbsim_calls
 def airframe_modes(speed_mps: float, altitude_m: float = 300.0, dt: float = 0.0025, root=ROOT) -> dict:
     """Trim the bare airframe at ``speed_mps`` and linearise it.
 

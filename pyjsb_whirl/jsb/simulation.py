@@ -28,6 +28,7 @@ from ..core.options import RunOptions
 from ..core.params import NacelleParams
 from . import fcs
 from .coupling import WhirlCoupling, log_columns
+from .messages import jsbsim_calls
 from .fdm import (AIRCRAFT, TRIM_SPEED_RANGE_MPS, check_aircraft, check_speed, full_trim, level_flight,
                   make_fdm, match_density, script_dt_and_end, set_integrators)
 from .paths import ROOT
@@ -132,6 +133,7 @@ class Simulation:
 
     # ---- 1. build -----------------------------------------------------------
     @classmethod
+    @jsbsim_calls
     def from_speed(cls, speed_mps: float, params: NacelleParams | None = None,
                    options: RunOptions | None = None, settings: dict | None = None,
                    root: Path = ROOT, aircraft: str = AIRCRAFT) -> "Simulation":
@@ -146,6 +148,7 @@ class Simulation:
         return cls(fdm, params, options, root, aircraft, speed_mps, doublet=True)
 
     @classmethod
+    @jsbsim_calls
     def from_script(cls, path: str | Path, params: NacelleParams | None = None,
                     options: RunOptions | None = None, settings: dict | None = None,
                     root: Path = ROOT) -> "Simulation":
@@ -245,6 +248,7 @@ class Simulation:
         return RunResult(rows[:n], diverged, reason, self.speed_mps, options, dict(self.trim_info), columns,
                          coupling.names, fcs.rate_limit_deg_s(fdm))
 
+    @jsbsim_calls
     def start(self) -> RunResult:
         """:meth:`trim`, :meth:`close_loop`, :meth:`run`."""
         self.trim()
