@@ -11,9 +11,11 @@ import sys
 from pathlib import Path
 
 from .core.errors import UserError
+from .study import settings
 from .study.jsonout import jsonable
 
 PROG = "pyjsb-whirl"
+TOL_DEFAULT = 0.05
 
 
 class _Parser(argparse.ArgumentParser):
@@ -35,11 +37,16 @@ def _print_json(doc) -> None:
 
 def _cmd_flutter(args) -> int:
     from .core import flutter
+    from .core.onset import DIVERGENCE, onset
 
     if args.model not in ("isolated", "coupled"):
         raise UserError(f"unknown model '{args.model}'; valid models: isolated, coupled")
     cfg = _config(args, control=args.control)
-    iso = flutter.critical_speed(cfg.nacelle)
+    if args.model == "coupled":
+        settings.for_coupled(args.match_speed)
+    else:
+        settings.for_isolated(cfg, args.control, args.tol)
+    iso = onset(cfg.nacelle)                     # whirl flutter, or static divergence
     if args.model == "coupled":
         return _flutter_coupled(args, cfg, iso)
     if args.match_speed is not None:
@@ -57,7 +64,8 @@ def _cmd_flutter(args) -> int:
         return 0
     p = cfg.nacelle
     print(f"isolated nacelle (aircraft held fixed): whirl flutter at "
-          f"{res.critical_speed_mps:.4f} m/s, {res.frequency_rad_s:.3f} rad/s, {res.mode} whirl")
+          f"{res.critical_speed_mps:.4f} m/s, {res.frequency_rad_s:.3f} rad/s, {res.mode} whirl"
+          if res.mode != DIVERGENCE else _divergence_line(res))
     print(f"{'V m/s':>8} {'backward zeta':>14} {'w rad/s':>9} {'forward zeta':>13} {'w rad/s':>9}")
     vc = res.critical_speed_mps
     for v in sorted({0.0, 0.25 * vc, 0.5 * vc, 0.75 * vc, vc, 1.25 * vc}):
@@ -66,6 +74,11 @@ def _cmd_flutter(args) -> int:
         cells = [f"{m.damping_ratio:14.4f} {m.frequency_rad_s:9.2f}" if m else f"{'-':>14} {'-':>9}" for m in (b, f)]
         print(f"{v:8.2f} {cells[0]} {cells[1]}")
     return 0
+
+
+def _divergence_line(res) -> str:
+    return (f"isolated nacelle (aircraft held fixed): static divergence at {res.critical_speed_mps:.4f} m/s "
+            f"(a real eigenvalue crosses zero; no whirl flutter below it)")
 
 
 def _match_speed(p, iso, target: float, as_json: bool) -> int:
@@ -93,9 +106,10 @@ def _match_speed(p, iso, target: float, as_json: bool) -> int:
 
 
 def _flutter_coupled(args, cfg, iso) -> int:
+    from .ident.boundary import check_tol
     from .study.experiment import coupled_boundary
 
-    doc = coupled_boundary(cfg, tol=args.tol)
+    doc = coupled_boundary(cfg, tol=check_tol(TOL_DEFAULT if args.tol is None else args.tol, "--tol"))
     if args.json:
         _print_json(doc)
         return 0
@@ -112,10 +126,14 @@ def _flutter_coupled(args, cfg, iso) -> int:
 
 
 def _cmd_tune(args) -> int:
-    from .jsb.fcs import write_defaults
-    from .study.tune import tune
+    from .jsb.fcs import check_writable_defaults, write_defaults
+    from .study.tune import GAIN_NAMES, check_evaluations, tune
 
-    cfg = _config(args, control="on")
+    cfg = _config(args)
+    settings.for_tune(cfg, GAIN_NAMES)
+    check_evaluations(args.evaluations)
+    if not args.no_write:
+        check_writable_defaults(cfg.root)      # before hours of search, not after
 
     def progress(n, score, best):
         if not args.json:
@@ -141,20 +159,22 @@ def _cmd_tune(args) -> int:
 
 def _cmd_run(args) -> int:
     from .ident.analysis import summarize
-    from .core.flutter import critical_speed
+    from .core.onset import whirl_hint
     from .core.outputs import check_target
     from .jsb.fdm import check_aircraft, script_dt_and_end
     from .jsb.simulation import FLIGHT_LOG, simulate_script
 
     cfg = _config(args, control=args.control)
+    settings.for_script_run(cfg)
     inputs = [args.script, getattr(args, "params", None)]
     if args.csv:
         check_aircraft(cfg.root, script_dt_and_end(Path(args.script).resolve())[2])   # inputs' errors first,
         check_target(args.csv, FLIGHT_LOG, inputs)        # then the output's, before the run
     res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
+    hint = whirl_hint(cfg.nacelle, res.speed_mps)
     if args.csv:
         res.write_csv(args.csv, inputs)
-    s = summarize(res, omega_hint=critical_speed(cfg.nacelle).frequency_rad_s)
+    s = summarize(res, omega_hint=hint)
     if args.json:
         _print_json(s)
         return 0
@@ -175,9 +195,10 @@ def _cmd_run(args) -> int:
 def _cmd_reproduce(args) -> int:
     from .study.reproduce import reproduce
 
-    if args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    from .study.processes import check_workers
+    check_workers(args.workers, "--workers")        # before the boundary searches, not after them
     cfg = _config(args)
+    settings.for_reproduce(cfg)
     say = (lambda msg: print(msg, file=sys.stderr)) if args.json else print
     summary = reproduce(cfg, args.out, workers=args.workers, log=say)
     if args.json:
@@ -213,7 +234,7 @@ def _register_sweep(sub, common) -> None:
     sw = sub.add_parser("sweep", help="batch of coupled runs over airspeed, open and closed loop, to a CSV")
     sw.add_argument("--speeds", required=True, metavar="SPEC",
                     help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
-    sw.add_argument("--control", default="off,on", metavar="LIST", help="off, on or off,on (default off,on)")
+    sw.add_argument("--control", default=None, metavar="LIST", help="off, on or off,on (default off,on)")
     sw.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     sw.add_argument("--start-method", choices=START_METHODS, default="auto",
                     help="how worker processes start (default auto: fork on Linux when safe, else spawn)")
@@ -226,12 +247,18 @@ def _register_sweep(sub, common) -> None:
 def _cmd_sweep(args) -> int:
     from .study.sweep import parse_controls, parse_speeds, sweep
 
+    from .study.processes import check_workers
     speeds = parse_speeds(args.speeds)
-    controls = parse_controls(args.control)
     cfg = _config(args)
+    controls = parse_controls(settings.sweep_controls(cfg, args.control))
+    check_workers(args.workers, "--workers")
     df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True,
                start_method=args.start_method)
     info = df.attrs["sweep"]
+    if info["n_cases"] and info["n_error"] == info["n_cases"]:     # nothing to show: bad input, not results
+        first = df["status"].iloc[0]
+        raise UserError(f"all {info['n_cases']} cases failed, the first with \"{first}\"; "
+                        f"rows in {info['path']}, retried by the next run")
     if args.json:
         _print_json(info)
         return 0
@@ -259,8 +286,8 @@ def build_parser() -> argparse.ArgumentParser:
     fl = sub.add_parser("flutter", help="critical whirl-flutter speed")
     fl.add_argument("--model", default="isolated",
                     help="isolated (aircraft held fixed, eigenvalues) or coupled (JSBSim runs)")
-    fl.add_argument("--control", choices=("off", "on"), default="off", help="active suppression (coupled)")
-    fl.add_argument("--tol", type=float, default=0.05, help="final bracket width, m/s (coupled)")
+    fl.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (coupled; default off)")
+    fl.add_argument("--tol", type=float, default=None, help=f"final bracket width, m/s (coupled; default {TOL_DEFAULT})")
     fl.add_argument("--match-speed", type=float, metavar="V",
                     help="isolated: the single parameter changes that would put flutter at V m/s")
     common(fl)
@@ -269,7 +296,7 @@ def build_parser() -> argparse.ArgumentParser:
     rn = sub.add_parser("run", help="run a JSBSim script with the whirl dynamics")
     rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml")
     rn.add_argument("--csv", metavar="PATH", help="write the flight log")
-    rn.add_argument("--control", choices=("off", "on"), default="off")
+    rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
     common(rn)
     rn.set_defaults(func=_cmd_run)
 

@@ -1,4 +1,15 @@
-"""Bad input end to end: one line naming the problem, exit status 2, nothing written is damaged."""
+"""Bad input end to end, every command: one line naming the problem, exit status 2, nothing already written changed.
+
+Each case runs the CLI (in this process; a sample also as a real
+subprocess) in a folder that holds earlier results - a finished sweep, a
+flight log, a reproduce summary and figure - beside the inputs: scripts,
+parameter files, JSBSim roots. Every file there is hashed (sha256) before
+and after each case: a refused command may create nothing, leave nothing
+behind and change nothing (the sweep's lock file aside: it holds only the
+pid of the last sweep).
+"""
+import hashlib
+import os
 import shutil
 import socket
 import subprocess
@@ -6,9 +17,10 @@ import sys
 
 import pytest
 
+from pyjsb_whirl.cli import main
 from pyjsb_whirl.jsb.paths import ROOT
 
-SCRIPT = str(ROOT / "scripts" / "whirl12_v38.xml")
+SCRIPT = ROOT / "scripts" / "whirl12_v38.xml"
 
 
 def free_port() -> int:
@@ -17,30 +29,96 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def script_variant(path, **subs):
+    text = SCRIPT.read_text()
+    for old, new in subs.values():
+        assert old in text, old
+        text = text.replace(old, new)
+    path.write_text(text)
+
+
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
     d = tmp_path_factory.mktemp("bad")
-    (d / "bad.toml").write_text("[nacelle\nk_theta = 1\n")
-    (d / "table.toml").write_text("[wing]\nspan = 2\n")
-    (d / "neg.toml").write_text("[nacelle]\nk_psi = -3.0\n")
+    # ---- earlier results, which no refused command may touch
+    from pyjsb_whirl.study import sweep as sw
+    from pyjsb_whirl.study.config import build_config
+    from test_sweep import fake_summary
+    sw.sweep(build_config(sets=["t_end=2.5"]), [36.0, 38.0], ["off", "on"], d / "done", progress=False,
+             case_runner=fake_summary)
+    assert main(["run", str(SCRIPT), "--csv", str(d / "log.csv")]) == 0
+    (d / "summary.json").write_text('{"open_loop_critical_speed_mps": 38.1}\n')
+    (d / "figure11.png").write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(64))
+    # ---- inputs
+    toml = {"bad": "[nacelle\nk_theta = 1\n", "table": "[wing]\nspan = 2\n", "neg": "[nacelle]\nk_psi = -3.0\n",
+            "scalar": "nacelle = 5\n", "array": "[[nacelle]]\nk_theta = 5\n", "gyro": "[run]\nrotor_gyro = 5\n",
+            "booldt": "[run]\nt_end = true\n", "ctlscalar": "[control]\naileron = 5\n",
+            "ctldeep": "[control.aileron.kp]\nx = 1\n", "runtable": "[run]\ndt = 0.002\n"}
+    for name, text in toml.items():
+        (d / f"{name}.toml").write_text(text)
+    (d / "latin1.toml").write_bytes(b"[nacelle]\nk_theta = 6 # \xe9t\xe9\n")
+    (d / "toml_dir.toml").mkdir()
     (d / "bad_script.xml").write_text("<runscript><use aircraft=")
     (d / "ufo.xml").write_text('<?xml version="1.0"?><runscript name="x"><use aircraft="ufo" initialize="r"/>'
                                '<run start="0" end="1" dt="0.0025"/></runscript>')
+    script_variant(d / "endless.xml", end=('end="6.0"', 'end="1e12"'))
+    script_variant(d / "inf_end.xml", end=('end="6.0"', 'end="inf"'))
+    script_variant(d / "coarse.xml", dt=('dt="0.0025"', 'dt="0.1"'))
+    script_variant(d / "no_prop.xml", ev=('<set name="fcs/elevator-doublet-deg" value="0.25"/>',
+                                          '<set name="no/such-property" value="0.25"/>'))
+    script_variant(d / "no_reset.xml", init=('initialize="reset_v38"', 'initialize="reset_nowhere"'))
+    script_variant(d / "bad_test.xml", cond=("<condition>simulation/sim-time-sec ge 1.0</condition>",
+                                             "<condition>simulation/sim-time-sec ge 1.0 AND x gt 1</condition>"))
+    (d / "script_dir.xml").mkdir()
+    shutil.copy(SCRIPT, d / "mine.xml")
     root = d / "root"
     for sub in ("aircraft", "engine", "systems"):
         shutil.copytree(ROOT / sub, root / sub)
     ac = root / "aircraft" / "whirl12" / "whirl12.xml"
     ac.write_text(ac.read_text().replace("</metrics>", "</metrix>", 1))
+    linked = d / "linked_root"
+    for sub in ("aircraft", "engine"):
+        shutil.copytree(ROOT / sub, linked / sub)
+    (linked / "systems").symlink_to(ROOT / "systems")           # tune would write the package's own file
     (d / "noroot").mkdir()
     (d / "a_file").write_text("x")
-    out = d / "done"
-    out.mkdir()
-    (out / "sweep.csv").write_text("precious,rows\n1,2\n")
+    os.mkfifo(d / "fifo.csv")
+    (d / "link.csv").symlink_to(d / "log.csv")
+    (d / "csv_dir").mkdir()
+    (d / "foreign").mkdir()
+    (d / "foreign" / "sweep.csv").write_text("time_s,speed_mps\n0,38\n")      # a flight log named sweep.csv
+    (d / "dir_sweep" / "sweep.csv").mkdir(parents=True)
+    (d / "rep_out").mkdir()
+    (d / "rep_out" / "summary.md").write_text("my own notes\n")                 # not a reproduce summary
     return d
 
 
+def tree(d):
+    """sha256 of every file under ``d`` (links and FIFOs by what they are), the lock files aside."""
+    out = {}
+    for dirpath, dirnames, filenames in os.walk(d):
+        for name in dirnames + filenames:
+            p = os.path.join(dirpath, name)
+            rel = os.path.relpath(p, d)
+            if name == ".sweep.lock":
+                continue
+            if os.path.islink(p):
+                out[rel] = "link:" + os.readlink(p)
+            elif os.path.isdir(p):
+                out[rel] = "dir"
+            elif not os.path.isfile(p):
+                out[rel] = "special"
+            else:
+                with open(p, "rb") as fh:
+                    out[rel] = hashlib.sha256(fh.read()).hexdigest()
+    return out
+
+
+S = str(SCRIPT)
+SW = ["sweep", "--out", "{d}/done", "--control", "off"]
 CASES = [
-    # (id, argv with {d} for the temp folder, text expected in the message)
+    # (id, argv with {d} the folder and {port} a free port, text expected in the one line)
+    # ---- flutter: parameters and --set
     ("unknown --set", ["flutter", "--set", "stiffness=3"], "unknown parameter 'stiffness'"),
     ("malformed --set", ["flutter", "--set", "k_theta"], "malformed --set"),
     ("non-numeric value", ["flutter", "--set", "radius=big"], "'radius' must be a number"),
@@ -50,46 +128,184 @@ CASES = [
     ("negative inertia", ["flutter", "--set", "i_n=-1e-4"], "'i_n' must be positive"),
     ("NaN density", ["flutter", "--set", "rho=nan"], "'rho' must be finite"),
     ("inf rotor speed", ["flutter", "--set", "omega=inf"], "'omega' must be finite"),
+    ("pivot ratio 1e308", ["flutter", "--set", "pivot_ratio=1e308"], "not finite with pivot_ratio=1e+308"),
+    ("rotor speed 1e300", ["flutter", "--set", "omega=1e300"], "not finite with omega=1e+300"),
+    ("stiffness 1e308", ["flutter", "--set", "k_theta=1e308"], "not finite with k_theta=1e+308"),
+    ("tiny radius", ["flutter", "--set", "radius=1e-300"], "not finite with radius=1e-300"),
+    ("unknown model", ["flutter", "--model", "banana"], "unknown model 'banana'"),
+    ("bad match speed", ["flutter", "--match-speed", "nan"], "--match-speed must be a positive speed"),
+    # ---- flutter: settings the isolated model cannot honour
+    ("run option on isolated", ["flutter", "--set", "dt=0.001"], "--set dt is not used by flutter --model isolated"),
+    ("gain on isolated", ["flutter", "--set", "aileron.kp=1"], "--set aileron.kp is not used by flutter --model"),
+    ("--control on isolated", ["flutter", "--control", "on"], "--control is not used by flutter --model isolated"),
+    ("--tol on isolated", ["flutter", "--tol", "0.1"], "--tol is not used by flutter --model isolated"),
+    ("[run] table on isolated", ["flutter", "--params", "{d}/runtable.toml"],
+     "[run] dt in {d}/runtable.toml is not used by flutter --model isolated"),
+    ("--match-speed on coupled", ["flutter", "--model", "coupled", "--match-speed", "50"],
+     "--match-speed is not used by flutter --model coupled"),
+    # ---- parameter files
     ("malformed TOML", ["flutter", "--params", "{d}/bad.toml"], "malformed TOML"),
     ("unknown TOML table", ["flutter", "--params", "{d}/table.toml"], "unknown table 'wing'"),
     ("negative value in TOML", ["flutter", "--params", "{d}/neg.toml"], "'k_psi' must not be negative"),
     ("missing TOML", ["flutter", "--params", "{d}/none.toml"], "parameter file not found"),
+    ("TOML scalar for a table", ["flutter", "--params", "{d}/scalar.toml"], "'nacelle' must be a table"),
+    ("TOML array of tables", ["flutter", "--params", "{d}/array.toml"], "'nacelle' must be a table"),
+    ("TOML not UTF-8", ["flutter", "--params", "{d}/latin1.toml"], "is not UTF-8 text (byte 0xe9"),
+    ("TOML is a folder", ["flutter", "--params", "{d}/toml_dir.toml"], "is not a regular file"),
+    ("TOML is a device", ["flutter", "--params", "/dev/zero"], "/dev/zero is not a regular file"),
+    ("TOML boolean option as 5", ["flutter", "--model", "coupled", "--params", "{d}/gyro.toml"],
+     "'rotor_gyro' must be true or false, got 5"),
+    ("TOML number option as true", ["flutter", "--model", "coupled", "--params", "{d}/booldt.toml"],
+     "'t_end' must be a number, got True"),
+    ("TOML control scalar", ["flutter", "--model", "coupled", "--params", "{d}/ctlscalar.toml"],
+     "unknown control setting 'aileron'"),
+    ("TOML control too deep", ["flutter", "--model", "coupled", "--params", "{d}/ctldeep.toml"],
+     "control setting 'aileron.kp' must be a number, got {{'x': 1}}"),
+    # ---- flutter --model coupled: options and numbers
+    ("malformed aircraft XML", ["flutter", "--model", "coupled", "--root", "{d}/root"], "malformed XML"),
+    ("dt too coarse", ["flutter", "--model", "coupled", "--set", "dt=0.1"], "'dt' must be at most"),
+    ("dt 1e-9", ["flutter", "--model", "coupled", "--set", "dt=1e-9"], "a log of 2.79 TiB; more than the"),
+    ("endless run", ["flutter", "--model", "coupled", "--set", "t_end=1e300"], "steps, a log of"),
+    ("--tol 0", ["flutter", "--model", "coupled", "--tol", "0"], "--tol must be a finite bracket width"),
+    ("--tol nan", ["flutter", "--model", "coupled", "--tol", "nan"], "--tol must be a finite bracket width"),
+    ("altitude far below ground", ["flutter", "--model", "coupled", "--set", "altitude_m=-1e6"],
+     "'altitude_m' must be between 1 and 20000 m"),
+    ("huge doublet", ["flutter", "--model", "coupled", "--set", "doublet_deg=1e300"], "'doublet_deg' must be within"),
+    ("doublet shorter than a step", ["flutter", "--model", "coupled", "--set", "doublet_step_s=1e-9"],
+     "shorter than one step"),
+    ("amplitude bound past 90 deg", ["flutter", "--model", "coupled", "--set", "amplitude_bound_deg=1e300"],
+     "'amplitude_bound_deg' must be at most 90"),
+    ("static divergence, coupled", ["flutter", "--model", "coupled", "--set", "k_theta=100"],
+     "diverges statically at 104.22 m/s"),
+    ("density cannot be matched", ["flutter", "--model", "coupled", "--set", "altitude_m=5000"],
+     "cannot match the air density 1.225 kg/m^3 at 5000 m"),
+    ("negative rate limit", ["flutter", "--model", "coupled", "--set", "rate-limit-deg_s=-5"],
+     "'rate-limit-deg_s' must be a positive rate"),
+    ("delay of 1e9 frames", ["flutter", "--model", "coupled", "--set", "sensor.delay-frames=1e9"],
+     "'sensor.delay-frames' must be a whole number of frames, 0 to 20"),
+    ("sensor model 7", ["flutter", "--model", "coupled", "--set", "sensor-model=7"], "'sensor-model' must be 0"),
+    ("negative derivative filter", ["flutter", "--model", "coupled", "--set", "derivative-filter-rad_s=-1"],
+     "'derivative-filter-rad_s' must be"),
+    ("bad control source", ["run", S, "--set", "source=5"], "'source' must be 0 (left)"),
+    ("unknown option value", ["run", S, "--set", "flow=sideways"], "'flow' must be one of"),
+    # ---- run: scripts
     ("missing script", ["run", "{d}/none.xml"], "script not found"),
     ("malformed script", ["run", "{d}/bad_script.xml"], "malformed XML in script"),
     ("unknown aircraft", ["run", "{d}/ufo.xml"], "unknown aircraft 'ufo'"),
-    ("malformed aircraft XML", ["flutter", "--model", "coupled", "--root", "{d}/root"], "malformed XML"),
-    ("not a JSBSim root", ["run", SCRIPT, "--root", "{d}/noroot"], "not a JSBSim root directory"),
-    ("reversed speed range", ["sweep", "--speeds", "50:40:1", "--out", "{d}/done"], "speed"),
-    ("empty speed list", ["sweep", "--speeds", "", "--out", "{d}/done"], "speed"),
-    ("zero speed step", ["sweep", "--speeds", "40:50:0", "--out", "{d}/done"], "step"),
-    ("untrimmable speed", ["sweep", "--speeds", "90:95:1", "--out", "{d}/done"], "30"),
+    ("not a JSBSim root", ["run", S, "--root", "{d}/noroot"], "not a JSBSim root directory"),
+    ("script is a folder", ["run", "{d}/script_dir.xml"], "is not a regular file"),
+    ("script end inf", ["run", "{d}/inf_end.xml"], "<run> needs a positive finite dt and end"),
+    ("script end 1e12 s", ["run", "{d}/endless.xml"], "script endless.xml of 1e+12 s at dt 0.0025 s is 4e+14 steps"),
+    ("script dt too coarse", ["run", "{d}/coarse.xml"], '<run dt="0.1" end="6">: option \'dt\' must be at most'),
+    ("script event on no property", ["run", "{d}/no_prop.xml"], 'JSBSim: No property, "no/such-property"'),
+    ("script without its reset file", ["run", "{d}/no_reset.xml"], "reset_nowhere\" could not be read"),
+    ("script with a broken test", ["run", "{d}/bad_test.xml"], "Conditional test is invalid"),
+    ("untrimmable gain", ["run", S, "--control", "on", "--set", "aileron.kp=1e300"], "JSBSim: Trim Failed"),
+    # ---- run: settings a script run cannot honour
+    ("t_end on a script run", ["run", S, "--set", "t_end=1"], "--set t_end is not used by a script run"),
+    ("dt on a script run", ["run", S, "--set", "dt=0.001"], "--set dt is not used by a script run"),
+    ("altitude on a script run", ["run", S, "--set", "altitude_m=500"], "--set altitude_m is not used by a script"),
+    ("doublet on a script run", ["run", S, "--set", "doublet_deg=1"], "--set doublet_deg is not used by a script"),
+    ("--control contradicts --set", ["run", S, "--control", "off", "--set", "control=on"],
+     "--control off contradicts --set control (on)"),
+    # ---- run: outputs
+    ("--csv over the script", ["run", "{d}/mine.xml", "--csv", "{d}/mine.xml"], "is an input of this command"),
+    ("--csv over a sweep", ["run", S, "--csv", "{d}/done/sweep.csv"], "exists and is not a flight log"),
+    ("--csv over a summary", ["run", S, "--csv", "{d}/summary.json"], "exists and is not a flight log"),
+    ("--csv onto a FIFO", ["run", S, "--csv", "{d}/fifo.csv"], "fifo.csv is not a regular file"),
+    ("--csv onto a folder", ["run", S, "--csv", "{d}/csv_dir"], "csv_dir is a folder"),
+    ("--csv through a link", ["run", S, "--csv", "{d}/link.csv"], "is a symbolic link"),
+    ("unwritable CSV", ["run", S, "--csv", "{d}/a_file/log.csv"], "cannot write"),
+    # ---- sweep
+    ("reversed speed range", [*SW, "--speeds", "50:40:1"], "reversed"),
+    ("empty speed list", [*SW, "--speeds", ""], "empty speed list"),
+    ("zero speed step", [*SW, "--speeds", "40:50:0"], "step must be positive"),
+    ("untrimmable speed", [*SW, "--speeds", "90:95:1"], "outside the trim range 30-80"),
+    ("unknown control", ["sweep", "--out", "{d}/done", "--speeds", "40", "--control", "both"], "unknown control"),
     ("unwritable output folder", ["sweep", "--speeds", "40", "--out", "{d}/a_file/sub"], "{d}/a_file"),
     ("Dask that does not answer", ["sweep", "--speeds", "41", "--out", "{d}/dask_out", "--dask",
                                    "tcp://127.0.0.1:{port}"], "cannot reach Dask scheduler"),
-    ("zero workers", ["sweep", "--speeds", "40", "--out", "{d}/done", "--workers", "0"], "workers"),
-    ("unknown start method", ["sweep", "--speeds", "40", "--out", "{d}/done", "--workers", "2",
-                              "--start-method", "thread"], "invalid choice: 'thread'"),
-    ("unknown option value", ["run", SCRIPT, "--set", "flow=sideways"], "'flow' must be one of"),
-    ("dt too coarse", ["flutter", "--model", "coupled", "--set", "dt=0.1"], "'dt' must be at most"),
-    ("bad control source", ["run", SCRIPT, "--set", "source=5"], "'source' must be 0 (left)"),
+    ("zero workers", [*SW, "--speeds", "40", "--workers", "0"], "--workers must be a whole number from 1"),
+    ("10^20 workers", [*SW, "--speeds", "40", "--workers", "99999999999999999999"],
+     "--workers must be a whole number from 1"),
+    ("unknown start method", [*SW, "--speeds", "40", "--workers", "2", "--start-method", "thread"],
+     "invalid choice: 'thread'"),
+    ("another command's file as sweep.csv", ["sweep", "--speeds", "40", "--out", "{d}/foreign"],
+     "not a sweep file of this version"),
+    ("sweep.csv is a folder", ["sweep", "--speeds", "40", "--out", "{d}/dir_sweep"], "sweep.csv is a folder"),
+    ("sweep --control contradicts --set", [*SW, "--speeds", "40", "--set", "control=on"],
+     "--control off contradicts --set control (on)"),
+    ("sweep dt 1e-9", [*SW, "--speeds", "40", "--set", "dt=1e-9"], "more than the"),
+    ("sweep diverging nacelle parameters", [*SW, "--speeds", "40", "--set", "pivot_ratio=1e308"], "not finite"),
+    # ---- tune
+    ("tune without evaluations", ["tune", "--evaluations", "0"], "--evaluations must be a whole number from 8"),
+    ("tune open loop", ["tune", "--set", "control=off"], "--set control is not used by tune"),
+    ("tune a searched gain", ["tune", "--set", "aileron.kp=0.1"], "--set aileron.kp is not used by tune"),
+    ("tune through a linked systems/", ["tune", "--root", "{d}/linked_root"], "outside the root"),
+    ("tune a diverging nacelle", ["tune", "--no-write", "--set", "k_theta=100"], "diverges statically"),
+    # ---- reproduce
+    ("reproduce zero workers", ["reproduce", "--out", "{d}/rep", "--workers", "0"], "--workers must be"),
+    ("reproduce 10^20 workers", ["reproduce", "--out", "{d}/rep", "--workers", "99999999999999999999"],
+     "--workers must be"),
+    ("reproduce one loop", ["reproduce", "--out", "{d}/rep", "--set", "control=on"],
+     "--set control is not used by reproduce"),
+    ("reproduce into a file", ["reproduce", "--out", "{d}/a_file"], "cannot create output folder"),
+    ("reproduce over my notes", ["reproduce", "--out", "{d}/rep_out"], "summary.md exists and is not a reproduce"),
+    # ---- airframe and the parser
+    ("airframe outside the trim range", ["airframe", "--speeds", "90"], "outside the trim range"),
+    ("airframe no speeds", ["airframe", "--speeds", ""], "empty speed list"),
+    ("airframe speed not a number", ["airframe", "--speeds", "40,abc"], "'abc' is not a number"),
     ("unknown command", ["fly"], "invalid choice"),
-    ("unwritable CSV", ["run", SCRIPT, "--csv", "{d}/a_file/log.csv"], "cannot write"),
+    ("missing command", [], "missing command"),
+    ("unknown flag", ["flutter", "--frobnicate"], "unrecognized arguments"),
 ]
+
+# cases that also run as the real console entry point (fresh process, real stdout and stderr)
+SUBPROCESS = ["pivot ratio 1e308", "TOML not UTF-8", "dt 1e-9", "--tol 0", "static divergence, coupled",
+              "altitude far below ground", "script event on no property", "script with a broken test",
+              "--csv onto a FIFO", "10^20 workers", "tune through a linked systems/", "unknown command"]
+
+
+def fill(argv, d, port):
+    return [a.format(d=d, port=port) for a in argv]
+
+
+def check(files, out, err, code, message):
+    assert code == 2, err
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("pyjsb-whirl: error:") and message in lines[0], lines[0]
+    assert "Traceback" not in err
 
 
 @pytest.mark.parametrize("argv, message", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
-def test_bad_input(files, argv, message):
+def test_bad_input(files, capfd, argv, message):
     port = free_port()
-    fill = lambda s: s.format(d=files, port=port)
-    proc = subprocess.run([sys.executable, "-m", "pyjsb_whirl", *map(fill, argv)],
+    before = tree(files)
+    code = main(fill(argv, files, port))
+    out, err = capfd.readouterr()
+    check(files, out, err, code, message.format(d=files))
+    assert tree(files) == before
+
+
+@pytest.mark.parametrize("argv, message", [c[1:] for c in CASES if c[0] in SUBPROCESS], ids=SUBPROCESS)
+def test_bad_input_console(files, argv, message):
+    port = free_port()
+    before = tree(files)
+    proc = subprocess.run([sys.executable, "-m", "pyjsb_whirl", *fill(argv, files, port)],
                           capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 2, proc.stderr
-    lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1, proc.stderr
-    assert fill(message) in lines[0] and lines[0].startswith("pyjsb-whirl: error:")
-    assert "Traceback" not in proc.stderr
-    assert (files / "done" / "sweep.csv").read_text() == "precious,rows\n1,2\n"
+    check(files, proc.stdout, proc.stderr, proc.returncode, message.format(d=files))
+    assert tree(files) == before
 
 
-def test_at_least_twenty_cases():
-    assert len(CASES) >= 20
+def test_sweep_whose_every_case_fails_is_an_error(files, tmp_path, capfd):
+    """Valid alone, but no case can run (the density cannot be matched at 2000 m): exit 2, not 0."""
+    before = tree(files)
+    code = main(["sweep", "--speeds", "40,41", "--control", "off", "--set", "altitude_m=2000",
+                 "--out", str(tmp_path), "--json"])
+    out, err = capfd.readouterr()
+    assert code == 2 and out == "" and "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("pyjsb-whirl: error: all 2 cases failed, the first with \"error: cannot match the air")
+    assert tree(files) == before

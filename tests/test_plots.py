@@ -45,7 +45,7 @@ def sweep_table():
 def check_png(path):
     data = path.read_bytes()
     assert data[:8] == PNG_MAGIC and len(data) > 20_000
-    assert not path.with_name(path.name + ".part").exists()
+    assert not [p.name for p in path.parent.iterdir() if p.name.endswith(".part")]    # no temporary file left
 
 
 def legend_texts(ax):
@@ -58,7 +58,7 @@ def test_time_response_figure(runs, tmp_path):
     path = tmp_path / "response.png"
     fig = plots.time_response_figure(runs, path, title="36 and 46 m/s")
     check_png(path)
-    assert fig.get_dpi() > 0 and len(fig.axes) == 4
+    assert len(fig.axes) == 4
     ax_th, ax_ps, ax_def, ax_rate = fig.axes
     assert "deg" in ax_th.get_ylabel() and "\u03b8" in ax_th.get_ylabel()
     assert "deg" in ax_ps.get_ylabel() and "\u03c8" in ax_ps.get_ylabel()

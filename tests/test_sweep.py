@@ -367,8 +367,6 @@ def test_dask_not_installed(tmp_path, cfg, monkeypatch):
 def _cli(argv, capsys):
     from pyjsb_whirl import cli
 
-    if "sweep" not in cli.build_parser()._subparsers._group_actions[0].choices:
-        pytest.skip("sweep command not wired into cli.build_parser yet")
     code = cli.main([str(a) for a in argv])
     out, err = capsys.readouterr()
     return code, out, err

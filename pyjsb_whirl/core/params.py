@@ -142,15 +142,28 @@ def parse_set_options(items: list[str] | None) -> dict[str, str]:
     return out
 
 
+MAX_PARAMS_BYTES = 1 << 20
+
+
 def load_toml(path: str | Path) -> dict:
     """Read a TOML parameter file; return its tables as plain dicts."""
     path = Path(path)
+    if path.exists() and not path.is_file():
+        raise UserError(f"parameter file {path} is not a regular file")
     try:
-        text = path.read_text()
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_PARAMS_BYTES + 1)
     except FileNotFoundError:
         raise UserError(f"parameter file not found: {path}") from None
     except OSError as exc:
         raise UserError(f"cannot read parameter file {path}: {exc.strerror}") from None
+    if len(data) > MAX_PARAMS_BYTES:
+        raise UserError(f"parameter file {path} is larger than {MAX_PARAMS_BYTES // 1024} KiB; not a parameter file")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise UserError(f"parameter file {path} is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset "
+                        f"{exc.start}); TOML files are UTF-8") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

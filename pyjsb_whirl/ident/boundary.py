@@ -14,6 +14,16 @@ from typing import Callable
 from ..core.errors import UserError
 
 
+MIN_TOL_MPS = 1e-4      # speeds are rounded to 1e-6 m/s: a narrower bracket could never be proven
+
+
+def check_tol(tol, name: str = "tol") -> float:
+    """A bracket width the search can reach: finite and at least :data:`MIN_TOL_MPS` (else it never ends)."""
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not math.isfinite(tol) or tol < MIN_TOL_MPS:
+        raise UserError(f"{name} must be a finite bracket width of at least {MIN_TOL_MPS:g} m/s, got {tol!r}")
+    return float(tol)
+
+
 @dataclass
 class BoundaryResult:
     critical_speed_mps: float
@@ -37,6 +47,7 @@ def find_boundary(evaluate: Callable[[float], tuple[float, float]], guess: float
     tol : float
         Width of the final bracket, m/s.
     """
+    tol = check_tol(tol)
     cache: dict[float, tuple[float, float]] = {}
     hist = []
 

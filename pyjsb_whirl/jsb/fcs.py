@@ -20,6 +20,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from ..core import outputs
 from ..core.errors import UserError
 from .fdm import check_xml
 from .paths import ROOT, SYSTEM_FILE_NAME
@@ -93,16 +94,34 @@ def rate_limit_deg_s(fdm) -> float:
     return float(fdm[RATE_LIMIT])
 
 
+#: the FCS system file (the one input the package rewrites, on purpose)
+SYSTEM_KIND = outputs.Kind("JSBSim system file", lambda head: b"<system" in head)
+
+
+def check_writable_defaults(root: Path = ROOT) -> Path:
+    """The system file :func:`write_defaults` would rewrite, if it lies inside ``root`` and may be rewritten.
+
+    A root whose ``systems/`` (or the file) leads elsewhere, for instance to
+    this package's own folder through a symbolic link, is refused: a tuning
+    run on a root writes that root's file and no other.
+    """
+    path = system_file(root)
+    inside = Path(root).resolve()
+    real = path.resolve()
+    if inside != real.parent.parent or real.relative_to(inside).as_posix() != SYSTEM_FILE_NAME:
+        raise UserError(f"{path} leads to {real}, outside the root {inside}; not writing there "
+                        f"(copy the file into the root, or use --no-write)")
+    return outputs.check_target(path, SYSTEM_KIND)
+
+
 def write_defaults(settings: dict, root: Path = ROOT) -> Path:
     """Write ``settings`` as the declared defaults of the system file (stock JSBSim uses them too)."""
-    path = system_file(root)
+    path = check_writable_defaults(root)
     text = path.read_text()
     for name, value in settings.items():
         text, n = re.subn(_DECL_RE.format(name=re.escape(property_name(name))),
                           lambda m: f"{m.group(1)}{float(value):.6g}{m.group(3)}", text)
         if n != 1:
             raise UserError(f"{path}: cannot set default for {property_name(name)}")
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text)
-    tmp.replace(path)
+    outputs.write_text(path, text, SYSTEM_KIND)
     return path

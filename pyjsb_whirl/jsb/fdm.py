@@ -6,6 +6,7 @@ files go to ``set_output_path``; the full trim raises ``TrimFailureError``.
 """
 from __future__ import annotations
 
+import math
 import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -20,6 +21,7 @@ AIRCRAFT = "whirl12"
 TRIM_SPEED_RANGE_MPS = (30.0, 80.0)
 # JSBSim's FGPropagate enum: 1 rectangular Euler, 2 trapezoidal, 3 Adams-Bashforth 2, 4 AB3
 AB2 = 3.0
+DENSITY_MATCH_TOLERANCE = 1e-3     # relative; match_density refuses an altitude where it cannot get closer
 
 
 def make_fdm(dt: float, root: Path = ROOT) -> jsbsim.FGFDMExec:
@@ -93,6 +95,11 @@ def match_density(fdm, rho_target: float, iterations: int = 4) -> float:
         temp = fdm["atmosphere/T-R"]
         fdm["atmosphere/delta-T"] = fdm["atmosphere/delta-T"] + temp * (rho / rho_target - 1.0)
         fdm.run_ic()
+    rho = fdm["atmosphere/rho-slugs_ft3"] * KGM3_PER_SLUGFT3
+    if not abs(rho / rho_target - 1.0) <= DENSITY_MATCH_TOLERANCE:     # JSBSim caps the offset, silently
+        raise UserError(f"cannot match the air density {rho_target:g} kg/m^3 at {fdm['position/h-sl-ft'] * M_PER_FT:.0f} m "
+                        f"(the temperature offset got it to {rho:.4g} kg/m^3): fly lower, or "
+                        f"--set match_density=false")
     return fdm["atmosphere/delta-T"]
 
 
@@ -127,6 +134,8 @@ def level_flight(speed_mps: float, altitude_m: float, dt: float, root: Path = RO
 
 def script_dt_and_end(path: Path) -> tuple[float, float, str]:
     """The ``<run dt end>`` and aircraft of a JSBSim script (checked before JSBSim sees it)."""
+    if path.exists() and not path.is_file():
+        raise UserError(f"script {path} is not a regular file")
     if not path.is_file():
         raise UserError(f"script not found: {path}")
     try:
@@ -138,6 +147,9 @@ def script_dt_and_end(path: Path) -> tuple[float, float, str]:
     if root.tag != "runscript" or run is None or use is None:
         raise UserError(f"{path} is not a JSBSim script (needs <runscript> with <use> and <run>)")
     try:
-        return float(run.get("dt")), float(run.get("end")), use.get("aircraft", "")
+        dt, end = float(run.get("dt")), float(run.get("end"))
     except (TypeError, ValueError):
         raise UserError(f"{path}: <run> needs numeric dt and end attributes") from None
+    if not (math.isfinite(dt) and math.isfinite(end) and dt > 0 and end > 0):
+        raise UserError(f"{path}: <run> needs a positive finite dt and end, got dt={dt:g} end={end:g}")
+    return dt, end, use.get("aircraft", "")

@@ -26,6 +26,7 @@ from ..core import outputs
 from ..core.errors import UserError
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
+from ..core.validation import check_options, check_run_size
 from . import fcs
 from .coupling import WhirlCoupling, log_columns
 from .messages import jsbsim_calls
@@ -129,6 +130,7 @@ class Simulation:
             match_density(fdm, params.rho)
         sites = read_sites(check_aircraft(self.root, aircraft))
         self.coupling = WhirlCoupling(fdm, sites, params, options)
+        check_run_size(options.t_end, options.dt, len(log_columns(self.coupling.names)))   # the log fits memory
         self.trim_info: dict = {}
 
     # ---- 1. build -----------------------------------------------------------
@@ -143,6 +145,7 @@ class Simulation:
         if not math.isfinite(speed_mps):
             raise UserError(f"speed {speed_mps:g} m/s is not a finite number")
         check_speed(speed_mps)
+        check_options(options)
         fdm = level_flight(speed_mps, options.altitude_m, options.dt, root, aircraft,
                            before_ic=lambda f: fcs.apply(f, settings))
         return cls(fdm, params, options, root, aircraft, speed_mps, doublet=True)
@@ -156,7 +159,11 @@ class Simulation:
         params = params or NacelleParams()
         path = Path(path).resolve()
         dt, end, aircraft = script_dt_and_end(path)
-        options = (options or RunOptions()).replace(dt=dt, t_end=end)
+        try:
+            options = (options or RunOptions()).replace(dt=dt, t_end=end)
+        except UserError as exc:
+            raise UserError(f"script {path}: <run dt=\"{dt:g}\" end=\"{end:g}\">: {exc}") from None
+        check_run_size(end, dt, what=f"script {path.name}")       # before JSBSim loads it
         check_aircraft(root, aircraft)
         fdm = make_fdm(dt, root)
         if not fdm.load_script(str(path)):

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..core.errors import UserError
-from ..core.options import RunOptions, coerce_option, option_names
+from ..core.options import BOOLEANS, CHOICES, RunOptions, coerce_option, option_names
+from ..core.validation import check_control_setting, check_model, check_options, typed_option
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
 from ..jsb.paths import ROOT
@@ -27,6 +28,7 @@ class Config:
     options: RunOptions = field(default_factory=RunOptions)
     gains: dict = field(default_factory=dict)   # controller setting (fcs.setting_name) -> value
     root: Path = ROOT                            # JSBSim root directory (aircraft/, engine/, systems/)
+    given: dict = field(default_factory=dict)    # name -> where the user gave it ("--set", "[run] in FILE")
 
 
 def valid_names(root: Path = ROOT) -> list[str]:
@@ -46,16 +48,24 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     nac: dict = {}
     run: dict = {}
     ctl: dict = {}
+    given: dict = {}
     if params_file:
         doc = load_toml(params_file)
         unknown = set(doc) - {"nacelle", "run", "control"}
         if unknown:
             raise UserError(f"{params_file}: unknown table '{sorted(unknown)[0]}'; valid tables: nacelle, run, control")
+        for table, value in doc.items():
+            if not isinstance(value, dict):
+                raise UserError(f"{params_file}: '{table}' must be a table ([{table}] with NAME = VALUE lines), "
+                                f"got {type(value).__name__} {value!r}")
         nac.update(doc.get("nacelle", {}))
         run.update(doc.get("run", {}))
         ctl.update(doc.get("control", {}))
         _flatten_control(ctl)
+        for table, names in (("nacelle", nac), ("run", run), ("control", ctl)):
+            given.update({n: f"[{table}] {n} in {params_file}" for n in names})
     for name, value in parse_set_options(sets).items():
+        given[name] = f"--set {name}"
         if name in field_names():
             nac[name] = value
         elif name in option_names():
@@ -70,8 +80,16 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     for name in run:
         if name not in option_names():
             raise UserError(f"unknown option '{name}' in [run]; valid names: {', '.join(option_names())}")
-    run.update(option_overrides)
+        if not isinstance(run[name], str):                 # a TOML value: its type must be the option's
+            run[name] = typed_option(name, run[name], BOOLEANS, CHOICES)
+    for name, value in option_overrides.items():       # the command's own flags (--control)
+        if value is None:
+            continue
+        if name in run and str(run[name]) != str(value):
+            raise UserError(f"--{name} {value} contradicts {given.get(name, name)} ({run[name]})")
+        run[name] = value
     options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
+    check_options(options)
     gains = {}
     for name, value in ctl.items():
         if name not in control_names:
@@ -84,8 +102,11 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
             raise UserError(f"control setting '{name}' must be finite, got {value!r}")
         if name == "source" and v not in (0.0, 1.0, 2.0):
             raise UserError(f"control setting 'source' must be 0 (left), 1 (right) or 2 (mean), got {value!r}")
+        check_control_setting(name, v)
         gains[name] = v
-    return Config(nacelle_params(nac), options, gains, root)
+    nacelle = nacelle_params(nac)
+    check_model(nacelle)                # each value valid alone; now the coefficients they give are finite
+    return Config(nacelle, options, gains, root, given)
 
 
 def _flatten_control(ctl: dict) -> None:

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 
-from ..core.flutter import critical_speed
+from ..core.errors import UserError
+from ..core.onset import DIVERGENCE, onset, whirl_hint
 from ..ident.analysis import summarize
 from ..ident.boundary import find_boundary
 from ..jsb.simulation import TRIM_SPEED_RANGE_MPS, simulate_speed
@@ -19,7 +20,7 @@ SATURATION_ALLOWANCE_S = 0.05   # rate-limited time a stable loop may spend (dou
 
 def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint: float | None = None) -> dict:
     """Simulate at ``speed`` and summarise (damping, peaks, actuator rates, settling)."""
-    hint = omega_hint or critical_speed(cfg.nacelle).frequency_rad_s
+    hint = omega_hint or whirl_hint(cfg.nacelle, speed)
     res = simulate_speed(speed, cfg.nacelle, cfg.options, cfg.gains if gains is None else gains, root=cfg.root)
     return summarize(res, omega_hint=hint)
 
@@ -31,7 +32,7 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     With ``report_run`` one more simulation at the critical speed gives the
     peak actuator rates, deflections and settling time there.
     """
-    iso = critical_speed(cfg.nacelle)
+    iso = require_whirl(cfg)
     gains = cfg.gains if gains is None else gains
 
     def evaluate(v: float):
@@ -61,6 +62,16 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         doc["peak_deflection_deg"] = {"aileron": at["peak_aileron_deg"], "rudder": at["peak_rudder_deg"]}
         doc["settling_time_s"] = at["settling_time_s"]
     return doc
+
+
+def require_whirl(cfg: Config):
+    """The isolated onset of ``cfg``'s nacelle; :class:`UserError` when it is a static divergence
+    (the boundary search follows the damping of a whirl mode: there is none to follow)."""
+    iso = onset(cfg.nacelle)
+    if iso.mode == DIVERGENCE:
+        raise UserError(f"the isolated nacelle diverges statically at {iso.critical_speed_mps:.2f} m/s, with no "
+                        f"whirl flutter below it: the coupled boundary search has no whirl mode to follow")
+    return iso
 
 
 def effective_zeta(summary: dict, allowance_s: float = SATURATION_ALLOWANCE_S) -> float:

@@ -16,6 +16,23 @@ import sys
 BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+WORKERS_PER_CPU = 4
+
+
+def max_workers() -> int:
+    """The most worker processes a sweep may start: :data:`WORKERS_PER_CPU` per CPU, at least 8."""
+    return max(8, WORKERS_PER_CPU * (os.cpu_count() or 1))
+
+
+def check_workers(n, name: str = "workers") -> int:
+    """A worker count from 1 to :func:`max_workers`, else :class:`~pyjsb_whirl.core.errors.UserError`."""
+    from ..core.errors import UserError
+    top = max_workers()
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= top:
+        raise UserError(f"{name} must be a whole number from 1 to {top} ({WORKERS_PER_CPU} per CPU here), got {n!r}")
+    return n
+
+
 def _env_limited() -> bool:
     return all(os.environ.get(v) == "1" for v in BLAS_THREAD_VARS)
 

@@ -34,6 +34,7 @@ from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
 from . import store
 from .config import Config
 from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # noqa: F401 (re-exported)
+from .processes import check_workers
 
 CSV_NAME = "sweep.csv"
 CONTROLS = ("off", "on")
@@ -342,15 +343,20 @@ def _run_pool(cases, cfg, runner, workers, record, start_method="spawn") -> None
             pool.shutdown(wait=not inflight, cancel_futures=True)
 
 
-def _run_dask(cases, cfg, runner, address, timeout_s, record) -> None:
+def _dask_client(address, timeout_s):
     try:
         import distributed
     except ImportError:
         raise UserError("Dask is not installed; install the optional extra with: pip install .[dask]") from None
     try:
-        client = distributed.Client(address, timeout=timeout_s)
+        return distributed.Client(address, timeout=timeout_s)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise UserError(f"cannot reach Dask scheduler at {address} ({type(exc).__name__})") from None
+
+
+def _run_dask(cases, cfg, runner, address, timeout_s, record) -> None:
+    import distributed
+    client = _dask_client(address, timeout_s)
     try:
         futs = {client.submit(run_case, runner, cfg, speed, control, pure=False): (speed, control)
                 for speed, control in cases}
@@ -421,9 +427,10 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
             raise UserError(f"speed {v:g} m/s is outside the trim range {lo:g}-{hi:g} m/s")
     if not speeds:
         raise UserError("empty speed list")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise UserError(f"workers must be a positive integer, got {workers!r}")
+    check_workers(workers)
     start_method = resolve_start_method(start_method)
+    if dask_address:
+        _dask_client(dask_address, dask_timeout_s).close()     # the scheduler answers: before anything is written
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,7 @@ from scipy.optimize import minimize
 
 from ..core.errors import UserError
 from .config import Config
-from .experiment import coupled_boundary
+from .experiment import coupled_boundary, require_whirl
 
 GAIN_NAMES = [f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")]
 
@@ -29,6 +29,18 @@ SCALE = np.array([0.3, 3.0, 0.003, 0.3, 3.0, 0.003])
 # (-0.3, 0, 0, -0.3, 0, 0) (aileron kp, ki, kd, rudder kp, ki, kd), whose
 # boundary proved converged in dt; a warm start keeps the search short.
 START = np.array([-0.216013, 1.44727, 0.000840055, -0.0540415, -3.15105, 0.00187313])
+
+
+MIN_EVALUATIONS = 8          # one Nelder-Mead simplex over the six gains, and one step
+MAX_EVALUATIONS = 100_000
+
+
+def check_evaluations(n) -> int:
+    """An evaluation budget the search can use, else :class:`UserError` (fewer ended in "found no gains")."""
+    if isinstance(n, bool) or not isinstance(n, int) or not MIN_EVALUATIONS <= n <= MAX_EVALUATIONS:
+        raise UserError(f"--evaluations must be a whole number from {MIN_EVALUATIONS} (one simplex over the six "
+                        f"gains and a step) to {MAX_EVALUATIONS}, got {n!r}")
+    return n
 
 
 def penalised_speed(doc: dict) -> float:
@@ -64,6 +76,7 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
     20 s on this machine.
     """
     cfg = replace(cfg, options=cfg.options.replace(control="on"))
+    require_whirl(cfg)                  # before the search, not after every evaluation failed
     finer = [replace(cfg, options=cfg.options.replace(dt=cfg.options.dt / k)) for k in (2, 4)]
     x0 = (np.asarray(start, float) if start is not None else START) / SCALE
     trace = []
@@ -72,9 +85,10 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
 
     def objective(x):
         gains = dict(zip(GAIN_NAMES, (x * SCALE).tolist()))
+        settings = {**cfg.gains, **gains}     # the user's other settings (rate limit, sensor) stay in force
         try:
-            doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=gains)
-            docs = [doc] + [coupled_boundary(f, guess=doc["critical_speed_mps"], tol=tol, gains=gains,
+            doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=settings)
+            docs = [doc] + [coupled_boundary(f, guess=doc["critical_speed_mps"], tol=tol, gains=settings,
                                              report_run=False) | {"peak_deflection_deg": doc["peak_deflection_deg"]}
                             for f in finer]
         except UserError:

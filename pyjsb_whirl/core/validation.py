@@ -1,0 +1,172 @@
+"""Values checked for the physics they feed, beyond type and sign (no JSBSim here).
+
+:mod:`pyjsb_whirl.core.params` and :mod:`pyjsb_whirl.core.options` check each
+value alone (a number, finite, positive); this module checks what the model
+makes of them:
+
+* :func:`check_model` - the nacelle's coefficients and state matrix stay
+  finite over the speeds the package evaluates (``pivot_ratio=1e308`` made
+  the eigenvalue solver fail on an infinite matrix, ``omega=1e300`` the
+  aerodynamic integrals overflow);
+* :func:`check_options` - the run options fit the run they shape (a
+  doublet step of at least one time step, an altitude JSBSim's atmosphere
+  can hold: far below ground it crashed the process);
+* :func:`check_run_size` - the step count a run's log needs is bounded by
+  the memory there is (``dt=1e-9`` asked for 1.7 TiB);
+* :func:`typed_option` - a TOML value has the option's type
+  (``rotor_gyro = 5`` was taken for true);
+* :func:`check_control_setting` - a controller setting lies in the range
+  the FCS system documents (``systems/whirl-suppression.xml``).
+
+Every problem is one :class:`~pyjsb_whirl.core.errors.UserError` line
+naming the value; numpy's floating-point warnings are silenced here.
+"""
+from __future__ import annotations
+
+import math
+import os
+import warnings
+
+import numpy as np
+
+from .errors import UserError
+
+#: speeds at which the nacelle model must be finite: still air, the top of the trim range, the flutter scan's end
+CHECK_SPEEDS_MPS = (0.0, 80.0, 400.0)
+ALTITUDE_RANGE_M = (1.0, 20000.0)          # JSBSim's level flight: above the ground, inside its atmosphere
+AMPLITUDE_BOUND_MAX_DEG = 90.0
+DOUBLET_MAX_DEG = 20.0                     # the elevator's travel (aircraft/whirl12: +-1 stick = +-20 deg)
+LOG_MEMORY_SHARE = 0.5                     # a run's log may take this share of the memory available
+FALLBACK_MEMORY_BYTES = 2 ** 31            # when the available memory cannot be read
+LOG_COLUMNS_ESTIMATE = 64                  # a generous log width, for checks before the aircraft is loaded
+
+
+def _deviating(p) -> str:
+    """The parameters furthest from Table 1 (by orders of magnitude), as ``name=value`` items."""
+    from .params import NacelleParams, field_names
+    ref = NacelleParams.__dataclass_fields__
+    far = []
+    for name in field_names():
+        v, d = getattr(p, name), ref[name].default
+        if v and d and abs(math.log10(abs(v / d))) >= 3:
+            far.append((abs(math.log10(abs(v / d))), f"{name}={v:g}"))
+    return ", ".join(item for _, item in sorted(far, reverse=True)) or "these parameters"
+
+
+def check_model(p) -> None:
+    """Raise :class:`UserError` when the nacelle model of ``p`` is not finite at :data:`CHECK_SPEEDS_MPS`."""
+    from . import kernel
+    from .aero import hub_coefficients
+    from .nacelle import state_matrix
+    try:
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            k = kernel.constants(p)
+            for v in CHECK_SPEEDS_MPS:
+                c = hub_coefficients(p, v)
+                values = [*c, *np.ravel(state_matrix(p, c)), *k, *kernel.coefficients(k, v, p.rho)]
+                if not all(math.isfinite(float(x)) for x in values):
+                    raise OverflowError
+    except (OverflowError, ZeroDivisionError, FloatingPointError, ValueError):
+        raise UserError(f"the nacelle model is not finite with {_deviating(p)} "
+                        f"(its coefficients overflow); use values nearer Table 1") from None
+
+
+def check_options(o) -> None:
+    """Raise :class:`UserError` for run options the run cannot honour."""
+    lo, hi = ALTITUDE_RANGE_M
+    if not lo <= o.altitude_m <= hi:
+        raise UserError(f"option 'altitude_m' must be between {lo:g} and {hi:g} m, got {o.altitude_m:g}")
+    if o.doublet_step_s < o.dt:
+        raise UserError(f"option 'doublet_step_s' ({o.doublet_step_s:g} s) is shorter than one step "
+                        f"dt = {o.dt:g} s: the doublet would never be applied")
+    if o.doublet_start_s < 0:
+        raise UserError(f"option 'doublet_start_s' must not be negative, got {o.doublet_start_s:g}")
+    if abs(o.doublet_deg) > DOUBLET_MAX_DEG:
+        raise UserError(f"option 'doublet_deg' must be within +-{DOUBLET_MAX_DEG:g} deg, the elevator's "
+                        f"travel (the paper's doublet is 0.25 deg), got {o.doublet_deg:g}")
+    check_run_size(o.t_end, o.dt)
+    if o.amplitude_bound_deg > AMPLITUDE_BOUND_MAX_DEG:
+        raise UserError(f"option 'amplitude_bound_deg' must be at most {AMPLITUDE_BOUND_MAX_DEG:g} deg, "
+                        f"got {o.amplitude_bound_deg:g}")
+
+
+def available_memory_bytes() -> int:
+    """Memory available to a new allocation: MemAvailable on Linux, else free pages, else 2 GiB."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return FALLBACK_MEMORY_BYTES
+
+
+def _size(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.3g} {unit}"
+        n /= 1024
+    return f"{n:.3g} PiB"          # pragma: no cover
+
+
+def check_run_size(t_end: float, dt: float, n_columns: int = LOG_COLUMNS_ESTIMATE, what: str = "a run") -> int:
+    """The step count of a run of ``t_end`` s at ``dt`` s; :class:`UserError` when its log does not fit.
+
+    The log holds ``steps + 1`` rows of ``n_columns`` float64; it may take
+    :data:`LOG_MEMORY_SHARE` of :func:`available_memory_bytes`.
+    """
+    steps = t_end / dt
+    if not math.isfinite(steps):
+        raise UserError(f"{what} of {t_end:g} s at dt {dt:g} s is not a finite number of steps")
+    need = (steps + 1) * n_columns * 8
+    have = available_memory_bytes() * LOG_MEMORY_SHARE
+    if need > have:
+        raise UserError(f"{what} of {t_end:g} s at dt {dt:g} s is {steps:.3g} steps, a log of {_size(need)}; "
+                        f"more than the {_size(have)} that memory holds here (use a larger dt or a shorter run)")
+    return int(round(steps))
+
+
+def typed_option(name: str, value, booleans, choices) -> object:
+    """A TOML (non-string) value for run option ``name``, type-checked; strings go to ``coerce_option``."""
+    if name in booleans:
+        if not isinstance(value, bool):
+            raise UserError(f"option '{name}' must be true or false, got {value!r}")
+        return value
+    if name in choices:
+        if not isinstance(value, str):
+            raise UserError(f"option '{name}' must be one of {', '.join(choices[name])}, got {value!r}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise UserError(f"option '{name}' must be a number, got {value!r}")
+    return float(value)
+
+
+#: documented ranges of the FCS system's settings (systems/whirl-suppression.xml): (low, high, whole number)
+CONTROL_RANGES = {
+    "rate-limit-deg_s": (0.0, math.inf, False, "a positive rate, deg/s"),
+    "aileron.backlash-deg": (0.0, math.inf, False, "a width >= 0, deg"),
+    "rudder.backlash-deg": (0.0, math.inf, False, "a width >= 0, deg"),
+    "derivative-filter-rad_s": (0.0, math.inf, False, "a bandwidth >= 0 rad/s (0: no filter)"),
+    "sensor-model": (0.0, 1.0, True, "0 (ideal) or 1 (modelled)"),
+    "sensor.lag-s": (0.0, math.inf, False, "a time constant >= 0, s"),
+    "sensor.noise-rad_sec": (0.0, math.inf, False, "a standard deviation >= 0, rad/s"),
+    "sensor.delay-frames": (0.0, 20.0, True, "a whole number of frames, 0 to 20"),
+    "sensor.quantum-rad_sec": (0.0, math.inf, False, "a step >= 0, rad/s"),
+    "source": (0.0, 2.0, True, "0 (left), 1 (right) or 2 (mean)"),
+}
+
+
+def check_control_setting(name: str, value: float) -> None:
+    """Raise :class:`UserError` when a documented controller setting is out of its range."""
+    rule = CONTROL_RANGES.get(name)
+    if rule is None:
+        return
+    lo, hi, whole, what = rule
+    bad = not lo <= value <= hi or (whole and value != int(value)) or (name == "rate-limit-deg_s" and value <= 0)
+    if bad:
+        raise UserError(f"control setting '{name}' must be {what}, got {value:g}")
