@@ -322,8 +322,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .study.processes import limit_blas_threads
+    from .study.processes import Terminated, handle_termination, limit_blas_threads
     limit_blas_threads()          # before numpy loads: one BLAS thread here and in forked workers
+    handle_termination()          # SIGTERM cleans up as Ctrl-C does
     from .study.console import command_streams, report_warnings
     parser = build_parser()
     try:
@@ -337,9 +338,10 @@ def main(argv: list[str] | None = None) -> int:
     except UserError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        term = isinstance(exc, Terminated)
+        print(f"{PROG}: {'terminated (SIGTERM)' if term else 'interrupted'}; finished work is kept", file=sys.stderr)
+        return 143 if term else 130
     except BrokenPipeError:          # output piped into e.g. head
         sys.stderr.close()
         return 0

@@ -70,3 +70,108 @@ def single_threaded_blas():
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+# ---------------------------------------------------------------- signals
+
+
+def _stop_signals() -> set:
+    import signal
+    return {getattr(signal, n) for n in ("SIGINT", "SIGTERM") if hasattr(signal, n)}
+
+
+_STOP_SIGNALS = _stop_signals()
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised in the main thread by SIGTERM once :func:`handle_termination` is installed.
+
+    A :class:`KeyboardInterrupt`, so that whatever cleans up after Ctrl-C
+    (finished sweep rows written, workers stopped, temporary files removed)
+    does so after SIGTERM too.
+    """
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated("SIGTERM")
+
+
+def handle_termination() -> None:
+    """SIGTERM raises :class:`Terminated` in the main thread (the CLI installs it; no-op elsewhere)."""
+    import signal
+    import threading
+    if hasattr(signal, "SIGTERM") and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _raise_terminated)
+
+
+def worker_init(parent_pid: int | None = None) -> None:
+    """First thing in each sweep worker process (``parent_pid``: the process that starts it, if known).
+
+    * Ctrl-C is the parent's business: the terminal sends SIGINT to the whole
+      process group, and a worker that raised KeyboardInterrupt printed a
+      traceback and deadlocked the pool; the parent stops the workers itself
+      (:func:`stop_workers`);
+    * SIGTERM ends a worker at once (the parent's handler, inherited by fork,
+      is undone);
+    * on Linux a worker dies with its parent (``PR_SET_PDEATHSIG``), even
+      when the parent is killed outright, so no worker is ever orphaned;
+    * a forked worker closes its copy of the parent's sweep-folder lock.
+    """
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "SIGTERM"):
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):         # blocked by starting_workers() in the parent
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)      # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):          # pragma: no cover
+            pass
+        if parent_pid is not None and os.getppid() != parent_pid:   # it died before the line above
+            os._exit(1)
+    from .store import close_inherited_locks
+    close_inherited_locks()
+
+
+@contextlib.contextmanager
+def starting_workers():
+    """SIGINT and SIGTERM blocked (held, not lost) while worker processes may start.
+
+    A worker inherits the signal mask across fork and exec, so a spawned
+    interpreter starts with them blocked: a Ctrl-C during its imports stays
+    pending until :func:`worker_init` has set it to be ignored, instead of
+    printing a traceback there. In the parent a signal that came meanwhile is
+    delivered as the block ends.
+    """
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def stop_workers(pool, timeout_s: float = 5.0) -> None:
+    """Terminate a :class:`concurrent.futures.ProcessPoolExecutor`'s processes and reap them."""
+    import time
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for p in procs:
+        try:
+            p.terminate()
+        except (OSError, ValueError, AttributeError):
+            pass
+    deadline = time.monotonic() + timeout_s
+    for p in procs:
+        try:
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
+        except (OSError, ValueError, AttributeError, AssertionError):
+            pass

@@ -23,6 +23,7 @@ import dataclasses
 import io
 import math
 import multiprocessing
+import os
 import sys
 import threading
 import time
@@ -34,7 +35,7 @@ from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
 from . import store
 from .config import Config
 from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # noqa: F401 (re-exported)
-from .processes import check_workers
+from .processes import check_workers, starting_workers, stop_workers, worker_init
 
 CSV_NAME = "sweep.csv"
 CONTROLS = ("off", "on")
@@ -310,13 +311,15 @@ def _run_pool(cases, cfg, runner, workers, record, start_method="spawn") -> None
     while pending or suspects:
         alone = bool(suspects)
         queue = suspects if alone else pending
-        pool = cf.ProcessPoolExecutor(max_workers=1 if alone else workers, mp_context=ctx)
+        pool = cf.ProcessPoolExecutor(max_workers=1 if alone else workers, mp_context=ctx, initializer=worker_init,
+                                      initargs=(None if start_method == "forkserver" else os.getpid(),))
         inflight: dict = {}
         try:
             while queue or inflight:
                 while queue and len(inflight) < (1 if alone else workers):
                     try:
-                        fut = pool.submit(run_case, runner, cfg, *queue[0])
+                        with starting_workers():
+                            fut = pool.submit(run_case, runner, cfg, *queue[0])
                     except cf.process.BrokenProcessPool:
                         break       # a worker died since the last wait: that wait below sorts it out
                     inflight[fut] = queue.pop(0)
@@ -339,6 +342,9 @@ def _run_pool(cases, cfg, runner, workers, record, start_method="spawn") -> None
                     else:
                         suspects.extend(sorted(broken))
                     break
+        except BaseException:           # Ctrl-C, SIGTERM, a full disk: the workers stop now, not after their case
+            stop_workers(pool)
+            raise
         finally:
             pool.shutdown(wait=not inflight, cancel_futures=True)
 
