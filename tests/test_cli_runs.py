@@ -163,3 +163,21 @@ def test_jsbsim_exception_becomes_one_line():
     with pytest.raises(UserError) as exc:
         fails()
     assert str(exc.value) == "JSBSim: first line; second line"
+
+
+def test_stdout_carries_the_output_alone_even_when_c_code_writes_to_descriptor_1():
+    """The CLI points descriptor 1 at stderr while a command runs; its own output still reaches stdout."""
+    import subprocess
+    import sys
+    code = ("import os, sys\n"
+            "from pyjsb_whirl import cli\n"
+            "def noisy(args):\n"
+            "    os.write(1, b'written to descriptor 1\\n')\n"
+            "    cli._print_json({'ok': True})\n"
+            "    return 0\n"
+            "cli._cmd_airframe = noisy\n"
+            "sys.exit(cli.main(['airframe', '--json']))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout) == {"ok": True}
+    assert proc.stderr == "written to descriptor 1\n"
