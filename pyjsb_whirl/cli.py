@@ -193,9 +193,9 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
+    from .study.processes import check_workers
     from .study.reproduce import reproduce
 
-    from .study.processes import check_workers
     check_workers(args.workers, "--workers")        # before the boundary searches, not after them
     cfg = _config(args)
     settings.for_reproduce(cfg)
@@ -245,9 +245,9 @@ def _register_sweep(sub, common) -> None:
 
 
 def _cmd_sweep(args) -> int:
+    from .study.processes import check_workers
     from .study.sweep import parse_controls, parse_speeds, sweep
 
-    from .study.processes import check_workers
     speeds = parse_speeds(args.speeds)
     cfg = _config(args)
     controls = parse_controls(settings.sweep_controls(cfg, args.control))
@@ -322,10 +322,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .study.processes import Terminated, handle_termination, limit_blas_threads
+    from .study.processes import handle_termination, limit_blas_threads, restore_termination
     limit_blas_threads()          # before numpy loads: one BLAS thread here and in forked workers
-    handle_termination()          # SIGTERM cleans up as Ctrl-C does
+    previous = handle_termination()     # SIGTERM cleans up as Ctrl-C does
+    try:
+        return _main(argv)
+    finally:
+        restore_termination(previous)
+
+
+def _main(argv) -> int:
     from .study.console import command_streams, report_warnings
+    from .study.processes import Terminated
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -96,12 +96,23 @@ def _raise_terminated(signum, frame):
     raise Terminated("SIGTERM")
 
 
-def handle_termination() -> None:
-    """SIGTERM raises :class:`Terminated` in the main thread (the CLI installs it; no-op elsewhere)."""
+def handle_termination():
+    """SIGTERM raises :class:`Terminated` in the main thread (the CLI installs it; no-op elsewhere).
+
+    Returns the handler it replaced, for :func:`restore_termination`.
+    """
     import signal
     import threading
     if hasattr(signal, "SIGTERM") and threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _raise_terminated)
+        return signal.signal(signal.SIGTERM, _raise_terminated)
+    return None
+
+
+def restore_termination(previous) -> None:
+    """Put back the SIGTERM handler :func:`handle_termination` replaced."""
+    import signal
+    if previous is not None:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def worker_init(parent_pid: int | None = None) -> None:

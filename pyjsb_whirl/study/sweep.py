@@ -14,6 +14,13 @@ spends about 0.8 s importing scipy; elsewhere by ``spawn`` (option
 ``start_method``). A case that raises is recorded
 with status ``error: <message>``; a case whose worker process dies is recorded
 as ``lost: worker died``. Both are retried by the next run.
+
+The file itself is kept by :mod:`pyjsb_whirl.study.store`: one sweep per
+folder (a second one is refused while the first holds the folder's lock),
+a resume key over everything that decides a result (the content of every
+XML the run loads among it), and only whole, well-formed rows reused.
+Ctrl-C and SIGTERM stop the workers at once (:mod:`pyjsb_whirl.study.processes`);
+the cases finished are kept.
 """
 from __future__ import annotations
 
@@ -236,9 +243,6 @@ def write_rows(path: Path, rows: Iterable[list[str]]) -> None:
 
 def _note(message: str) -> None:
     print(f"pyjsb-whirl: note: {message}", file=sys.stderr, flush=True)
-
-
-_Appender = store.Appender
 
 
 # ---------------------------------------------------------------- progress
