@@ -11,9 +11,11 @@ import sys
 from pathlib import Path
 
 from .core.errors import UserError
+from .study import settings
 from .study.jsonout import jsonable
 
 PROG = "pyjsb-whirl"
+TOL_DEFAULT = 0.05
 
 
 class _Parser(argparse.ArgumentParser):
@@ -35,13 +37,18 @@ def _print_json(doc) -> None:
 
 def _cmd_flutter(args) -> int:
     from .core import flutter
+    from .core.onset import DIVERGENCE, onset
 
     if args.model not in ("isolated", "coupled"):
         raise UserError(f"unknown model '{args.model}'; valid models: isolated, coupled")
     cfg = _config(args, control=args.control)
     if args.model == "coupled":
+        settings.for_coupled(args.match_speed)
+    else:
+        settings.for_isolated(cfg, args.control, args.tol)
+    iso = onset(cfg.nacelle)                     # whirl flutter, or static divergence
+    if args.model == "coupled":
         return _flutter_coupled(args, cfg)
-    iso = flutter.critical_speed(cfg.nacelle)
     if args.match_speed is not None:
         return _match_speed(cfg.nacelle, iso, args.match_speed, args.json)
     res = iso
@@ -52,17 +59,14 @@ def _cmd_flutter(args) -> int:
             "frequency_rad_s": round(res.frequency_rad_s, 6),
             "frequency_hz": round(res.frequency_rad_s / (2 * math.pi), 6),
             "mode": res.mode,
-            "kind": res.kind,
+            "kind": "divergence" if res.mode == DIVERGENCE else "flutter",
             "params": cfg.nacelle.as_dict(),
         })
         return 0
     p = cfg.nacelle
-    if res.kind == "divergence":
-        print(f"isolated nacelle (aircraft held fixed): static divergence at {res.critical_speed_mps:.4f} m/s "
-              f"(a real eigenvalue crosses zero; no flutter below it)")
-    else:
-        print(f"isolated nacelle (aircraft held fixed): whirl flutter at "
-              f"{res.critical_speed_mps:.4f} m/s, {res.frequency_rad_s:.3f} rad/s, {res.mode} whirl")
+    print(f"isolated nacelle (aircraft held fixed): whirl flutter at "
+          f"{res.critical_speed_mps:.4f} m/s, {res.frequency_rad_s:.3f} rad/s, {res.mode} whirl"
+          if res.mode != DIVERGENCE else _divergence_line(res))
     print(f"{'V m/s':>8} {'backward zeta':>14} {'w rad/s':>9} {'forward zeta':>13} {'w rad/s':>9}")
     vc = res.critical_speed_mps
     for v in sorted({0.0, 0.25 * vc, 0.5 * vc, 0.75 * vc, vc, 1.25 * vc}):
@@ -71,6 +75,11 @@ def _cmd_flutter(args) -> int:
         cells = [f"{m.damping_ratio:14.4f} {m.frequency_rad_s:9.2f}" if m else f"{'-':>14} {'-':>9}" for m in (b, f)]
         print(f"{v:8.2f} {cells[0]} {cells[1]}")
     return 0
+
+
+def _divergence_line(res) -> str:
+    return (f"isolated nacelle (aircraft held fixed): static divergence at {res.critical_speed_mps:.4f} m/s "
+            f"(a real eigenvalue crosses zero; no whirl flutter below it)")
 
 
 def _match_speed(p, iso, target: float, as_json: bool) -> int:
@@ -98,19 +107,18 @@ def _match_speed(p, iso, target: float, as_json: bool) -> int:
 
 
 def _flutter_coupled(args, cfg) -> int:
+    from .ident.boundary import check_tol
     from .study.experiment import coupled_boundary
 
+    tol = check_tol(TOL_DEFAULT if args.tol is None else args.tol, "--tol")
     predictions = None
     if args.guess == "linear":
-        from .core.flutter import critical_speed
+        from .core.onset import DIVERGENCE, onset
         from .study.linear import predict
-        try:
-            around = critical_speed(cfg.nacelle).critical_speed_mps
-        except UserError:
-            around = None
-        if around is not None:
-            predictions = predict(cfg, around, half_width=12.0 if cfg.options.control == "on" else 6.0)
-    doc = coupled_boundary(cfg, tol=args.tol, predictions=predictions)
+        iso = onset(cfg.nacelle)
+        if iso.mode != DIVERGENCE:
+            predictions = predict(cfg, iso.critical_speed_mps, half_width=12.0 if cfg.options.control == "on" else 6.0)
+    doc = coupled_boundary(cfg, tol=tol, predictions=predictions)
     if args.json:
         _print_json(doc)
         return 0
@@ -132,17 +140,19 @@ def _flutter_coupled(args, cfg) -> int:
 
 
 def _cmd_tune(args) -> int:
-    from .jsb.fcs import write_defaults
-    from .study.tune import tune
+    from .jsb.fcs import check_writable_defaults, write_defaults
+    from .study.tune import GAIN_NAMES, check_evaluations, tune
 
-    cfg = _config(args, control="on")
+    cfg = _config(args)
+    settings.for_tune(cfg, GAIN_NAMES)
+    check_evaluations(args.evaluations)
+    if args.write:
+        check_writable_defaults(cfg.root)      # before hours of search, not after
 
     def progress(n, score, best):
         if not args.json:
             print(f"  evaluation {n:3d}: {score:8.3f} m/s (best {best:.3f})", file=sys.stderr, flush=True)
 
-    if args.evaluations < 8:
-        raise UserError(f"--evaluations must be at least 8 (a simplex of 7 points and one step), got {args.evaluations}")
     res = tune(cfg, max_evaluations=args.evaluations, progress=progress)
     if args.write:
         write_defaults(res["gains"], cfg.root)
@@ -163,14 +173,22 @@ def _cmd_tune(args) -> int:
 
 def _cmd_run(args) -> int:
     from .ident.analysis import summarize
-    from .jsb.simulation import simulate_script
-    from .study.experiment import whirl_hint
+    from .core.onset import whirl_hint
+    from .core.outputs import check_target
+    from .jsb.fdm import check_aircraft, script_dt_and_end
+    from .jsb.simulation import FLIGHT_LOG, simulate_script
 
     cfg = _config(args, control=args.control)
-    res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
+    settings.for_script_run(cfg)
+    inputs = [args.script, getattr(args, "params", None)]
     if args.csv:
-        res.write_csv(args.csv)
-    s = summarize(res, omega_hint=whirl_hint(cfg.nacelle))
+        check_aircraft(cfg.root, script_dt_and_end(Path(args.script).resolve())[2])   # inputs' errors first,
+        check_target(args.csv, FLIGHT_LOG, inputs)        # then the output's, before the run
+    res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
+    hint = whirl_hint(cfg.nacelle, res.speed_mps)
+    if args.csv:
+        res.write_csv(args.csv, inputs)
+    s = summarize(res, omega_hint=hint)
     if args.json:
         _print_json(s)
         return 0
@@ -191,11 +209,12 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
+    from .study.processes import check_workers
     from .study.reproduce import reproduce
 
-    if args.workers < 1:
-        raise UserError(f"--workers must be at least 1, got {args.workers}")
+    check_workers(args.workers, "--workers")        # before the boundary searches, not after them
     cfg = _config(args)
+    settings.for_reproduce(cfg)
     say = (lambda msg: print(msg, file=sys.stderr)) if args.json else print
     summary = reproduce(cfg, args.out, workers=args.workers, log=say)
     if args.json:
@@ -294,7 +313,7 @@ def _register_sweep(sub, common) -> None:
                         epilog="example: pyjsb-whirl sweep --speeds 30:50:1 --control off,on --out out/sweep --workers 2")
     sw.add_argument("--speeds", required=True, metavar="SPEC",
                     help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
-    sw.add_argument("--control", default="off,on", metavar="LIST", help="off, on or off,on (default off,on)")
+    sw.add_argument("--control", default=None, metavar="LIST", help="off, on or off,on (default off,on)")
     sw.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     sw.add_argument("--start-method", choices=START_METHODS, default="auto",
                     help="how worker processes start (default auto: fork on Linux when safe, else spawn)")
@@ -305,14 +324,20 @@ def _register_sweep(sub, common) -> None:
 
 
 def _cmd_sweep(args) -> int:
+    from .study.processes import check_workers
     from .study.sweep import parse_controls, parse_speeds, sweep
 
     speeds = parse_speeds(args.speeds)
-    controls = parse_controls(args.control)
     cfg = _config(args)
+    controls = parse_controls(settings.sweep_controls(cfg, args.control))
+    check_workers(args.workers, "--workers")
     df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True,
                start_method=args.start_method)
     info = df.attrs["sweep"]
+    if info["n_cases"] and info["n_error"] == info["n_cases"]:     # nothing to show: bad input, not results
+        first = df["status"].iloc[0]
+        raise UserError(f"all {info['n_cases']} cases failed, the first with \"{first}\"; "
+                        f"rows in {info['path']}, retried by the next run")
     if args.json:
         _print_json(info)
         return 0
@@ -350,10 +375,10 @@ def build_parser() -> argparse.ArgumentParser:
                                "pyjsb-whirl flutter --model coupled --control on --set formulation=paper --json")
     fl.add_argument("--model", default="isolated",
                     help="isolated (aircraft held fixed, eigenvalues) or coupled (JSBSim runs)")
-    fl.add_argument("--control", choices=("off", "on"), default="off", help="active suppression (coupled)")
-    fl.add_argument("--tol", type=float, default=0.05, help="final bracket width, m/s (coupled)")
+    fl.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (coupled; default off)")
+    fl.add_argument("--tol", type=float, default=None, help=f"final bracket width, m/s (coupled; default {TOL_DEFAULT})")
     fl.add_argument("--guess", choices=("linear", "isolated"), default="linear",
-                    help="coupled: start each mode's bracket at the linear model's prediction (default) or "
+                    help="coupled: start each mode's bracket at the linear model's prediction, or "
                          "search from the isolated nacelle's speed")
     fl.add_argument("--match-speed", type=float, metavar="V",
                     help="isolated: the single parameter changes that would put flutter at V m/s")
@@ -367,7 +392,7 @@ def build_parser() -> argparse.ArgumentParser:
                         epilog="example: pyjsb-whirl run scripts/whirl12_v38.xml --control on --csv log.csv")
     rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml")
     rn.add_argument("--csv", metavar="PATH", help="write the flight log")
-    rn.add_argument("--control", choices=("off", "on"), default="off", help="active suppression")
+    rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
     common(rn)
     rn.set_defaults(func=_cmd_run)
 
@@ -419,20 +444,34 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .study.processes import limit_blas_threads
+    from .study.processes import handle_termination, limit_blas_threads, restore_termination
     limit_blas_threads()          # before numpy loads: one BLAS thread here and in forked workers
+    previous = handle_termination()     # SIGTERM cleans up as Ctrl-C does
+    try:
+        return _main(argv)
+    finally:
+        restore_termination(previous)
+
+
+def _main(argv) -> int:
+    from .study.console import command_streams, report_warnings
+    from .study.processes import Terminated
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
             raise UserError("missing command; try 'pyjsb-whirl flutter --model isolated'")
-        return args.func(args)
+        with command_streams() as caught:     # stdout: the output alone; warnings only after a success
+            code = args.func(args)
+        report_warnings(caught, PROG)
+        return code
     except UserError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        term = isinstance(exc, Terminated)
+        print(f"{PROG}: {'terminated (SIGTERM)' if term else 'interrupted'}; finished work is kept", file=sys.stderr)
+        return 143 if term else 130
     except BrokenPipeError:          # output piped into e.g. head
         sys.stderr.close()
         return 0

@@ -94,7 +94,7 @@ def test_malformed_aircraft_xml_is_an_error(tmp_path):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["flutter", "--model", "coupled", "--set", "dt=0.5"], "RK4 is stable up to"),
+    (["flutter", "--model", "coupled", "--set", "dt=0.05"], "RK4 is stable up to"),
     (["flutter", "--model", "coupled", "--set", "rotation=sideways"], "'rotation' must be one of"),
     (["flutter", "--model", "coupled", "--set", "aileron.kp=abc"], "'aileron.kp' must be a number"),
     (["run", SCRIPT, "--set", "flow=upwards"], "'flow' must be one of"),
@@ -144,3 +144,48 @@ def test_every_script_runs_with_control_off_and_on(script, control):
     res = simulate_script(ROOT / "scripts" / script, options=RunOptions(control=control))
     assert len(res.log) > 100 and np.all(np.isfinite(res.log))
     assert res.speed_mps == pytest.approx(float(script[len("whirl12_v"):-4].replace("_", ".")), abs=0.05)
+def test_json_is_json_alone_and_jsbsim_talks_on_stderr(tmp_path):
+    """A script whose event notifies: JSBSim's lines go to stderr, stdout is one JSON document."""
+    import subprocess
+    import sys
+    script = tmp_path / "notify.xml"
+    script.write_text(SCRIPT.read_text().replace(
+        '<event name="doublet up">',
+        '<event name="doublet up"><notify><property>velocities/vt-fps</property></notify>'))
+    proc = subprocess.run([sys.executable, "-m", "pyjsb_whirl", "run", str(script), "--json"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["speed_mps"] == pytest.approx(38.0, abs=0.01)
+    assert proc.stderr.splitlines() == ["JSBSim: doublet up (Event 1) executed at time: 1.0025",
+                                        "JSBSim: velocities/vt-fps = 124.672"]
+
+
+def test_jsbsim_exception_becomes_one_line():
+    import jsbsim
+    from pyjsb_whirl.jsb.messages import jsbsim_calls
+
+    @jsbsim_calls
+    def fails():
+        raise jsbsim.BaseError("first line\n  second   line\n")
+
+    with pytest.raises(UserError) as exc:
+        fails()
+    assert str(exc.value) == "JSBSim: first line; second line"
+
+
+def test_stdout_carries_the_output_alone_even_when_c_code_writes_to_descriptor_1():
+    """The CLI points descriptor 1 at stderr while a command runs; its own output still reaches stdout."""
+    import subprocess
+    import sys
+    code = ("import os, sys\n"
+            "from pyjsb_whirl import cli\n"
+            "def noisy(args):\n"
+            "    os.write(1, b'written to descriptor 1\\n')\n"
+            "    cli._print_json({'ok': True})\n"
+            "    return 0\n"
+            "cli._cmd_airframe = noisy\n"
+            "sys.exit(cli.main(['airframe', '--json']))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout) == {"ok": True}
+    assert proc.stderr == "written to descriptor 1\n"

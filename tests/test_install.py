@@ -137,14 +137,15 @@ def test_root_option_still_selects_another_root(installed, tmp_path):
     anchor = '<property value="0">whirl/control/enabled</property>'
     assert anchor in text
     system.write_text(text.replace(anchor, anchor + '\n  <property value="0">whirl/control/test-only</property>'))
-    args = ["-m", "pyjsb_whirl", "flutter", "--set", "test-only=1", "--json"]
+    script = str(target / "pyjsb_whirl" / "_root" / "scripts" / "whirl12_v35.xml")
+    args = ["-m", "pyjsb_whirl", "run", script, "--set", "test-only=1", "--json"]
 
     refused = run_installed(installed, *args, check=False)
     assert refused.returncode == 2 and "unknown parameter 'test-only'" in refused.stderr
     assert refused.stderr.count("\n") == 1 and refused.stdout == ""
     accepted = run_installed(installed, *args, "--root", str(other))
-    assert json.loads(accepted.stdout)["model"] == "isolated"
+    assert json.loads(accepted.stdout)["speed_mps"] == pytest.approx(35.0, abs=0.05)
 
-    missing = run_installed(installed, *args[:3], "--root", str(tmp_path / "nowhere"), check=False)
+    missing = run_installed(installed, *args[:4], "--root", str(tmp_path / "nowhere"), check=False)
     assert missing.returncode == 2 and "not a JSBSim root directory" in missing.stderr
     assert missing.stderr.count("\n") == 1

@@ -47,7 +47,7 @@ def sweep_table():
 def check_png(path):
     data = path.read_bytes()
     assert data[:8] == PNG_MAGIC and len(data) > 20_000
-    assert not path.with_name(path.name + ".part").exists()
+    assert not [p.name for p in path.parent.iterdir() if p.name.endswith(".part")]    # no temporary file left
 
 
 def legend_texts(ax):

@@ -22,12 +22,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core import outputs
 from ..core.errors import UserError
 from ..core.flutter import check_step
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
+from ..core.validation import check_options, check_run_size
 from . import fcs
 from .coupling import WhirlCoupling, log_columns
+from .messages import jsbsim_calls
 from .fdm import (AIRCRAFT, TRIM_SPEED_RANGE_MPS, check_aircraft, check_speed, full_trim, level_flight,
                   make_fdm, match_density, script_dt_and_end, set_integrators)
 from .paths import ROOT
@@ -102,27 +105,26 @@ class RunResult:
                         options=dataclasses.asdict(self.options), sites=list(self.sites))
         return df
 
-    def write_csv(self, path: str | Path) -> None:
-        """Write the flight log (:meth:`table`)."""
+    def write_csv(self, path: str | Path, inputs=()) -> None:
+        """Write the flight log (:meth:`table`).
+
+        ``inputs``: files the run read, which the log must not replace
+        (:func:`pyjsb_whirl.core.outputs.atomic_output`).
+        """
         columns, data = self.table()
-        write_log_csv(path, columns, data)
+        write_log_csv(path, columns, data, inputs)
 
 
-def write_log_csv(path: str | Path, columns, log: np.ndarray) -> None:
-    """Write a flight log; written to a temporary file first so nothing half-written is left."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    try:
-        with open(tmp, "w", newline="") as fh:
-            fh.write(",".join(columns) + "\n")
-            np.savetxt(fh, log, delimiter=",", fmt="%.10g")
-        tmp.replace(path)
-    except OSError as exc:
-        try:
-            tmp.unlink(missing_ok=True)
-        except OSError:
-            pass
-        raise UserError(f"cannot write {path}: {exc.strerror}") from None
+#: a flight log starts with its header, whose first column is the time
+FLIGHT_LOG = outputs.starts_with("flight log", b"time_s,")
+
+
+def write_log_csv(path: str | Path, columns, log: np.ndarray, inputs=()) -> None:
+    """Write a flight log atomically, never over an input or another kind of file
+    (:func:`pyjsb_whirl.core.outputs.atomic_output`)."""
+    with outputs.atomic_output(path, FLIGHT_LOG, inputs) as fh:
+        fh.write(",".join(columns) + "\n")
+        np.savetxt(fh, log, delimiter=",", fmt="%.10g")
 
 
 class Simulation:
@@ -150,10 +152,12 @@ class Simulation:
             match_density(fdm, params.rho)
         sites = read_sites(check_aircraft(self.root, aircraft))
         self.coupling = WhirlCoupling(fdm, sites, params, options)
+        check_run_size(options.t_end, options.dt, len(log_columns(self.coupling.names)))   # the log fits memory
         self.trim_info: dict = {}
 
     # ---- 1. build -----------------------------------------------------------
     @classmethod
+    @jsbsim_calls
     def from_speed(cls, speed_mps: float, params: NacelleParams | None = None,
                    options: RunOptions | None = None, settings: dict | None = None,
                    root: Path = ROOT, aircraft: str = AIRCRAFT) -> "Simulation":
@@ -163,11 +167,13 @@ class Simulation:
         if not math.isfinite(speed_mps):
             raise UserError(f"speed {speed_mps:g} m/s is not a finite number")
         check_speed(speed_mps)
+        check_options(options)
         fdm = level_flight(speed_mps, options.altitude_m, options.dt, root, aircraft,
                            before_ic=lambda f: fcs.apply(f, settings))
         return cls(fdm, params, options, root, aircraft, speed_mps, doublet=True)
 
     @classmethod
+    @jsbsim_calls
     def from_script(cls, path: str | Path, params: NacelleParams | None = None,
                     options: RunOptions | None = None, settings: dict | None = None,
                     root: Path = ROOT) -> "Simulation":
@@ -175,7 +181,11 @@ class Simulation:
         params = params or NacelleParams()
         path = Path(path).resolve()
         dt, end, aircraft = script_dt_and_end(path)
-        options = (options or RunOptions()).replace(dt=dt, t_end=end)
+        try:
+            options = (options or RunOptions()).replace(dt=dt, t_end=end)
+        except UserError as exc:
+            raise UserError(f"script {path}: <run dt=\"{dt:g}\" end=\"{end:g}\">: {exc}") from None
+        check_run_size(end, dt, what=f"script {path.name}")       # before JSBSim loads it
         check_aircraft(root, aircraft)
         fdm = make_fdm(dt, root)
         if not fdm.load_script(str(path)):
@@ -281,6 +291,7 @@ class Simulation:
         return RunResult(rows[:n], diverged, reason, self.speed_mps, options, dict(self.trim_info), columns,
                          coupling.names, fcs.rate_limit_deg_s(fdm), coupling.mode_weights)
 
+    @jsbsim_calls
     def start(self) -> RunResult:
         """:meth:`trim`, :meth:`close_loop`, :meth:`run`."""
         self.trim()

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from ..core.errors import UserError
-from ..core.flutter import critical_speed, gyroscopic_frequencies
+from ..core.onset import DIVERGENCE, onset, whirl_hint
 from ..ident.analysis import summarize
 from ..jsb.coupling import MODES
 from ..ident.boundary import NoBoundary, find_boundary
@@ -19,22 +19,10 @@ from .config import Config
 SATURATION_ALLOWANCE_S = 0.05   # rate-limited time a stable loop may spend (doublet-edge kicks)
 
 
-def whirl_hint(p) -> float:
-    """The frequency (rad/s) the identification looks near: the isolated nacelle's at flutter, or,
-    when it diverges statically or not at all, its backward whirl in vacuum."""
-    try:
-        iso = critical_speed(p)
-        if iso.kind == "flutter":
-            return iso.frequency_rad_s
-    except UserError:
-        pass
-    return gyroscopic_frequencies(p)[0]
-
-
 def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint: float | None = None,
                 excitation: str | None = None) -> dict:
     """Simulate at ``speed`` and summarise (damping per mode, peaks, actuator rates, settling)."""
-    hint = omega_hint or whirl_hint(cfg.nacelle)
+    hint = omega_hint or whirl_hint(cfg.nacelle, speed)
     options = cfg.options if excitation is None else cfg.options.replace(excitation=excitation)
     res = simulate_speed(speed, cfg.nacelle, options, cfg.gains if gains is None else gains, root=cfg.root)
     return summarize(res, omega_hint=hint)
@@ -62,11 +50,9 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     :func:`pyjsb_whirl.study.linear.whirl_predictions`) start each mode's
     bracket at its predicted speed with a step of ``prediction_step`` m/s.
     """
-    hint = whirl_hint(cfg.nacelle)
-    try:
-        iso_speed = critical_speed(cfg.nacelle).critical_speed_mps
-    except UserError:
-        iso_speed = math.nan
+    iso = require_whirl(cfg)
+    hint = iso.frequency_rad_s
+    iso_speed = iso.critical_speed_mps
     gains = cfg.gains if gains is None else gains
     cache: dict = {}
 
@@ -130,6 +116,16 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         doc["peak_deflection_deg"] = {"aileron": at["peak_aileron_deg"], "rudder": at["peak_rudder_deg"]}
         doc["settling_time_s"] = at["settling_time_s"]
     return doc
+
+
+def require_whirl(cfg: Config):
+    """The isolated onset of ``cfg``'s nacelle; :class:`UserError` when it is a static divergence
+    (the boundary search follows the damping of a whirl mode: there is none to follow)."""
+    iso = onset(cfg.nacelle)
+    if iso.mode == DIVERGENCE:
+        raise UserError(f"the isolated nacelle diverges statically at {iso.critical_speed_mps:.2f} m/s, with no "
+                        f"whirl flutter below it: the coupled boundary search has no whirl mode to follow")
+    return iso
 
 
 def effective_zeta(summary: dict, mode: str | None = None, allowance_s: float = SATURATION_ALLOWANCE_S) -> float:

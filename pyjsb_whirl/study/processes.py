@@ -16,6 +16,23 @@ import sys
 BLAS_THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
+WORKERS_PER_CPU = 4
+
+
+def max_workers() -> int:
+    """The most worker processes a sweep may start: :data:`WORKERS_PER_CPU` per CPU, at least 8."""
+    return max(8, WORKERS_PER_CPU * (os.cpu_count() or 1))
+
+
+def check_workers(n, name: str = "workers") -> int:
+    """A worker count from 1 to :func:`max_workers`, else :class:`~pyjsb_whirl.core.errors.UserError`."""
+    from ..core.errors import UserError
+    top = max_workers()
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= top:
+        raise UserError(f"{name} must be a whole number from 1 to {top} ({WORKERS_PER_CPU} per CPU here), got {n!r}")
+    return n
+
+
 def _env_limited() -> bool:
     return all(os.environ.get(v) == "1" for v in BLAS_THREAD_VARS)
 
@@ -53,3 +70,119 @@ def single_threaded_blas():
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+# ---------------------------------------------------------------- signals
+
+
+def _stop_signals() -> set:
+    import signal
+    return {getattr(signal, n) for n in ("SIGINT", "SIGTERM") if hasattr(signal, n)}
+
+
+_STOP_SIGNALS = _stop_signals()
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised in the main thread by SIGTERM once :func:`handle_termination` is installed.
+
+    A :class:`KeyboardInterrupt`, so that whatever cleans up after Ctrl-C
+    (finished sweep rows written, workers stopped, temporary files removed)
+    does so after SIGTERM too.
+    """
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated("SIGTERM")
+
+
+def handle_termination():
+    """SIGTERM raises :class:`Terminated` in the main thread (the CLI installs it; no-op elsewhere).
+
+    Returns the handler it replaced, for :func:`restore_termination`.
+    """
+    import signal
+    import threading
+    if hasattr(signal, "SIGTERM") and threading.current_thread() is threading.main_thread():
+        return signal.signal(signal.SIGTERM, _raise_terminated)
+    return None
+
+
+def restore_termination(previous) -> None:
+    """Put back the SIGTERM handler :func:`handle_termination` replaced."""
+    import signal
+    if previous is not None:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def worker_init(parent_pid: int | None = None) -> None:
+    """First thing in each sweep worker process (``parent_pid``: the process that starts it, if known).
+
+    * Ctrl-C is the parent's business: the terminal sends SIGINT to the whole
+      process group, and a worker that raised KeyboardInterrupt printed a
+      traceback and deadlocked the pool; the parent stops the workers itself
+      (:func:`stop_workers`);
+    * SIGTERM ends a worker at once (the parent's handler, inherited by fork,
+      is undone);
+    * on Linux a worker dies with its parent (``PR_SET_PDEATHSIG``), even
+      when the parent is killed outright, so no worker is ever orphaned;
+    * a forked worker closes its copy of the parent's sweep-folder lock.
+    """
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "SIGTERM"):
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):         # blocked by starting_workers() in the parent
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _STOP_SIGNALS)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)      # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):          # pragma: no cover
+            pass
+        if parent_pid is not None and os.getppid() != parent_pid:   # it died before the line above
+            os._exit(1)
+    from .store import close_inherited_locks
+    close_inherited_locks()
+
+
+@contextlib.contextmanager
+def starting_workers():
+    """SIGINT and SIGTERM blocked (held, not lost) while worker processes may start.
+
+    A worker inherits the signal mask across fork and exec, so a spawned
+    interpreter starts with them blocked: a Ctrl-C during its imports stays
+    pending until :func:`worker_init` has set it to be ignored, instead of
+    printing a traceback there. In the parent a signal that came meanwhile is
+    delivered as the block ends.
+    """
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _STOP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def stop_workers(pool, timeout_s: float = 5.0) -> None:
+    """Terminate a :class:`concurrent.futures.ProcessPoolExecutor`'s processes and reap them."""
+    import time
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for p in procs:
+        try:
+            p.terminate()
+        except (OSError, ValueError, AttributeError):
+            pass
+    deadline = time.monotonic() + timeout_s
+    for p in procs:
+        try:
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
+        except (OSError, ValueError, AttributeError, AssertionError):
+            pass
