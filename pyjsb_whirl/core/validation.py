@@ -170,3 +170,20 @@ def check_control_setting(name: str, value: float) -> None:
     bad = not lo <= value <= hi or (whole and value != int(value)) or (name == "rate-limit-deg_s" and value <= 0)
     if bad:
         raise UserError(f"control setting '{name}' must be {what}, got {value:g}")
+
+
+RK4_REAL_AXIS_LIMIT = 2.785      # |lambda dt| where RK4's stability region meets the negative real axis
+
+
+def unstable_step_message(p, speed_mps: float, dt: float, exc: Exception) -> str:
+    """Why a coupled run's arithmetic failed: the nacelle's eigenvalues against RK4's stability at ``dt``."""
+    from .aero import hub_coefficients
+    from .nacelle import state_matrix
+    try:
+        with np.errstate(all="ignore"):
+            lam = float(np.max(np.abs(np.linalg.eigvals(state_matrix(p, hub_coefficients(p, speed_mps))))))
+        scale = f"its eigenvalues reach {lam:.3g} 1/s, so |lambda dt| = {lam * dt:.3g}"
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+        scale = "its eigenvalues are not finite"
+    return (f"the nacelle integration became unstable ({exc}): {scale}, beyond the "
+            f"{RK4_REAL_AXIS_LIMIT:g} RK4 can take at dt = {dt:g} s; use a smaller dt or values nearer Table 1")

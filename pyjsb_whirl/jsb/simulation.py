@@ -26,7 +26,7 @@ from ..core import outputs
 from ..core.errors import UserError
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
-from ..core.validation import check_options, check_run_size
+from ..core.validation import check_options, check_run_size, unstable_step_message
 from . import fcs
 from .coupling import WhirlCoupling, log_columns
 from .messages import jsbsim_calls
@@ -188,7 +188,10 @@ class Simulation:
         for _ in range(iterations):
             full_trim(fdm)
             state = coupling.base_motion()
-            coupling.equilibrate(state)
+            try:
+                coupling.equilibrate(state)
+            except ZeroDivisionError as exc:        # kernel.equilibrium: a singular static system
+                raise UserError(f"cannot trim the nacelles: {exc} (k_theta, k_psi)") from None
             coupling.apply_loads(state)
             alpha = fdm["aero/alpha-rad"]
             if alpha_prev is not None and abs(alpha - alpha_prev) < 1e-9:
@@ -260,7 +263,12 @@ class Simulation:
         """:meth:`trim`, :meth:`close_loop`, :meth:`run`."""
         self.trim()
         self.close_loop()
-        return self.run()
+        try:
+            return self.run()
+        except (ArithmeticError, ValueError) as exc:   # the nacelle state overflowed inside a step
+            if isinstance(exc, UserError):
+                raise
+            raise UserError(unstable_step_message(self.params, self.speed_mps, self.options.dt, exc)) from None
 
 
 def simulate_speed(speed_mps: float, params: NacelleParams | None = None,
