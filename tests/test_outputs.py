@@ -81,3 +81,17 @@ def test_an_empty_file_may_be_replaced(tmp_path):
 def test_missing_folder(tmp_path):
     with pytest.raises(UserError, match="folder .* does not exist"):
         outputs.write_text(tmp_path / "no" / "log.csv", "time_s\n", LOG)
+
+
+def test_reproduce_may_rewrite_its_own_outputs_and_nothing_else(tmp_path):
+    from pyjsb_whirl.study.reproduce import check_outputs
+    from pyjsb_whirl.study.sweep import COLUMNS
+    (tmp_path / "sweep.csv").write_text(",".join(COLUMNS) + "\n")
+    (tmp_path / "summary.json").write_text('{\n  "open_loop_critical_speed_mps": 38.1\n}\n')
+    (tmp_path / "summary.md").write_text("# pyjsb_whirl: this model beside the paper\n")
+    (tmp_path / "figure11.png").write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(8))
+    (tmp_path / "notes.png").write_text("not a figure of ours, not ours to check")
+    check_outputs(tmp_path)
+    (tmp_path / "response_50.png").write_text("a text file")
+    with pytest.raises(UserError, match="response_50.png exists and is not a PNG figure"):
+        check_outputs(tmp_path)
