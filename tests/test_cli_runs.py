@@ -1,5 +1,6 @@
 """The run and flutter commands end to end: logs, JSON, bad input."""
 import json
+import os
 import shutil
 
 import numpy as np
@@ -181,3 +182,24 @@ def test_stdout_carries_the_output_alone_even_when_c_code_writes_to_descriptor_1
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout) == {"ok": True}
     assert proc.stderr == "written to descriptor 1\n"
+
+
+def test_jsbsim_calls_nest_and_keep_stdout_clean(capfd):
+    import jsbsim
+    from pyjsb_whirl.jsb.messages import jsbsim_calls
+
+    @jsbsim_calls
+    def inner():
+        jsbsim.get_logger().set_level(jsbsim.LogLevel.WARN)
+        jsbsim.get_logger().message("careful")
+        jsbsim.get_logger().flush()
+        os.write(1, b"raw line\n")
+        return 1
+
+    @jsbsim_calls
+    def outer():
+        return inner() + 1
+
+    assert outer() == 2
+    out, err = capfd.readouterr()
+    assert out == "" and err.splitlines() == ["JSBSim: raw line", "JSBSim: careful"]

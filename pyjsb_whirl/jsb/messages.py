@@ -7,7 +7,8 @@ output, and a failing script printed its reason on stdout, then a
 traceback. :func:`jsbsim_calls` wraps a function that drives JSBSim:
 
 * while it runs, JSBSim's log records are collected by :class:`_Collector`
-  and descriptors 1 and 2 go to a temporary file;
+  (JSBSim keeps one logger per thread) and, in the main thread,
+  descriptors 1 and 2 go to a temporary file;
 * if it raises a JSBSim exception, that becomes a
   :class:`~pyjsb_whirl.core.errors.UserError` with JSBSim's message on one
   line; a ``UserError`` raised meanwhile gets JSBSim's message appended;
@@ -25,6 +26,7 @@ import os
 import re
 import sys
 import tempfile
+import threading
 
 import jsbsim
 
@@ -53,12 +55,17 @@ class _Capture:
     """Descriptors 1 and 2 sent to a temporary file until :meth:`stop`."""
 
     def __init__(self):
+        self.file = None
+        if threading.current_thread() is not threading.main_thread():
+            return                  # descriptors are the process's: only the main thread redirects them
         _flush_python_streams()
         _flush_c_streams()
         try:
             self.file = tempfile.TemporaryFile()
             self.saved = (os.dup(1), os.dup(2))
         except OSError:             # no descriptor 1 or 2 to stand in for: nothing to capture
+            if self.file is not None:
+                self.file.close()
             self.file = None
             return
         os.dup2(self.file.fileno(), 1)
@@ -168,7 +175,8 @@ def jsbsim_calls(fn):
             raise
         said = stop(_Logging.INFO)          # a script's <notify> output among it
         for line in said.splitlines():
-            if line.strip():
-                print(f"JSBSim: {' '.join(line.split())}", file=sys.stderr)
+            line = " ".join(line.split())
+            if line:                    # (an inner call's lines are prefixed already)
+                print(line if line.startswith("JSBSim: ") else f"JSBSim: {line}", file=sys.stderr)
         return result
     return wrapper
