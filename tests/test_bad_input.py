@@ -201,7 +201,7 @@ CASES = [
     ("script without its reset file", ["run", "{d}/no_reset.xml"], "reset_nowhere\" could not be read"),
     ("script with a broken test", ["run", "{d}/bad_test.xml"], "Conditional test is invalid"),
     ("untrimmable gain", ["run", S, "--control", "on", "--set", "aileron.kp=1e300"], "JSBSim: Trim Failed"),
-    ("damping too stiff for RK4", ["run", S, "--set", "c_theta=1e300"], "the nacelle integration became unstable"),
+    ("damping too stiff for RK4", ["run", S, "--set", "c_theta=1e300"], "RK4 is stable up to"),
     ("no net mount stiffness", ["run", S, "--set", "k_theta=0", "--set", "k_psi=0", "--set", "cl_alpha=1e-300"],
      "cannot trim the nacelles: no static equilibrium"),
     # ---- run: settings a script run cannot honour

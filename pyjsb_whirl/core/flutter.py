@@ -264,6 +264,6 @@ def check_step(p: NacelleParams, speed: float, dt: float, rho: float | None = No
     """:class:`UserError` naming the limit when ``dt`` exceeds the RK4 limit's :data:`DT_STABILITY_FRACTION`."""
     limit, lam = rk4_stability_limit(p, speed, rho)
     if dt > DT_STABILITY_FRACTION * limit:
-        raise UserError(f"dt = {dt:g} s is too large at {speed:g} m/s: RK4 is stable up to {limit:.5f} s for the "
-                        f"nacelle's eigenvalue {lam.real:.0f}{lam.imag:+.0f}j 1/s; use dt <= "
-                        f"{DT_STABILITY_FRACTION * limit:.5f} s ({DT_STABILITY_FRACTION:g} of the limit)")
+        raise UserError(f"dt = {dt:g} s is too large at {speed:g} m/s: RK4 is stable up to {limit:.3g} s for the "
+                        f"nacelle's eigenvalue {lam.real:.3g}{lam.imag:+.3g}j 1/s; use dt <= "
+                        f"{DT_STABILITY_FRACTION * limit:.3g} s ({DT_STABILITY_FRACTION:g} of the limit)")
