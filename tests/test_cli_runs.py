@@ -211,3 +211,20 @@ def test_jsbsim_calls_nest_and_keep_stdout_clean(capfd):
     assert outer() == 2
     out, err = capfd.readouterr()
     assert out == "" and err.splitlines() == ["JSBSim: raw line", "JSBSim: careful"]
+
+
+def test_flight_log_has_its_metadata_beside_it(tmp_path, capsys):
+    """log.csv.json: the configuration, the versions and the content of every XML the run loaded."""
+    import jsbsim
+    log = tmp_path / "log.csv"
+    code, _, _ = run_cli(["run", ROOT / "scripts" / "whirl12_v35.xml", "--csv", log, "--set", "k_theta=6.5"], capsys)
+    assert code == 0
+    meta = json.loads((tmp_path / "log.csv.json").read_text())
+    assert meta["log"] == "log.csv" and meta["columns"] == pd.read_csv(log, nrows=1).columns.tolist()
+    assert meta["nacelle"]["k_theta"] == 6.5 and meta["options"]["base_motion"] == "kinematic"
+    assert meta["jsbsim_version"] == jsbsim.__version__ and meta["package_version"]
+    assert meta["settings"]["aileron.kp"] == pytest.approx(-0.216013)
+    import hashlib
+    ac = ROOT / "aircraft" / "whirl12" / "whirl12.xml"
+    assert meta["xml_sha256"]["aircraft/whirl12/whirl12.xml"] == hashlib.sha256(ac.read_bytes()).hexdigest()
+    assert {"systems/whirl-suppression.xml", "engine/whirl12_motor.xml"} <= set(meta["xml_sha256"])

@@ -62,6 +62,10 @@ class RunResult:
         The nacelle sites, left to right.
     rate_limit_deg_s : float
         The actuators' rate limit in force during the run.
+    meta : dict
+        The run's configuration (:meth:`Simulation.metadata`): nacelle
+        parameters, options, controller settings, root, aircraft, script,
+        package and JSBSim versions, sha256 of every XML file JSBSim may load.
     mode_weights : dict
         Per whirl mode ("symmetric", "antisymmetric"), the weights
         (w_theta, w_psi) per site that make the mode's coordinate
@@ -78,6 +82,7 @@ class RunResult:
     sites: tuple = ("left", "right")
     rate_limit_deg_s: float = math.nan
     mode_weights: dict = field(default_factory=dict)
+    meta: dict = field(default_factory=dict)
 
     def column(self, name: str) -> np.ndarray:
         return self.log[:, self.columns.index(name)]
@@ -102,21 +107,48 @@ class RunResult:
         if index:
             df = df.set_index("time_s")
         df.attrs.update(speed_mps=self.speed_mps, diverged=self.diverged, reason=self.reason, trim=dict(self.trim),
-                        options=dataclasses.asdict(self.options), sites=list(self.sites))
+                        options=dataclasses.asdict(self.options), sites=list(self.sites), meta=dict(self.meta))
         return df
 
     def write_csv(self, path: str | Path, inputs=()) -> None:
-        """Write the flight log (:meth:`table`).
+        """Write the flight log (:meth:`table`) and, beside it, its metadata ``<path>.json``.
 
-        ``inputs``: files the run read, which the log must not replace
-        (:func:`pyjsb_whirl.core.outputs.atomic_output`).
+        ``inputs``: files the run read, which neither file may replace
+        (:func:`pyjsb_whirl.core.outputs.atomic_output`). The metadata is the
+        run's configuration and outcome (:attr:`meta`, the trim, the sites,
+        diverged or not), so the log can be read back and rerun.
         """
+        import json
         columns, data = self.table()
+        meta_path = metadata_path(path)
+        outputs.check_target(meta_path, LOG_METADATA, inputs)
         write_log_csv(path, columns, data, inputs)
+        doc = {"format": "pyjsb_whirl flight log metadata", "log": Path(path).name, "columns": columns,
+               **self.meta, "speed_mps": self.speed_mps, "diverged": self.diverged, "reason": self.reason,
+               "trim": self.trim, "sites": list(self.sites), "rate_limit_deg_s": self.rate_limit_deg_s}
+        outputs.write_text(meta_path, json.dumps(_jsonable(doc), indent=2, allow_nan=False) + "\n",
+                           LOG_METADATA, inputs)
 
 
 #: a flight log starts with its header, whose first column is the time
 FLIGHT_LOG = outputs.starts_with("flight log", b"time_s,")
+LOG_METADATA = outputs.Kind("flight log metadata", lambda head: b'"pyjsb_whirl flight log metadata"' in head)
+
+
+def metadata_path(path: str | Path) -> Path:
+    """Where a flight log's metadata goes: ``log.csv`` -> ``log.csv.json``."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
+def _jsonable(obj):
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    return obj
 
 
 def write_log_csv(path: str | Path, columns, log: np.ndarray, inputs=()) -> None:
@@ -148,6 +180,7 @@ class Simulation:
                  speed_mps: float, doublet: bool):
         self.fdm, self.params, self.options, self.root = fdm, params, options, Path(root)
         self.speed_mps, self.doublet = speed_mps, doublet
+        self.aircraft, self.settings, self.script = aircraft, {}, None
         if options.match_density:
             match_density(fdm, params.rho)
         sites = read_sites(check_aircraft(self.root, aircraft))
@@ -170,7 +203,9 @@ class Simulation:
         check_options(options)
         fdm = level_flight(speed_mps, options.altitude_m, options.dt, root, aircraft,
                            before_ic=lambda f: fcs.apply(f, settings))
-        return cls(fdm, params, options, root, aircraft, speed_mps, doublet=True)
+        sim = cls(fdm, params, options, root, aircraft, speed_mps, doublet=True)
+        sim.settings = dict(settings or {})
+        return sim
 
     @classmethod
     @jsbsim_calls
@@ -194,7 +229,23 @@ class Simulation:
         fcs.apply(fdm, settings)
         fdm.run_ic()
         sim = cls(fdm, params, options, root, aircraft, math.nan, doublet=False)
+        sim.settings, sim.script = dict(settings or {}), str(path)
         return sim
+
+    def metadata(self) -> dict:
+        """The run's configuration, as it goes beside its flight log."""
+        import dataclasses
+        import sys
+
+        import jsbsim
+
+        from .model_files import model_digest
+        pkg = sys.modules.get(__package__.split(".")[0])
+        return {"package_version": getattr(pkg, "__version__", "unknown"), "jsbsim_version": jsbsim.__version__,
+                "nacelle": self.params.as_dict(), "options": dataclasses.asdict(self.options),
+                "settings": {**fcs.declared_defaults(self.root), **self.settings}, "root": str(self.root),
+                "aircraft": self.aircraft, "script": self.script,
+                "xml_sha256": model_digest(self.root, self.aircraft)}
 
     # ---- 2. trim ------------------------------------------------------------
     def trim(self, iterations: int = 6) -> dict:
@@ -292,7 +343,7 @@ class Simulation:
                 break
             state = coupling.step(state)        # nacelles to the new time, their loads written
         return RunResult(rows[:n], diverged, reason, self.speed_mps, options, dict(self.trim_info), columns,
-                         coupling.names, fcs.rate_limit_deg_s(fdm), coupling.mode_weights)
+                         coupling.names, fcs.rate_limit_deg_s(fdm), coupling.mode_weights, self.metadata())
 
     @jsbsim_calls
     def start(self) -> RunResult:
