@@ -12,7 +12,7 @@ from pathlib import Path
 
 from .core.errors import UserError
 from .study import settings
-from .study.jsonout import jsonable
+from .core.jsonout import jsonable
 
 PROG = "pyjsb-whirl"
 TOL_DEFAULT = 0.05

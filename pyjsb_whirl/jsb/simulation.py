@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core import outputs
+from ..core.jsonout import jsonable
 from ..core.errors import UserError
 from ..core.flutter import check_step
 from ..core.options import RunOptions
@@ -126,7 +127,7 @@ class RunResult:
         doc = {"format": "pyjsb_whirl flight log metadata", "log": Path(path).name, "columns": columns,
                **self.meta, "speed_mps": self.speed_mps, "diverged": self.diverged, "reason": self.reason,
                "trim": self.trim, "sites": list(self.sites), "rate_limit_deg_s": self.rate_limit_deg_s}
-        outputs.write_text(meta_path, json.dumps(_jsonable(doc), indent=2, allow_nan=False) + "\n",
+        outputs.write_text(meta_path, json.dumps(jsonable(doc), indent=2, allow_nan=False) + "\n",
                            LOG_METADATA, inputs)
 
 
@@ -140,15 +141,6 @@ def metadata_path(path: str | Path) -> Path:
     path = Path(path)
     return path.with_name(path.name + ".json")
 
-
-def _jsonable(obj):
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    return obj
 
 
 def write_log_csv(path: str | Path, columns, log: np.ndarray, inputs=()) -> None:

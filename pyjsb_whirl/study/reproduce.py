@@ -27,7 +27,7 @@ from ..core.options import PAPER_FORMULATION
 from . import store
 from .config import Config
 from .experiment import coupled_boundary, increase_percent
-from .jsonout import jsonable
+from ..core.jsonout import jsonable
 
 PAPER = {
     "open_loop_critical_speed_mps": 58.3,
