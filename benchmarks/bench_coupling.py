@@ -72,26 +72,27 @@ def floor_loops(coupling, state):
 
     Arithmetic: the kernel calls of one coupled step: hub coefficients per
     distinct rotor, :func:`pyjsb_whirl.core.kernel.advance_and_outputs` (RK4,
-    loads, mid-step rates, eq 23, gyroscopic moment) per distinct nacelle
-    (twin nacelles are computed once). Property traffic: one call of every getter and setter a
+    loads, mid-step rates, eq 23, gyroscopic moment) per nacelle. Property traffic: one call of every getter and setter a
     coupled step uses. The bare step plus these two is the least a coupled
     step can cost with this kernel, whatever the glue around them.
     """
     dt = coupling.options.dt
     flags = coupling._flags
-    calls = [(coupling.consts[i], state.coef[i], coupling.x[i], state.base[i]) for i in range(len(coupling.sites))]
+    calls = [(coupling.consts[i], state.coef[i], coupling.x[i], state.channels[i])
+             for i in range(len(coupling.sites))]
     rotors = [coupling.consts[j] for j in sorted(set(coupling._rotor_of))]
     getters = [*coupling._flow_in, *coupling._thrust]
-    if coupling.options.rotor_gyro:
-        getters += list(coupling._gyro_in)
+    if coupling.options.flow == "local":
+        getters += list(coupling._local_in)
     setters = [s for out in coupling._out for s in out]
 
     def arithmetic(n):
         for _ in range(n):
             for k in rotors:
                 coefficients(k, 35.0, 1.2)
-            for k, c, x, b in calls:
-                advance_and_outputs(k, c, x, b, dt, c, b[0], b[1], b[3], b[4], 0.0, 0.0, 0.0, 5.0, *flags)
+            for k, c, x, ch in calls:
+                rd = (ch[0], ch[1], ch[3], ch[4], ch[5], ch[6], ch[7], ch[9], ch[10], ch[11])
+                advance_and_outputs(k, c, x, ch, dt, c, rd, 5.0, *flags)
 
     def traffic(n):
         for _ in range(n):

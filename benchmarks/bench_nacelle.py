@@ -42,7 +42,7 @@ def main() -> None:
     res.update({
         "kernel_coefficients_us": median_us(lambda: kernel.coefficients(k, 40.0, p.rho)),
         "kernel_acceleration_us": median_us(lambda: kernel.acceleration(k, ck, x, base)),
-        "kernel_rk4_step_us": median_us(lambda: kernel.step(k, ck, x, 0.0025, base)),
+        "kernel_rk4_step_us": median_us(lambda: kernel.step(k, ck, x, 0.0025, base, base, base)),
     })
     res["rk4_step_reference_over_kernel"] = res["rk4_step_us"] / res["kernel_rk4_step_us"]
     emit(res, args.json)
