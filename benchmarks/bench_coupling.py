@@ -8,6 +8,10 @@ and the floor of a coupled step (:func:`floor_parts`).
 """
 from __future__ import annotations
 
+from pyjsb_whirl.study.processes import limit_blas_threads
+
+limit_blas_threads()        # this is where the process starts: one BLAS thread, before numpy loads
+
 import argparse
 import statistics
 import time

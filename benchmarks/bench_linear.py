@@ -9,6 +9,10 @@ the same search started at the linear prediction; and their ratios.
 """
 from __future__ import annotations
 
+from pyjsb_whirl.study.processes import limit_blas_threads
+
+limit_blas_threads()        # this is where the process starts: one BLAS thread, before numpy loads
+
 import argparse
 import time
 
