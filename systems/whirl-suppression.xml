@@ -92,6 +92,40 @@
   <property value="-3.15105">whirl/control/rudder/ki</property>
   <property value="0.00187313">whirl/control/rudder/kd</property>
 
+
+  <!-- CONTROLLER STRUCTURE (pyjsb_whirl.study.design, docs/control.md):
+         0 = paper: the two PIDs of eqs 25-26 on the selected (mean) rates;
+         1 = per-side: a static gain matrix from the four nacelle rates
+             (left/right theta-dot, psi-dot, rad/s) to the surfaces (rad):
+               delta_s = sum_j k/s/j * rate_j ,  s = aileron, rudder, elevator
+             then the sensor model's lag and delay applied to each surface
+             command (for a static gain lag and delay commute with it, so this
+             is the same as lagging each of the four sensors). Sensor noise and
+             quantisation act in the paper structure only.
+       The elevator is used only with whirl/control/use-elevator = 1
+       (set surfaces=aileron,rudder,elevator): its command is added to the
+       aircraft's elevator command (aircraft/whirl12/whirl12.xml); it is
+       exactly 0 otherwise. -->
+  <property value="0">whirl/control/structure</property>
+  <property value="0">whirl/control/use-elevator</property>
+  <!-- per-side roll-off: a first-order low-pass 1/(tau s + 1) on every per-side command,
+       tau in s (0 = none). It keeps the loop out of the forward whirl (~540 rad/s) and
+       the surfaces' rates down (docs/control.md). -->
+  <property value="0">whirl/control/per-side/rolloff-s</property>
+  <!-- per-side gains, rad of surface per rad/s of nacelle rate -->
+  <property value="0">whirl/control/k/aileron/left-theta-dot</property>
+  <property value="0">whirl/control/k/aileron/left-psi-dot</property>
+  <property value="0">whirl/control/k/aileron/right-theta-dot</property>
+  <property value="0">whirl/control/k/aileron/right-psi-dot</property>
+  <property value="0">whirl/control/k/rudder/left-theta-dot</property>
+  <property value="0">whirl/control/k/rudder/left-psi-dot</property>
+  <property value="0">whirl/control/k/rudder/right-theta-dot</property>
+  <property value="0">whirl/control/k/rudder/right-psi-dot</property>
+  <property value="0">whirl/control/k/elevator/left-theta-dot</property>
+  <property value="0">whirl/control/k/elevator/left-psi-dot</property>
+  <property value="0">whirl/control/k/elevator/right-theta-dot</property>
+  <property value="0">whirl/control/k/elevator/right-psi-dot</property>
+
   <!-- Actuator rate limit, deg/s (both surfaces; read every frame). -->
   <property value="460">whirl/control/rate-limit-deg_s</property>
 
@@ -140,6 +174,18 @@
   <channel name="Whirl sensing">
 
     <!-- lag-filter bandwidth 1/tau (guarded: never divides by 0) -->
+    <fcs_function name="whirl/control/per-side/rolloff-c1-rad_sec">
+      <function>
+        <quotient>
+          <value>1.0</value>
+          <max>
+            <property>whirl/control/per-side/rolloff-s</property>
+            <value>1.0e-6</value>
+          </max>
+        </quotient>
+      </function>
+    </fcs_function>
+
     <fcs_function name="whirl/control/sensor/lag-c1-rad_sec">
       <function>
         <quotient>
@@ -406,6 +452,342 @@
 
   </channel>
 
+  <channel name="Whirl per-side">
+
+    <!-- 1 while the per-side structure is on and the loop closed, else 0 -->
+    <switch name="whirl/control/per-side/on">
+      <default value="0"/>
+      <test logic="AND" value="1">
+        whirl/control/enabled GE 0.5
+        whirl/control/structure GE 0.5
+      </test>
+    </switch>
+
+    <!-- ===== aileron: gain matrix row, then the sensor model (lag, delay) ===== -->
+    <fcs_function name="whirl/control/per-side/aileron-raw-rad">
+      <function>
+        <product>
+          <property>whirl/control/per-side/on</property>
+          <sum>
+          <product><property>whirl/control/k/aileron/left-theta-dot</property><property>whirl/left/theta-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/aileron/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/aileron/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/aileron/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          </sum>
+        </product>
+      </function>
+    </fcs_function>
+
+    <lag_filter name="whirl/control/per-side/aileron-rollofffilter-rad">
+      <input>whirl/control/per-side/aileron-raw-rad</input>
+      <c1>whirl/control/per-side/rolloff-c1-rad_sec</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/per-side/aileron-rolledoff-rad">
+      <default value="whirl/control/per-side/aileron-raw-rad"/>
+      <test value="whirl/control/per-side/aileron-rollofffilter-rad">
+        whirl/control/per-side/rolloff-s GT 0
+      </test>
+    </switch>
+
+    <lag_filter name="whirl/control/per-side/aileron-lagfilter-rad">
+      <input>whirl/control/per-side/aileron-rolledoff-rad</input>
+      <c1>whirl/control/sensor/lag-c1-rad_sec</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/per-side/aileron-lagged-rad">
+      <default value="whirl/control/per-side/aileron-rolledoff-rad"/>
+      <test logic="AND" value="whirl/control/per-side/aileron-lagfilter-rad">
+        whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/lag-s GT 0
+      </test>
+    </switch>
+    <pure_gain name="whirl/control/per-side/aileron-delay20-rad"><input>whirl/control/per-side/aileron-delay19-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay19-rad"><input>whirl/control/per-side/aileron-delay18-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay18-rad"><input>whirl/control/per-side/aileron-delay17-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay17-rad"><input>whirl/control/per-side/aileron-delay16-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay16-rad"><input>whirl/control/per-side/aileron-delay15-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay15-rad"><input>whirl/control/per-side/aileron-delay14-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay14-rad"><input>whirl/control/per-side/aileron-delay13-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay13-rad"><input>whirl/control/per-side/aileron-delay12-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay12-rad"><input>whirl/control/per-side/aileron-delay11-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay11-rad"><input>whirl/control/per-side/aileron-delay10-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay10-rad"><input>whirl/control/per-side/aileron-delay09-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay09-rad"><input>whirl/control/per-side/aileron-delay08-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay08-rad"><input>whirl/control/per-side/aileron-delay07-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay07-rad"><input>whirl/control/per-side/aileron-delay06-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay06-rad"><input>whirl/control/per-side/aileron-delay05-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay05-rad"><input>whirl/control/per-side/aileron-delay04-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay04-rad"><input>whirl/control/per-side/aileron-delay03-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay03-rad"><input>whirl/control/per-side/aileron-delay02-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay02-rad"><input>whirl/control/per-side/aileron-delay01-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/aileron-delay01-rad"><input>whirl/control/per-side/aileron-lagged-rad</input><gain>1.0</gain></pure_gain>
+
+    <!-- delayed command: the first test that holds wins, so the longest delay is tested first -->
+    <switch name="whirl/control/per-side/aileron-cmd-rad">
+      <default value="whirl/control/per-side/aileron-lagged-rad"/>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay20-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 19.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay19-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 18.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay18-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 17.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay17-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 16.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay16-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 15.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay15-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 14.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay14-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 13.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay13-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 12.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay12-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 11.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay11-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 10.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay10-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 9.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay09-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 8.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay08-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 7.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay07-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 6.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay06-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 5.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay05-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 4.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay04-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 3.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay03-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 2.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay02-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 1.5 </test>
+      <test logic="AND" value="whirl/control/per-side/aileron-delay01-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 0.5 </test>
+    </switch>
+
+    <!-- ===== rudder: gain matrix row, then the sensor model (lag, delay) ===== -->
+    <fcs_function name="whirl/control/per-side/rudder-raw-rad">
+      <function>
+        <product>
+          <property>whirl/control/per-side/on</property>
+          <sum>
+          <product><property>whirl/control/k/rudder/left-theta-dot</property><property>whirl/left/theta-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/rudder/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/rudder/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/rudder/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          </sum>
+        </product>
+      </function>
+    </fcs_function>
+
+    <lag_filter name="whirl/control/per-side/rudder-rollofffilter-rad">
+      <input>whirl/control/per-side/rudder-raw-rad</input>
+      <c1>whirl/control/per-side/rolloff-c1-rad_sec</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/per-side/rudder-rolledoff-rad">
+      <default value="whirl/control/per-side/rudder-raw-rad"/>
+      <test value="whirl/control/per-side/rudder-rollofffilter-rad">
+        whirl/control/per-side/rolloff-s GT 0
+      </test>
+    </switch>
+
+    <lag_filter name="whirl/control/per-side/rudder-lagfilter-rad">
+      <input>whirl/control/per-side/rudder-rolledoff-rad</input>
+      <c1>whirl/control/sensor/lag-c1-rad_sec</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/per-side/rudder-lagged-rad">
+      <default value="whirl/control/per-side/rudder-rolledoff-rad"/>
+      <test logic="AND" value="whirl/control/per-side/rudder-lagfilter-rad">
+        whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/lag-s GT 0
+      </test>
+    </switch>
+    <pure_gain name="whirl/control/per-side/rudder-delay20-rad"><input>whirl/control/per-side/rudder-delay19-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay19-rad"><input>whirl/control/per-side/rudder-delay18-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay18-rad"><input>whirl/control/per-side/rudder-delay17-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay17-rad"><input>whirl/control/per-side/rudder-delay16-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay16-rad"><input>whirl/control/per-side/rudder-delay15-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay15-rad"><input>whirl/control/per-side/rudder-delay14-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay14-rad"><input>whirl/control/per-side/rudder-delay13-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay13-rad"><input>whirl/control/per-side/rudder-delay12-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay12-rad"><input>whirl/control/per-side/rudder-delay11-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay11-rad"><input>whirl/control/per-side/rudder-delay10-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay10-rad"><input>whirl/control/per-side/rudder-delay09-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay09-rad"><input>whirl/control/per-side/rudder-delay08-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay08-rad"><input>whirl/control/per-side/rudder-delay07-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay07-rad"><input>whirl/control/per-side/rudder-delay06-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay06-rad"><input>whirl/control/per-side/rudder-delay05-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay05-rad"><input>whirl/control/per-side/rudder-delay04-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay04-rad"><input>whirl/control/per-side/rudder-delay03-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay03-rad"><input>whirl/control/per-side/rudder-delay02-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay02-rad"><input>whirl/control/per-side/rudder-delay01-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/rudder-delay01-rad"><input>whirl/control/per-side/rudder-lagged-rad</input><gain>1.0</gain></pure_gain>
+
+    <!-- delayed command: the first test that holds wins, so the longest delay is tested first -->
+    <switch name="whirl/control/per-side/rudder-cmd-rad">
+      <default value="whirl/control/per-side/rudder-lagged-rad"/>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay20-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 19.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay19-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 18.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay18-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 17.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay17-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 16.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay16-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 15.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay15-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 14.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay14-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 13.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay13-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 12.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay12-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 11.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay11-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 10.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay10-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 9.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay09-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 8.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay08-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 7.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay07-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 6.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay06-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 5.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay05-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 4.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay04-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 3.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay03-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 2.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay02-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 1.5 </test>
+      <test logic="AND" value="whirl/control/per-side/rudder-delay01-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 0.5 </test>
+    </switch>
+
+    <!-- ===== elevator: gain matrix row, then the sensor model (lag, delay) ===== -->
+    <fcs_function name="whirl/control/per-side/elevator-raw-rad">
+      <function>
+        <product>
+          <property>whirl/control/per-side/on</property>
+          <property>whirl/control/use-elevator</property>
+          <sum>
+          <product><property>whirl/control/k/elevator/left-theta-dot</property><property>whirl/left/theta-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/elevator/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/elevator/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/elevator/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          </sum>
+        </product>
+      </function>
+    </fcs_function>
+
+    <lag_filter name="whirl/control/per-side/elevator-rollofffilter-rad">
+      <input>whirl/control/per-side/elevator-raw-rad</input>
+      <c1>whirl/control/per-side/rolloff-c1-rad_sec</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/per-side/elevator-rolledoff-rad">
+      <default value="whirl/control/per-side/elevator-raw-rad"/>
+      <test value="whirl/control/per-side/elevator-rollofffilter-rad">
+        whirl/control/per-side/rolloff-s GT 0
+      </test>
+    </switch>
+
+    <lag_filter name="whirl/control/per-side/elevator-lagfilter-rad">
+      <input>whirl/control/per-side/elevator-rolledoff-rad</input>
+      <c1>whirl/control/sensor/lag-c1-rad_sec</c1>
+    </lag_filter>
+
+    <switch name="whirl/control/per-side/elevator-lagged-rad">
+      <default value="whirl/control/per-side/elevator-rolledoff-rad"/>
+      <test logic="AND" value="whirl/control/per-side/elevator-lagfilter-rad">
+        whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/lag-s GT 0
+      </test>
+    </switch>
+    <pure_gain name="whirl/control/per-side/elevator-delay20-rad"><input>whirl/control/per-side/elevator-delay19-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay19-rad"><input>whirl/control/per-side/elevator-delay18-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay18-rad"><input>whirl/control/per-side/elevator-delay17-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay17-rad"><input>whirl/control/per-side/elevator-delay16-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay16-rad"><input>whirl/control/per-side/elevator-delay15-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay15-rad"><input>whirl/control/per-side/elevator-delay14-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay14-rad"><input>whirl/control/per-side/elevator-delay13-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay13-rad"><input>whirl/control/per-side/elevator-delay12-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay12-rad"><input>whirl/control/per-side/elevator-delay11-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay11-rad"><input>whirl/control/per-side/elevator-delay10-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay10-rad"><input>whirl/control/per-side/elevator-delay09-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay09-rad"><input>whirl/control/per-side/elevator-delay08-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay08-rad"><input>whirl/control/per-side/elevator-delay07-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay07-rad"><input>whirl/control/per-side/elevator-delay06-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay06-rad"><input>whirl/control/per-side/elevator-delay05-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay05-rad"><input>whirl/control/per-side/elevator-delay04-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay04-rad"><input>whirl/control/per-side/elevator-delay03-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay03-rad"><input>whirl/control/per-side/elevator-delay02-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay02-rad"><input>whirl/control/per-side/elevator-delay01-rad</input><gain>1.0</gain></pure_gain>
+    <pure_gain name="whirl/control/per-side/elevator-delay01-rad"><input>whirl/control/per-side/elevator-lagged-rad</input><gain>1.0</gain></pure_gain>
+
+    <!-- delayed command: the first test that holds wins, so the longest delay is tested first -->
+    <switch name="whirl/control/per-side/elevator-cmd-rad">
+      <default value="whirl/control/per-side/elevator-lagged-rad"/>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay20-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 19.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay19-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 18.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay18-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 17.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay17-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 16.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay16-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 15.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay15-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 14.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay14-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 13.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay13-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 12.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay12-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 11.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay11-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 10.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay10-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 9.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay09-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 8.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay08-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 7.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay07-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 6.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay06-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 5.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay05-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 4.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay04-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 3.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay03-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 2.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay02-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 1.5 </test>
+      <test logic="AND" value="whirl/control/per-side/elevator-delay01-rad"> whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/delay-frames GE 0.5 </test>
+    </switch>
+
+    <!-- the elevator's whirl command in deg, added in the aircraft's pitch channel
+         (this system loads, and runs, before the aircraft's flight_control) -->
+    <pure_gain name="whirl/control/elevator-cmd-deg">
+      <input>whirl/control/per-side/elevator-cmd-rad</input>
+      <gain>57.29577951308232</gain>
+    </pure_gain>
+
+  </channel>
+
   <channel name="Whirl PID">
 
     <!-- 0 while enabled (integrate), -1 while disabled (integrator reset
@@ -477,8 +859,12 @@
 
     <switch name="whirl/control/aileron-cmd-rad">
       <default value="0"/>
-      <test value="whirl/control/aileron-pid-rad">
+      <test logic="AND" value="whirl/control/aileron-pid-rad">
         whirl/control/enabled GE 0.5
+        whirl/control/structure LT 0.5
+      </test>
+      <test value="whirl/control/per-side/aileron-cmd-rad">
+        whirl/control/per-side/on GE 0.5
       </test>
     </switch>
 
@@ -532,8 +918,12 @@
 
     <switch name="whirl/control/rudder-cmd-rad">
       <default value="0"/>
-      <test value="whirl/control/rudder-pid-rad">
+      <test logic="AND" value="whirl/control/rudder-pid-rad">
         whirl/control/enabled GE 0.5
+        whirl/control/structure LT 0.5
+      </test>
+      <test value="whirl/control/per-side/rudder-cmd-rad">
+        whirl/control/per-side/on GE 0.5
       </test>
     </switch>
 

@@ -284,9 +284,14 @@
         <gain> 20.0 </gain>
       </pure_gain>
       <summer name="fcs/elevator-cmd-deg">
-        <description> Pilot/trim command plus the script-driven doublet (deg). </description>
+        <description> Pilot/trim command plus the script-driven doublet plus the whirl
+          suppression's elevator command (deg; systems/whirl-suppression.xml, exactly 0
+          unless its per-side structure uses the elevator, so the pilot/trim path is
+          unchanged bit for bit: x + 0.0 = x). The system is loaded, and runs, before
+          this flight_control, so its command is the current frame's. </description>
         <input> fcs/elevator-cmd-pilot-deg </input>
         <input> fcs/elevator-doublet-deg </input>
+        <input> whirl/control/elevator-cmd-deg </input>
       </summer>
       <pure_gain name="fcs/elevator-cmd-rad">
         <input> fcs/elevator-cmd-deg </input>

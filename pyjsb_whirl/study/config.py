@@ -19,6 +19,7 @@ from ..core.options import PAPER_FORMULATION, RunOptions, coerce_option, option_
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
 from ..jsb.paths import ROOT
+from . import aliases
 
 
 @dataclass
@@ -35,7 +36,7 @@ FORMULATIONS = {"paper": PAPER_FORMULATION, "consistent": {"flow": "local", "bas
 
 
 def valid_names(root: Path = ROOT) -> list[str]:
-    return field_names() + option_names() + ["formulation"] + fcs.setting_names(root)
+    return field_names() + option_names() + ["formulation"] + list(aliases.NAMES) + fcs.setting_names(root)
 
 
 def build_config(params_file: str | None = None, sets: list[str] | None = None,
@@ -60,8 +61,12 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
         run.update(doc.get("run", {}))
         ctl.update(doc.get("control", {}))
         _flatten_control(ctl)
+        for name in [n for n in ctl if n in aliases.NAMES]:
+            ctl.update(aliases.expand(name, ctl.pop(name)))
     for name, value in parse_set_options(sets).items():
-        if name in field_names():
+        if name in aliases.NAMES:
+            ctl.update(aliases.expand(name, value))
+        elif name in field_names():
             nac[name] = value
         elif name in option_names() or name == "formulation":
             run[name] = value
@@ -84,6 +89,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     run.update(option_overrides)
     options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
     gains = {}
+    ctl = aliases.resolve(ctl, options.dt)
     for name, value in ctl.items():
         if name not in control_names:
             raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(control_names)}")

@@ -40,6 +40,7 @@ from ..jsb.coupling import MODES
 from ..jsb.linear_airframe import LOAD_COMPONENTS, STATE_NAMES as AIR_STATES, airframe_model
 from ..jsb.simulation import Simulation
 from .config import Config
+from .per_side import per_side_controller
 
 #: nacelle state names per site (the time-domain log's)
 NACELLE_STATES = kernel.STATE_NAMES
@@ -247,6 +248,15 @@ def paper_controller(sites, settings: dict, dt: float) -> Descriptor:
     return standard(sys.A, sys.B, sys.C, sys.D, states, inputs, ["aileron_rad", "rudder_rad"])
 
 
+def controller(sites, settings: dict, dt: float) -> Descriptor:
+    """The controller the FCS system runs with ``settings``: its ``structure`` 0 the paper's
+    (:func:`paper_controller`), 1 the per-side gain matrix
+    (:func:`pyjsb_whirl.study.per_side.per_side_controller`)."""
+    if settings.get("structure", 0.0) >= 0.5:
+        return per_side_controller(sites, settings, dt)
+    return paper_controller(sites, settings, dt)
+
+
 def closed_loop(model: LinearModel, ctrl: Descriptor) -> Descriptor:
     return feedback(model.plant, ctrl)
 
@@ -368,7 +378,7 @@ def system_at(cfg: Config, speed: float, settings: dict | None = None):
     model = linearize(cfg, speed, settings)
     if cfg.options.control == "on":
         merged = {**fcs.declared_defaults(cfg.root), **cfg.gains, **(settings or {})}
-        ctrl = paper_controller(model.sites, merged, cfg.options.dt)
+        ctrl = controller(model.sites, merged, cfg.options.dt)
         return model, closed_loop(model, ctrl), np.linalg.eigvals(ctrl.A) if ctrl.A.size else ()
     return model, model.plant, ()
 

@@ -1,0 +1,89 @@
+"""Controller settings by physical name (issue 15), mapped onto the FCS system's declared properties.
+
+============================  ==================================================================
+name (``--set``, TOML, API)   FCS settings it writes (:mod:`pyjsb_whirl.jsb.fcs`)
+============================  ==================================================================
+``sensor.lag_s``              ``sensor.lag-s`` (first-order lag, s) and ``sensor-model`` = 1
+``sensor.delay_s``            ``sensor.delay-frames`` = round(delay / dt) (0..20) and ``sensor-model`` = 1
+``sensor.noise``              ``sensor.noise-rad_sec`` (std dev, rad/s; paper structure) and ``sensor-model`` = 1
+``actuator.rate_limit_deg_s`` ``rate-limit-deg_s`` (aileron and rudder servos)
+``actuator.backlash_deg``     ``aileron.backlash-deg`` and ``rudder.backlash-deg`` (full width, deg)
+``surfaces``                  ``use-elevator``: ``aileron,rudder`` 0, ``aileron,rudder,elevator`` 1
+``structure``                 ``structure``: ``paper`` 0, ``per-side`` 1
+============================  ==================================================================
+
+A delay in seconds becomes whole FCS frames of the run's dt (the system's
+delay line), so it is resolved once the run options are known
+(:func:`resolve`). ``actuator.bandwidth_hz`` (a servo model) is not
+provided: the servos are JSBSim ``<actuator>`` elements with a rate limit only.
+"""
+from __future__ import annotations
+
+import math
+
+from ..core.errors import UserError
+
+SURFACE_SETS = {"aileron,rudder": 0.0, "aileron,rudder,elevator": 1.0}
+STRUCTURES = {"paper": 0.0, "per-side": 1.0, "0": 0.0, "1": 1.0}
+NAMES = ("sensor.lag_s", "sensor.delay_s", "sensor.noise", "actuator.rate_limit_deg_s",
+         "actuator.backlash_deg", "surfaces", "structure")
+
+
+def _number(name: str, value) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise UserError(f"setting '{name}' must be a number, got {value!r}") from None
+    if not math.isfinite(v) or v < 0:
+        raise UserError(f"setting '{name}' must be a finite number >= 0, got {value!r}")
+    return v
+
+
+def expand(name: str, value) -> dict:
+    """The FCS settings of one alias (``sensor.delay_s`` is kept for :func:`resolve`)."""
+    if name == "sensor.lag_s":
+        v = _number(name, value)
+        return {"sensor.lag-s": v, "sensor-model": 1.0}
+    if name == "sensor.delay_s":
+        return {"sensor.delay_s": _number(name, value), "sensor-model": 1.0}
+    if name == "sensor.noise":
+        return {"sensor.noise-rad_sec": _number(name, value), "sensor-model": 1.0}
+    if name == "actuator.rate_limit_deg_s":
+        v = _number(name, value)
+        if v <= 0:
+            raise UserError(f"setting '{name}' must be positive, got {value!r}")
+        return {"rate-limit-deg_s": v}
+    if name == "actuator.backlash_deg":
+        v = _number(name, value)
+        return {"aileron.backlash-deg": v, "rudder.backlash-deg": v}
+    if name == "surfaces":
+        key = ",".join(p.strip() for p in str(value).split(","))
+        try:
+            key = {0.0: "aileron,rudder", 1.0: "aileron,rudder,elevator"}.get(float(key), key)
+        except ValueError:
+            pass
+        if key not in SURFACE_SETS:
+            raise UserError(f"surfaces must be one of {' or '.join(SURFACE_SETS)}, got {value!r}")
+        return {"use-elevator": SURFACE_SETS[key]}
+    if name == "structure":
+        key = str(value).strip()
+        try:
+            key = {0.0: "0", 1.0: "1"}.get(float(key), key)
+        except ValueError:
+            pass
+        if key not in STRUCTURES:
+            raise UserError(f"structure must be paper or per-side, got {value!r}")
+        return {"structure": STRUCTURES[key]}
+    raise KeyError(name)
+
+
+def resolve(settings: dict, dt: float) -> dict:
+    """``sensor.delay_s`` -> ``sensor.delay-frames`` of step ``dt`` (the delay line holds 0..20 frames)."""
+    out = dict(settings)
+    if "sensor.delay_s" in out:
+        delay = out.pop("sensor.delay_s")
+        frames = round(delay / dt)
+        if frames > 20:
+            raise UserError(f"sensor.delay_s={delay:g} s is {frames} frames of dt={dt:g} s; the delay line holds 20")
+        out["sensor.delay-frames"] = float(frames)
+    return out

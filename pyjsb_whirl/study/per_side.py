@@ -1,0 +1,120 @@
+"""The per-side controller as a linear block: the same law the FCS system runs.
+
+``systems/whirl-suppression.xml`` with ``whirl/control/structure`` = 1: each
+surface command is a static combination of the four nacelle rates
+(left/right, pitch/yaw; rad/s),
+
+    delta_s = sum_j K[s, j] * rate_j,      s in (aileron, rudder, elevator),
+
+then a first-order roll-off 1/(tau_r s + 1) (``per-side.rolloff-s``) and the
+sensor model of the paper's structure, applied to the command: a
+first-order lag 1/(tau s + 1) (``sensor.lag-s``) and a transport delay of
+``sensor.delay-frames`` x dt (2nd-order Pade here, a delay line in JSBSim),
+both only while ``sensor-model`` is on. For a static K lag and delay commute
+with the gain (they are the same linear filter on every channel), so this is
+exactly a lag and a delay on each of the four sensors. The elevator row acts
+only with ``use-elevator`` = 1 (``surfaces=aileron,rudder,elevator``).
+
+Why static rate gains and no more terms: the whirl mode sits at one frequency
+(~55 rad/s, changing little with airspeed) and the per-side matrix already
+gives every mode its own combination of the four rates; a design with
+static gains and the 5 ms lag in the loop reaches the issue's targets on the
+linear model (docs/control.md). Derivative, integral or washout terms would
+add phase freedom at that one frequency that the gain matrix's sign and
+cross terms already give (theta-dot and psi-dot of a whirl mode are 90 deg
+apart, so a combination of the two is a free phase), at the cost of
+parameters and of the filter poles the lag makes sensitive.
+"""
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from ..core.descriptor import Descriptor
+
+SURFACE_NAMES = ("aileron", "rudder", "elevator")
+SIDES = ("left", "right")
+AXES = ("theta", "psi")
+
+
+def rate_inputs(sites=SIDES) -> list[str]:
+    """The controller's inputs: the plant outputs ``{site}_{axis}_dot_rad_s``, site-major."""
+    return [f"{s}_{a}_dot_rad_s" for s in sites for a in AXES]
+
+
+def gain_name(surface: str, site: str, axis: str) -> str:
+    """The setting of one gain: ``k.aileron.left-theta-dot`` (property whirl/control/k/aileron/left-theta-dot)."""
+    return f"k.{surface}.{site}-{axis}-dot"
+
+
+def gain_names(surfaces=SURFACE_NAMES, sites=SIDES) -> list[str]:
+    return [gain_name(u, s, a) for u in surfaces for s in sites for a in AXES]
+
+
+def surfaces_of(settings: dict) -> tuple[str, ...]:
+    """The surfaces the per-side law drives (the elevator only with ``use-elevator``)."""
+    return SURFACE_NAMES if settings.get("use-elevator", 0.0) >= 0.5 else SURFACE_NAMES[:2]
+
+
+def gain_matrix(settings: dict, surfaces=SURFACE_NAMES, sites=SIDES) -> np.ndarray:
+    """K (surfaces x 4 rates), rad per rad/s, from the settings (missing gains are 0)."""
+    return np.array([[settings.get(gain_name(u, s, a), 0.0) for s in sites for a in AXES] for u in surfaces])
+
+
+def gain_settings(K: np.ndarray, surfaces=SURFACE_NAMES, sites=SIDES) -> dict:
+    K = np.atleast_2d(K)
+    return {gain_name(u, s, a): float(K[i, 2 * j + b]) for i, u in enumerate(surfaces)
+            for j, s in enumerate(sites) for b, a in enumerate(AXES)}
+
+
+def lags(*taus) -> control.StateSpace:
+    """First-order lags 1/(tau s + 1) in series (those with tau > 0), SISO."""
+    sys = control.ss([], [], [], [[1.0]])
+    for tau in taus:
+        if tau > 0:
+            sys = control.series(sys, control.tf2ss(control.tf([1.0], [tau, 1.0])))
+    return sys
+
+
+def command_filter(settings: dict, dt: float) -> control.StateSpace:
+    """The filter on every surface command (SISO, unit DC gain): the roll-off
+    ``per-side.rolloff-s``, then the sensor model's lag and delay (while ``sensor-model`` is on)."""
+    sys = lags(settings.get("per-side.rolloff-s", 0.0))
+    if settings.get("sensor-model", 0.0) < 0.5:
+        return sys
+    sys = control.series(sys, lags(settings.get("sensor.lag-s", 0.0)))
+    frames = min(max(round(settings.get("sensor.delay-frames", 0.0)), 0), 20)
+    if frames > 0:
+        num, den = control.pade(frames * dt, 2)
+        sys = control.series(sys, control.tf2ss(control.tf(num, den)))
+    return sys
+
+
+def per_side_controller(sites, settings: dict, dt: float, K: np.ndarray | None = None) -> Descriptor:
+    """The per-side law as a standard system: inputs the four rates, outputs ``{surface}_rad``.
+
+    ``K`` (surfaces x 4) overrides the gains of ``settings`` (the design loop uses it).
+    """
+    surfaces = surfaces_of(settings)
+    K = gain_matrix(settings, surfaces, sites) if K is None else np.atleast_2d(np.asarray(K, float))
+    surfaces = surfaces[:K.shape[0]]
+    A, B, C, D = filtered_gain(K, command_filter(settings, dt))
+    m, p = K.shape
+    n = A.shape[0]
+    states = [f"ctrl_{u}_{i}" for u in surfaces for i in range(n // m)]
+    return Descriptor(np.eye(n), A, B, C, D, states, rate_inputs(sites), [f"{u}_rad" for u in surfaces])
+
+
+def filtered_gain(K: np.ndarray, f: control.StateSpace):
+    """(A, B, C, D) of u = f(s) K y: the SISO filter ``f`` on each of K's rows (block diagonal)."""
+    K = np.atleast_2d(np.asarray(K, float))
+    nf = f.nstates
+    m, p = K.shape
+    # per surface: x_i' = Af x_i + Bf (K_i y), u_i = Cf x_i + Df (K_i y)
+    A = np.kron(np.eye(m), np.asarray(f.A)) if nf else np.zeros((0, 0))
+    B = np.kron(np.eye(m), np.asarray(f.B)) @ K if nf else np.zeros((0, p))
+    C = np.kron(np.eye(m), np.asarray(f.C)) if nf else np.zeros((m, 0))
+    D = float(np.asarray(f.D)[0, 0]) * K
+    n = m * nf
+    return (np.asarray(A, float).reshape(n, n), np.asarray(B, float).reshape(n, p),
+            np.asarray(C, float).reshape(m, n), D)
