@@ -149,6 +149,35 @@ def _cmd_tune(args) -> int:
     return 0
 
 
+def _cmd_design(args) -> int:
+    from .study.design import design
+
+    cfg = _config(args)
+    say = (lambda msg: print(msg, file=sys.stderr, flush=True))
+    doc = design(cfg, args.structure, out=args.out, write=args.write, check=not args.no_check,
+                 workers=args.workers, log=None if args.json else say)
+    if args.json:
+        _print_json(doc)
+        return 0
+    print(f"{args.structure} on {', '.join(doc['surfaces'])}: open loop {doc['open_loop_critical_speed_mps']:.3f} m/s")
+    for case, v in doc["critical_speed_mps"].items():
+        print(f"  closed loop ({case}): {v:.3f} m/s ({doc['increase_percent'][case]:+.1f} %)")
+    for m in doc["margins_at_open_loop_critical_speed"]:
+        print(f"  {m['surface']:8s} loop: gain margin +{m['gain_margin_up_db']:.1f}/-{m['gain_margin_down_db']:.1f} dB, "
+              f"phase margin {m['phase_margin_lag_deg']:.1f} deg")
+    for r in doc.get("jsbsim", []):
+        z = ", ".join(f"{k} {v:.4f}" for k, v in r["zeta"].items())
+        rt = ", ".join(f"{k} {v:.0f}" for k, v in r["peak_actuator_rate_deg_s"].items())
+        print(f"  JSBSim {r['speed_mps']:.2f} m/s dt {r['dt_s']:.6f}: zeta {z}; peak rates {rt} deg/s")
+    if "jsbsim" in doc:
+        print(f"  JSBSim brackets the linear boundary: {'yes' if doc['jsbsim_brackets_boundary'] else 'NO'}")
+    for name, v in doc["settings"].items():
+        print(f"  {name:28s} {v: .6g}")
+    print(f"{doc['seconds']:.1f} s" + (f"; written {doc['out']}/gains.json" if args.out else "")
+          + (f"; defaults written into {doc['written']}" if args.write else ""))
+    return 0
+
+
 def _cmd_run(args) -> int:
     from .ident.analysis import summarize
     from .core.flutter import critical_speed
@@ -285,6 +314,15 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--no-write", action="store_true", help="do not write the gains into systems/")
     common(tu)
     tu.set_defaults(func=_cmd_tune)
+
+    de = sub.add_parser("design", help="controller gains on the linear model, checked in JSBSim")
+    de.add_argument("--structure", choices=("paper", "per-side"), default="per-side")
+    de.add_argument("--out", metavar="DIR", help="folder for gains.json and design.json")
+    de.add_argument("--write", action="store_true", help="write the gains as the defaults in systems/")
+    de.add_argument("--no-check", action="store_true", help="skip the JSBSim check")
+    de.add_argument("--workers", type=int, default=2, help="processes for the JSBSim check")
+    common(de)
+    de.set_defaults(func=_cmd_design)
 
     rp = sub.add_parser("reproduce", help="the paper's experiment: boundaries, sweep, figures, summary")
     rp.add_argument("--out", required=True, metavar="DIR", help="output folder")

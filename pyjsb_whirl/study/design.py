@@ -1,0 +1,515 @@
+"""Controller design on the linear model, verified in JSBSim (issue 15).
+
+``design(cfg, structure)`` finds the gains of a controller structure that
+maximise the whole aircraft's critical speed (the least stable mode on a
+speed grid) on the linear coupled model (:mod:`pyjsb_whirl.study.linear`),
+under three rules, then checks the result in the time domain:
+
+1. *Robust to sensor lag*: every design point is evaluated with the sensor
+   lag 0 and ``design_lag_s`` (default 5 ms, a first-order lag on every
+   sensor) and must be stable with both; the score is the lower of the two
+   critical speeds.
+2. *Loop margins* at the open-loop critical speed, one loop at a time (the
+   others closed): gain margin >= 6 dB both ways (the loop stays stable with
+   its gain times 0.5 and 2) and phase margin >= 45 deg (python-control's
+   ``stability_margins`` of the loop transfer function -L, the loop broken at
+   the surface command; Skogestad & Postlethwaite 2005, sec 2.4).
+3. *Rate limit*: verified in JSBSim, the peak surface rates of the doublet
+   response <= 460 deg/s.
+
+The critical speed of a design is where the first eigenvalue of the
+closed loop with |lambda| > ``SLOW_1_S`` crosses into the right half plane
+(flight-dynamics modes slower than that, phugoid and spiral, are left to the
+pilot, as in :func:`pyjsb_whirl.study.linear.analyse`); it is searched on a
+1 m/s grid of exact linearisations and refined by linear interpolation of the
+closed-loop matrices between grid speeds (0.05 m/s), then checked on the
+exact model at the crossing.
+
+Search: Nelder-Mead (scipy) from the zero gain and a few seeded random
+starts, on the margin of a bisection target: minimise the largest real part
+over speeds up to a target speed, raise the target while that is negative.
+
+The JSBSim check (:func:`verify`) runs the coupled simulation at 0.99 and
+1.01 times the linear critical speed with every mode excited (option
+``excitation=all``) at dt, dt/2 and dt/4, and reports each mode's identified
+damping there (a boundary inside the bracket: stable at 0.99, unstable at
+1.01), with the peak actuator rates.
+
+References
+----------
+Skogestad, S., Postlethwaite, I. (2005). Multivariable Feedback Control, 2nd ed. Wiley.
+Lagarias, J. C. et al. (1998). Convergence properties of the Nelder-Mead simplex method.
+SIAM J. Optim. 9(1), 112-147. doi:10.1137/S1052623496303470
+"""
+from __future__ import annotations
+
+import json
+import math
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import control
+import numpy as np
+from scipy.optimize import minimize
+
+from ..core.errors import UserError
+from ..jsb import fcs
+from ..jsb.coupling import MODES
+from ..jsb.simulation import simulate_speed
+from ..ident.analysis import actuator_rate_deg_s, summarize
+from . import linear, per_side
+from .config import Config
+from .experiment import whirl_hint
+
+#: eigenvalues slower than this (1/s) are flight dynamics (phugoid, spiral, heading), not flutter
+SLOW_1_S = 3.0
+#: modes faster than this (1/s; the forward whirl, ~600 1/s) must keep a damping ratio of FAST_ZETA:
+#: the run's explicit coupling (one step of lag) and RK4 at dt = 1/400 s resolve them only while
+#: they stay well damped (open loop zeta ~0.46); a design that pulls them toward the axis is
+#: stable in the linear model and not in JSBSim at dt (measured: docs/control.md)
+FAST_1_S = 200.0
+FAST_ZETA = 0.25
+GRID_STEP_MPS = 1.0
+FINE_STEP_MPS = 0.05
+DESIGN_LAG_S = 0.005
+GM_FACTOR = 2.0            # 6 dB
+PM_DEG = 45.0
+RATE_LIMIT_DEG_S = 460.0
+RATE_FRACTION = 0.7        # linear peak doublet rates kept below 70 % of the limit
+
+
+@dataclass
+class Plant:
+    """Standard-form plant models on a speed grid: x' = A x + B u, rates y = Cy x."""
+    speeds: np.ndarray
+    A: list
+    B: list
+    Cy: np.ndarray
+    surfaces: tuple
+    states: list
+    B_elevator: list = None         # the doublet's input column
+    x_offset: np.ndarray = None     # the antisymmetric nacelle offset (option offset_deg) as a state
+
+
+def plant_grid(cfg: Config, speeds, surfaces) -> Plant:
+    """Exact linearisations at ``speeds`` (the kinematic form has E invertible: standard form)."""
+    cfg_open = Config(cfg.nacelle, cfg.options.replace(control="off"), {}, cfg.root)
+    As, Bs, Bel = [], [], []
+    states = None
+    for v in speeds:
+        m = linear.linearize(cfg_open, float(v))
+        try:
+            A, B, _, _ = m.plant.standard()
+        except ValueError:
+            raise UserError("the design needs the kinematic base motion (E invertible); "
+                            "with base_motion=paper use 'analyse' on a given controller") from None
+        cols = [m.plant.inputs.index(f"{u}_rad") for u in surfaces]
+        As.append(A)
+        Bs.append(B[:, cols])
+        Bel.append(B[:, m.plant.inputs.index("elevator_rad")])
+        states = m.plant.states
+        weights = m.mode_weights["antisymmetric"]
+        sites = m.sites
+    Cy = np.zeros((4, len(states)))
+    for i, name in enumerate(per_side.rate_inputs()):
+        Cy[i, states.index(name)] = 1.0
+    x_off = np.zeros(len(states))
+    delta = math.radians(cfg.options.offset_deg) * len(sites)
+    for site, (w_th, w_ps) in zip(sites, weights):
+        x_off[states.index(f"{site}_theta_rad")] = w_th * delta
+        x_off[states.index(f"{site}_psi_rad")] = w_ps * delta
+    return Plant(np.asarray(speeds, float), As, Bs, Cy, tuple(surfaces), states, Bel, x_off)
+
+
+ROLLOFF_S = 0.008
+
+
+def _case(case):
+    """A design case: a sensor lag (s), or (lag, delay) in s."""
+    return tuple(case) if isinstance(case, (tuple, list)) else (float(case), 0.0)
+
+
+def _lag_matrices(K, case, rolloff=None):
+    """Controller (Ac, Bc, Cc, Dc) of the per-side law: the roll-off, then a case's sensor lag and
+    delay (2nd-order Pade) on each command."""
+    lag, delay = _case(case)
+    f = per_side.lags(ROLLOFF_S if rolloff is None else rolloff, lag)
+    if delay > 0:
+        f = control.series(f, control.tf2ss(control.tf(*control.pade(delay, 2))))
+    return per_side.filtered_gain(K, f)
+
+
+def doublet_rates(plant: Plant, k: int, ctrl, options) -> np.ndarray:
+    """Peak surface rates (deg/s) of the linear closed loop's response to the run's excitation
+    (the elevator doublet and the antisymmetric offset, option ``excitation=all``) at grid speed k:
+    exact discretisation at dt with the elevator held over each step (scipy expm), the rates
+    by backward differences of the commands as the log gives them (:func:`actuator_rate_deg_s`)."""
+    from scipy.linalg import expm
+    dt = options.dt
+    M = closed_matrix(plant.A[k], plant.B[k], plant.Cy, ctrl)
+    n, nx = M.shape[0], plant.A[k].shape[0]
+    be = np.concatenate([plant.B_elevator[k], np.zeros(n - nx)])
+    big = np.zeros((n + 1, n + 1))
+    big[:n, :n], big[:n, n] = M * dt, be * dt
+    Phi = expm(big)
+    F, G = Phi[:n, :n], Phi[:n, n]
+    Ac, Bc, Cc, Dc = ctrl
+    Cu = np.hstack([Dc @ plant.Cy, Cc])
+    steps = int(round((options.doublet_start_s + 2 * options.doublet_step_s + 0.5) / dt))
+    x = np.zeros(n)
+    u_prev = np.zeros(Cu.shape[0])
+    peak = np.zeros(Cu.shape[0])
+    amp = math.radians(options.doublet_deg)
+    d0, d1, d2 = options.doublet_start_s, options.doublet_start_s + options.doublet_step_s, \
+        options.doublet_start_s + 2 * options.doublet_step_s
+    for i in range(steps):
+        t = (i + 1) * dt
+        if abs(t - d0) < 0.5 * dt:
+            x[:nx] += plant.x_offset
+        e = amp if d0 <= t < d1 else (-amp if d1 <= t < d2 else 0.0)
+        x = F @ x + G * e
+        u = Cu @ x
+        peak = np.maximum(peak, np.abs(u - u_prev) / dt)
+        u_prev = u
+    return np.degrees(peak)
+
+
+def closed_matrix(A, B, Cy, ctrl, scale=None):
+    """Closed-loop state matrix of x' = A x + B u, u = S (Cc xc + Dc Cy x), xc' = Ac xc + Bc Cy x."""
+    Ac, Bc, Cc, Dc = ctrl
+    S = np.diag(scale) if scale is not None else np.eye(B.shape[1])
+    top = np.hstack([A + B @ S @ Dc @ Cy, B @ S @ Cc])
+    bot = np.hstack([Bc @ Cy, Ac])
+    return np.vstack([top, bot])
+
+
+def fast_max_real(M) -> float:
+    """Largest real part of the eigenvalues faster than SLOW_1_S, the modes beyond FAST_1_S counted
+    with FAST_ZETA of damping taken off (Re + FAST_ZETA |lambda|): they must keep that much."""
+    lam = np.linalg.eigvals(M)
+    lam = lam[np.abs(lam) > SLOW_1_S]
+    mag = np.abs(lam)
+    return float(np.max(lam.real + np.where(mag > FAST_1_S, FAST_ZETA * mag, 0.0)))
+
+
+def critical_speed(plant: Plant, ctrl, upto: float | None = None, fine: bool = False) -> float:
+    """First speed where a fast eigenvalue crosses zero (inf if none on the grid)."""
+    prev = None
+    for k, v in enumerate(plant.speeds):
+        if upto is not None and v > upto:
+            break
+        r = fast_max_real(closed_matrix(plant.A[k], plant.B[k], plant.Cy, ctrl))
+        if r >= 0:
+            if prev is None:
+                return float(v)
+            if not fine:
+                return float(prev[0] + (v - prev[0]) * (-prev[1]) / (r - prev[1]))
+            # matrices linear between grid speeds: scan finely
+            A0, B0, A1, B1 = plant.A[k - 1], plant.B[k - 1], plant.A[k], plant.B[k]
+            last = (prev[0], prev[1])
+            for s in np.arange(prev[0] + FINE_STEP_MPS, v + 1e-9, FINE_STEP_MPS):
+                f = (s - prev[0]) / (v - prev[0])
+                rs = fast_max_real(closed_matrix((1 - f) * A0 + f * A1, (1 - f) * B0 + f * B1, plant.Cy, ctrl))
+                if rs >= 0:
+                    return float(last[0] + (s - last[0]) * (-last[1]) / (rs - last[1]))
+                last = (s, rs)
+            return float(v)
+        prev = (v, r)
+    return math.inf
+
+
+def worst_real(plant: Plant, K, target: float, lags) -> float:
+    """Largest fast real part over grid speeds <= target and the design lags."""
+    out = -math.inf
+    for tau in lags:
+        ctrl = _lag_matrices(K, tau)
+        for k, v in enumerate(plant.speeds):
+            if v > target:
+                break
+            out = max(out, fast_max_real(closed_matrix(plant.A[k], plant.B[k], plant.Cy, ctrl)))
+    return out
+
+
+#: the loop perturbations of the margin test: gains g (6 dB both ways) and phases phi (45 deg both ways)
+GAINS = (0.5, 0.71, 1.41, 2.0)
+PHASES_DEG = (-45.0, -30.0, -15.0, 15.0, 30.0, 45.0)
+
+
+def _at(plant: Plant, speed: float):
+    k = int(np.clip(np.searchsorted(plant.speeds, speed) - 1, 0, len(plant.speeds) - 2))
+    f = (speed - plant.speeds[k]) / (plant.speeds[k + 1] - plant.speeds[k])
+    return (1 - f) * plant.A[k] + f * plant.A[k + 1], (1 - f) * plant.B[k] + f * plant.B[k + 1]
+
+
+def perturbed_max_real(A, B, Cy, ctrl, loop: int, factor: complex) -> float:
+    """Largest fast real part with loop ``loop`` (a surface command) multiplied by ``factor``.
+
+    A complex factor e^{j phi} rotates that loop's Nyquist plot by phi; the argument principle
+    holds for complex coefficients too, so the loop keeps a phase margin phi exactly when the
+    closed loop with the rotated loop stays stable (loop-at-a-time margins, the others closed;
+    Skogestad & Postlethwaite 2005, sec 2.4 and 9.2)."""
+    scale = np.ones(B.shape[1], complex)
+    scale[loop] = factor
+    Ac, Bc, Cc, Dc = ctrl
+    M = np.vstack([np.hstack([A + (B * scale) @ Dc @ Cy, (B * scale) @ Cc]), np.hstack([Bc @ Cy, Ac])])
+    lam = np.linalg.eigvals(M)
+    lam = lam[np.abs(lam) > SLOW_1_S]
+    return float(lam.real.max())
+
+
+def margin_real(plant: Plant, ctrl, speed: float) -> float:
+    """Largest fast real part over the margin test's perturbations (< 0: margins held)."""
+    A, B = _at(plant, speed)
+    out = -math.inf
+    for i in range(B.shape[1]):
+        for g in GAINS:
+            out = max(out, perturbed_max_real(A, B, plant.Cy, ctrl, i, g))
+        for ph in PHASES_DEG:
+            out = max(out, perturbed_max_real(A, B, plant.Cy, ctrl, i, np.exp(1j * math.radians(ph))))
+    return out
+
+
+def loop_margins(plant: Plant, ctrl, speed: float) -> list[dict]:
+    """Loop-at-a-time margins at ``speed``, each surface's loop broken at its command, the others
+    closed: the gain factors down and up and the phase (both signs) the loop tolerates, by
+    bisection on the eigenvalue test of :func:`perturbed_max_real` (to 0.01 dB / 0.1 deg; capped
+    at 40 dB and 180 deg)."""
+    A, B = _at(plant, speed)
+    out = []
+
+    def edge(stable_at, lo, hi, tol):
+        if stable_at(hi):
+            return hi
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if stable_at(mid) else (lo, mid)
+        return lo
+
+    for i, surf in enumerate(plant.surfaces):
+        def gain_ok(db, sign):
+            return perturbed_max_real(A, B, plant.Cy, ctrl, i, 10 ** (sign * db / 20)) < 0
+
+        def phase_ok(deg, sign):
+            return perturbed_max_real(A, B, plant.Cy, ctrl, i, np.exp(1j * math.radians(sign * deg))) < 0
+        nominal = perturbed_max_real(A, B, plant.Cy, ctrl, i, 1.0) < 0
+        entry = {"surface": surf, "stable": nominal}
+        if nominal:
+            entry.update(gain_margin_up_db=edge(lambda d: gain_ok(d, 1), 0.0, 40.0, 0.01),
+                         gain_margin_down_db=edge(lambda d: gain_ok(d, -1), 0.0, 40.0, 0.01),
+                         phase_margin_lag_deg=edge(lambda d: phase_ok(d, -1), 0.0, 180.0, 0.1),
+                         phase_margin_lead_deg=edge(lambda d: phase_ok(d, 1), 0.0, 180.0, 0.1))
+        out.append(entry)
+    return out
+
+
+def margins_ok(margins) -> bool:
+    return all(m["stable"] and min(m["gain_margin_up_db"], m["gain_margin_down_db"]) >= 6.0 - 1e-6 and
+               min(m["phase_margin_lag_deg"], m["phase_margin_lead_deg"]) >= PM_DEG - 1e-6 for m in margins)
+
+
+PAPER_SCALE = np.array([1.0, 10.0, 0.01])     # kp, ki, kd: the search variables are gains / scale
+
+
+def paper_matrices(x, case, nf: float = 100.0, n_sites: int = 2):
+    """The paper's structure (eqs 25-26) as (Ac, Bc, Cc, Dc) on the four rates: mean pitch rate ->
+    PID -> aileron, mean yaw rate -> PID -> rudder, PID kp + ki/s + kd nf s/(s + nf), an optional
+    first-order sensor lag tau; ``x`` = (kp, ki, kd) of the aileron then the rudder, over PAPER_SCALE.
+    The same law as :func:`pyjsb_whirl.study.linear.paper_controller` (tested against it)."""
+    g = np.asarray(x, float).reshape(2, 3) * PAPER_SCALE
+    tau = _case(case)[0]            # (the frame-delay case is checked on the per-side structure only)
+    blocks = []
+    for axis in range(2):
+        kp, ki, kd = g[axis]
+        w = np.zeros((1, 4))
+        w[0, axis::2] = 1.0 / n_sites
+        # PID states (integral, filter) on input e: xi' = e, xf' = -nf xf + nf e; u = ki xi - kd nf xf + (kp + kd nf) e
+        Ap, Bp = np.array([[0.0, 0.0], [0.0, -nf]]), np.array([[1.0], [nf]])
+        Cp, Dp = np.array([[ki, -kd * nf]]), np.array([[kp + kd * nf]])
+        if tau > 0:      # lag state xl' = (w y - xl) / tau, e = xl
+            A = np.block([[np.array([[-1.0 / tau]]), np.zeros((1, 2))], [Bp, Ap]])
+            B = np.vstack([w / tau, np.zeros((2, 4))])
+            C = np.hstack([Dp, Cp])
+            D = np.zeros((1, 4))
+        else:
+            A, B, C, D = Ap, Bp @ w, Cp, Dp @ w
+        blocks.append((A, B, C, D))
+    from scipy.linalg import block_diag
+    return (block_diag(*[b[0] for b in blocks]), np.vstack([b[1] for b in blocks]),
+            block_diag(*[b[2] for b in blocks]), np.vstack([b[3] for b in blocks]))
+
+
+def structure_fn(structure: str, n_surfaces: int):
+    """(ctrl(x, tau), number of variables, x -> settings) of a structure."""
+    if structure == "per-side":
+        def ctrl(x, tau):
+            return _lag_matrices(np.asarray(x).reshape(n_surfaces, 4), tau)
+
+        def settings(x):
+            return {"structure": 1.0, "per-side.rolloff-s": ROLLOFF_S, **per_side.gain_settings(np.asarray(x).reshape(n_surfaces, 4),
+                                                                per_side.SURFACE_NAMES[:n_surfaces])}
+        return ctrl, 4 * n_surfaces, settings
+    if structure == "paper":
+        if n_surfaces != 2:
+            raise UserError("the paper's structure drives the aileron and the rudder only (surfaces=aileron,rudder)")
+
+        def settings(x):
+            g = np.asarray(x, float).reshape(2, 3) * PAPER_SCALE
+            return {"structure": 0.0, "source": 2.0, **{f"{s}.{k}": float(g[i, j]) for i, s in
+                    enumerate(("aileron", "rudder")) for j, k in enumerate(("kp", "ki", "kd"))}}
+        return paper_matrices, 6, settings
+    raise UserError(f"structure must be paper or per-side, got {structure!r}")
+
+
+def worst_real_ctrl(plant, ctrl_fn, x, target, lags):
+    out = -math.inf
+    for tau in lags:
+        ctrl = ctrl_fn(x, tau)
+        for k, v in enumerate(plant.speeds):
+            if v > target:
+                break
+            out = max(out, fast_max_real(closed_matrix(plant.A[k], plant.B[k], plant.Cy, ctrl)))
+    return out
+
+
+def rates_ok(plant: Plant, ctrl, speed: float, options) -> bool:
+    """The linear doublet response's peak surface rates at the grid speed nearest ``speed`` within
+    RATE_FRACTION of the rate limit (the JSBSim check has the last word)."""
+    k = int(np.argmin(np.abs(plant.speeds - speed)))
+    return bool(np.all(doublet_rates(plant, k, ctrl, options) <= RATE_FRACTION * RATE_LIMIT_DEG_S))
+
+
+def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_S), reg: float = 1e-3,
+             starts: int = 3, seed: int = 0, x0=None, log=None, options=None, step: float = 0.01,
+             maxiter: int = 150):
+    """Variables of ``structure`` that keep every fast mode stable up to the highest target speed.
+
+    For a target speed V*, minimise the largest real part over the grid speeds <= V* and the
+    design lags (plus ``reg`` |x|^2, which keeps the surface activity down where it buys
+    nothing); V* starts 10 % above the open loop and rises by 2 % of it while the minimum is
+    negative and the loop margins hold (:func:`loop_margins`). Returns (x, critical speed).
+    """
+    ctrl_fn, n, _ = structure_fn(structure, len(plant.surfaces))
+    rng = np.random.default_rng(seed)
+    best_x, best_v = np.zeros(n), v_open
+    x0 = np.zeros(n) if x0 is None else np.asarray(x0, float)
+    target = 1.10 * v_open
+    first = True
+    while target <= plant.speeds[-1]:
+        def f(x):
+            return max(worst_real_ctrl(plant, ctrl_fn, x, target, lags),
+                       margin_real(plant, ctrl_fn(x, 0.0), v_open)) + reg * float(x @ x)
+        found = None
+        for c in [x0] + [x0 + rng.normal(0, 0.15, n) for _ in range(starts - 1 if first else 0)]:
+            simplex = np.vstack([c, c + 0.1 * np.eye(n)])          # 0.1 rad/(rad/s) steps (scipy's are 5 %)
+            r = minimize(f, c, method="Nelder-Mead", options=dict(maxiter=maxiter * n, xatol=1e-4, fatol=1e-4,
+                                                                  initial_simplex=simplex))
+            if worst_real_ctrl(plant, ctrl_fn, r.x, target, lags) < 0 and \
+                    margins_ok(loop_margins(plant, ctrl_fn(r.x, 0.0), v_open)) and \
+                    (options is None or rates_ok(plant, ctrl_fn(r.x, 0.0), target, options)):
+                if found is None or r.fun < found[1]:
+                    found = (r.x, r.fun)
+        if found is None:
+            break
+        first = False
+        x = found[0]
+        v = min(critical_speed(plant, ctrl_fn(x, tau)) for tau in lags)
+        if log:
+            log(f"  target {target:.2f} m/s met: critical speed {v:.2f} m/s")
+        if v > best_v:
+            best_x, best_v = x, v
+        x0 = x
+        target = max(target, v) + step * v_open
+    return best_x, best_v
+
+
+# ---------------------------------------------------------------- JSBSim check
+
+def _run(args):
+    """One coupled run (a worker's job): identified damping per mode and the peak surface rates."""
+    cfg, speed, settings = args
+    res = simulate_speed(speed, cfg.nacelle, cfg.options, settings, root=cfg.root)
+    s = summarize(res, omega_hint=whirl_hint(cfg.nacelle))
+    t = res.column("time_s")
+    after = t >= cfg.options.doublet_start_s
+    rates = dict(s["peak_actuator_rate_deg_s"])
+    cmd = dict(s["peak_command_rate_deg_s"])
+    el = actuator_rate_deg_s(t, res.column("elevator_pos_deg"))
+    rates["elevator"] = float(np.max(np.abs(el[after]))) if after.any() else 0.0
+    return {"speed_mps": speed, "dt_s": cfg.options.dt, "diverged": res.diverged,
+            "zeta": {m: s["modes"][m]["zeta"] for m in MODES},
+            "frequency_rad_s": {m: s["modes"][m]["frequency_rad_s"] for m in MODES},
+            "peak_actuator_rate_deg_s": rates, "peak_command_rate_deg_s": cmd,
+            "rate_saturated_s": s["rate_saturated_s"]}
+
+
+def verify(cfg: Config, settings: dict, v_crit: float, bracket: float = 0.01, dt_factors=(1, 2, 4),
+           workers: int = 2) -> list[dict]:
+    """JSBSim runs at (1 -+ bracket) v_crit at dt / f for f in ``dt_factors``, every mode excited."""
+    jobs = []
+    for f in dt_factors:
+        c = Config(cfg.nacelle, cfg.options.replace(control="on", excitation="all", dt=cfg.options.dt / f),
+                   cfg.gains, cfg.root)
+        for v in ((1 - bracket) * v_crit, (1 + bracket) * v_crit):
+            jobs.append((c, v, {**cfg.gains, **settings}))
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            return list(pool.map(_run, jobs))
+    return [_run(j) for j in jobs]
+
+
+def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Path | None = None,
+           write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None) -> dict:
+    """Design ``structure`` on the linear model, check it in JSBSim; gains to ``out``/gains.json.
+
+    ``cfg.gains`` carries the fixed settings (``use-elevator`` from ``surfaces``; a sensor model
+    there is ignored by the design, whose cases are set here: lag 0, DESIGN_LAG_S and one frame
+    of delay). With ``write`` the gains become the defaults of the system file.
+    """
+    t0 = time.perf_counter()
+    if cfg.options.base_motion != "kinematic":
+        raise UserError("design needs base_motion=kinematic (the paper's base motion is a descriptor "
+                        "system with algebraic alpha', beta'; analyse a given controller instead)")
+    surfaces = per_side.surfaces_of(cfg.gains)
+    speeds = np.arange(34.0, 62.01, 2.0) if speeds is None else np.asarray(speeds, float)
+    plant = plant_grid(cfg, speeds, surfaces)
+    ctrl_fn, n, to_settings = structure_fn(structure, len(surfaces))
+    v_open = critical_speed(plant, ctrl_fn(np.zeros(n), 0.0), fine=True)
+    cases = (0.0, DESIGN_LAG_S, (0.0, cfg.options.dt))
+    x, _ = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log)
+    crit = {"lag 0": critical_speed(plant, ctrl_fn(x, 0.0), fine=True),
+            f"lag {DESIGN_LAG_S * 1e3:g} ms": critical_speed(plant, ctrl_fn(x, DESIGN_LAG_S), fine=True),
+            "delay 1 frame": critical_speed(plant, ctrl_fn(x, (0.0, cfg.options.dt)), fine=True)}
+    v_crit = crit["lag 0"]
+    settings = to_settings(x)
+    k = int(np.argmin(np.abs(plant.speeds - min(v_crit, plant.speeds[-1]))))
+    doc = {"structure": structure, "surfaces": list(surfaces), "settings": settings,
+           "open_loop_critical_speed_mps": v_open, "critical_speed_mps": crit,
+           "increase_percent": {k_: 100 * (v / v_open - 1) for k_, v in crit.items()},
+           "margins_at_open_loop_critical_speed": loop_margins(plant, ctrl_fn(x, 0.0), v_open),
+           "linear_doublet_peak_rate_deg_s": dict(zip(surfaces, map(float, doublet_rates(
+               plant, k, ctrl_fn(x, 0.0), cfg.options)))),
+           "design_seconds": time.perf_counter() - t0}
+    if check and math.isfinite(v_crit):
+        runs = verify(cfg, settings, v_crit, workers=workers)
+        doc["jsbsim"] = runs
+        doc["jsbsim_brackets_boundary"] = all(
+            (min(r["zeta"].values()) > 0) == (r["speed_mps"] < v_crit) for r in runs)
+        below = [r for r in runs if r["speed_mps"] < v_crit]
+        doc["jsbsim_peak_rate_below_boundary_deg_s"] = max(
+            max(r["peak_actuator_rate_deg_s"].values()) for r in below)
+        doc["jsbsim_peak_command_rate_below_boundary_deg_s"] = max(
+            max(r["peak_command_rate_deg_s"].values()) for r in below)
+    doc["seconds"] = time.perf_counter() - t0
+    if out is not None:
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "gains.json").write_text(json.dumps(settings, indent=1) + "\n")
+        from .jsonout import jsonable
+        (out / "design.json").write_text(json.dumps(jsonable(doc), indent=1, allow_nan=True) + "\n")
+        doc["out"] = str(out)
+    if write:
+        fcs.write_defaults(settings, cfg.root)
+        doc["written"] = str(fcs.system_file(cfg.root))
+    return doc
