@@ -155,7 +155,8 @@ def _cmd_design(args) -> int:
     cfg = _config(args)
     say = (lambda msg: print(msg, file=sys.stderr, flush=True))
     doc = design(cfg, args.structure, out=args.out, write=args.write, check=not args.no_check,
-                 workers=args.workers, log=None if args.json else say)
+                 workers=args.workers, log=None if args.json else say,
+                 time_budget_s=args.budget if args.budget > 0 else None)
     if args.json:
         _print_json(doc)
         return 0
@@ -163,6 +164,9 @@ def _cmd_design(args) -> int:
     for case, v in doc["critical_speed_mps"].items():
         print(f"  closed loop ({case}): {v:.3f} m/s ({doc['increase_percent'][case]:+.1f} %)")
     for m in doc["margins_at_open_loop_critical_speed"]:
+        if not m["stable"]:
+            print(f"  {m['surface']:8s} loop: closed loop not stable at the open-loop critical speed (no margins)")
+            continue
         print(f"  {m['surface']:8s} loop: gain margin +{m['gain_margin_up_db']:.1f}/-{m['gain_margin_down_db']:.1f} dB, "
               f"phase margin {m['phase_margin_lag_deg']:.1f} deg")
     for r in doc.get("jsbsim", []):
@@ -321,6 +325,8 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--write", action="store_true", help="write the gains as the defaults in systems/")
     de.add_argument("--no-check", action="store_true", help="skip the JSBSim check")
     de.add_argument("--workers", type=int, default=2, help="processes for the JSBSim check")
+    de.add_argument("--budget", type=float, default=45.0,
+                    help="seconds of search after which the target stops rising (0: no limit)")
     common(de)
     de.set_defaults(func=_cmd_design)
 

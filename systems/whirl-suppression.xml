@@ -74,6 +74,10 @@
   <property value="0">whirl/left/psi-dot-rad_sec</property>
   <property value="0">whirl/right/theta-dot-rad_sec</property>
   <property value="0">whirl/right/psi-dot-rad_sec</property>
+  <property value="0">whirl/left/theta-rad</property>
+  <property value="0">whirl/left/psi-rad</property>
+  <property value="0">whirl/right/theta-rad</property>
+  <property value="0">whirl/right/psi-rad</property>
 
   <!-- Controller on/off: 0 = off (PID output exactly 0, integrator reset and
        held), 1 = on.  Values >= 0.5 count as on. -->
@@ -96,9 +100,11 @@
   <!-- CONTROLLER STRUCTURE (pyjsb_whirl.study.design, docs/control.md):
          0 = paper: the two PIDs of eqs 25-26 on the selected (mean) rates;
          1 = per-side: a static gain matrix from the four nacelle rates
-             (left/right theta-dot, psi-dot, rad/s) to the surfaces (rad):
-               delta_s = sum_j k/s/j * rate_j ,  s = aileron, rudder, elevator
-             then the sensor model's lag and delay applied to each surface
+             (left/right theta-dot, psi-dot, rad/s) and the four nacelle angles
+             (rad; the integral of the rates) to the surfaces (rad):
+               delta_s = sum_j k/s/j-dot * rate_j + k/s/j * angle_j,
+               s = aileron, rudder, elevator
+             then a roll-off and the sensor model's lag and delay applied to each surface
              command (for a static gain lag and delay commute with it, so this
              is the same as lagging each of the four sensors). Sensor noise and
              quantisation act in the paper structure only.
@@ -112,6 +118,10 @@
        tau in s (0 = none). It keeps the loop out of the forward whirl (~540 rad/s) and
        the surfaces' rates down (docs/control.md). -->
   <property value="0">whirl/control/per-side/rolloff-s</property>
+  <!-- washout of the angle terms, s/(s + w), w in rad/s: the nacelles trim at a static
+       deflection (0.1-0.45 deg at 38-60 m/s) that the angle gains must not turn into a
+       surface offset when the loop closes -->
+  <property value="1">whirl/control/per-side/washout-rad_s</property>
   <!-- per-side gains, rad of surface per rad/s of nacelle rate -->
   <property value="0">whirl/control/k/aileron/left-theta-dot</property>
   <property value="0">whirl/control/k/aileron/left-psi-dot</property>
@@ -125,6 +135,19 @@
   <property value="0">whirl/control/k/elevator/left-psi-dot</property>
   <property value="0">whirl/control/k/elevator/right-theta-dot</property>
   <property value="0">whirl/control/k/elevator/right-psi-dot</property>
+  <!-- per-side angle gains, rad of surface per rad of nacelle angle (the integral of the rate) -->
+  <property value="0">whirl/control/k/aileron/left-theta</property>
+  <property value="0">whirl/control/k/aileron/left-psi</property>
+  <property value="0">whirl/control/k/aileron/right-theta</property>
+  <property value="0">whirl/control/k/aileron/right-psi</property>
+  <property value="0">whirl/control/k/rudder/left-theta</property>
+  <property value="0">whirl/control/k/rudder/left-psi</property>
+  <property value="0">whirl/control/k/rudder/right-theta</property>
+  <property value="0">whirl/control/k/rudder/right-psi</property>
+  <property value="0">whirl/control/k/elevator/left-theta</property>
+  <property value="0">whirl/control/k/elevator/left-psi</property>
+  <property value="0">whirl/control/k/elevator/right-theta</property>
+  <property value="0">whirl/control/k/elevator/right-psi</property>
 
   <!-- Actuator rate limit, deg/s (both surfaces; read every frame). -->
   <property value="460">whirl/control/rate-limit-deg_s</property>
@@ -463,6 +486,25 @@
       </test>
     </switch>
 
+
+    <!-- angle terms: each nacelle angle through the washout s/(s + w) -->
+    <washout_filter name="whirl/control/per-side/left-theta-washed-rad">
+      <input>whirl/left/theta-rad</input>
+      <c1>whirl/control/per-side/washout-rad_s</c1>
+    </washout_filter>
+    <washout_filter name="whirl/control/per-side/left-psi-washed-rad">
+      <input>whirl/left/psi-rad</input>
+      <c1>whirl/control/per-side/washout-rad_s</c1>
+    </washout_filter>
+    <washout_filter name="whirl/control/per-side/right-theta-washed-rad">
+      <input>whirl/right/theta-rad</input>
+      <c1>whirl/control/per-side/washout-rad_s</c1>
+    </washout_filter>
+    <washout_filter name="whirl/control/per-side/right-psi-washed-rad">
+      <input>whirl/right/psi-rad</input>
+      <c1>whirl/control/per-side/washout-rad_s</c1>
+    </washout_filter>
+
     <!-- ===== aileron: gain matrix row, then the sensor model (lag, delay) ===== -->
     <fcs_function name="whirl/control/per-side/aileron-raw-rad">
       <function>
@@ -473,6 +515,10 @@
           <product><property>whirl/control/k/aileron/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
           <product><property>whirl/control/k/aileron/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
           <product><property>whirl/control/k/aileron/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/aileron/left-theta</property><property>whirl/control/per-side/left-theta-washed-rad</property></product>
+          <product><property>whirl/control/k/aileron/left-psi</property><property>whirl/control/per-side/left-psi-washed-rad</property></product>
+          <product><property>whirl/control/k/aileron/right-theta</property><property>whirl/control/per-side/right-theta-washed-rad</property></product>
+          <product><property>whirl/control/k/aileron/right-psi</property><property>whirl/control/per-side/right-psi-washed-rad</property></product>
           </sum>
         </product>
       </function>
@@ -578,6 +624,10 @@
           <product><property>whirl/control/k/rudder/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
           <product><property>whirl/control/k/rudder/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
           <product><property>whirl/control/k/rudder/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/rudder/left-theta</property><property>whirl/control/per-side/left-theta-washed-rad</property></product>
+          <product><property>whirl/control/k/rudder/left-psi</property><property>whirl/control/per-side/left-psi-washed-rad</property></product>
+          <product><property>whirl/control/k/rudder/right-theta</property><property>whirl/control/per-side/right-theta-washed-rad</property></product>
+          <product><property>whirl/control/k/rudder/right-psi</property><property>whirl/control/per-side/right-psi-washed-rad</property></product>
           </sum>
         </product>
       </function>
@@ -684,6 +734,10 @@
           <product><property>whirl/control/k/elevator/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
           <product><property>whirl/control/k/elevator/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
           <product><property>whirl/control/k/elevator/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/elevator/left-theta</property><property>whirl/control/per-side/left-theta-washed-rad</property></product>
+          <product><property>whirl/control/k/elevator/left-psi</property><property>whirl/control/per-side/left-psi-washed-rad</property></product>
+          <product><property>whirl/control/k/elevator/right-theta</property><property>whirl/control/per-side/right-theta-washed-rad</property></product>
+          <product><property>whirl/control/k/elevator/right-psi</property><property>whirl/control/per-side/right-psi-washed-rad</property></product>
           </sum>
         </product>
       </function>

@@ -19,6 +19,10 @@ GAINS = {"structure": 1.0, "per-side.rolloff-s": 0.008,
          "k.rudder.right-theta-dot": -0.0822883, "k.rudder.right-psi-dot": -0.131746}
 
 
+#: angle gains (rad/rad) to test the angle path and its washout
+ANGLES = {"k.aileron.left-psi": 0.5, "k.rudder.right-theta": -0.3}
+
+
 def _same_spectrum(a, b, tol=1e-6):
     a, b = np.asarray(a), np.asarray(b)
     return len(a) == len(b) and all(np.min(np.abs(b - x)) < tol * max(1.0, abs(x)) for x in a) and \
@@ -45,10 +49,10 @@ def test_settings_by_physical_name():
 
 def test_linear_block_is_the_design_law():
     """per_side_controller (settings -> Descriptor) and design's matrices give the same closed loop."""
-    cfg = build_config(None, _sets(GAINS) + ["sensor.lag_s=0.005"], control="on")
+    cfg = build_config(None, _sets(GAINS | ANGLES) + ["sensor.lag_s=0.005"], control="on")
     model, system, _ = linear.system_at(cfg, 44.0)
     plant = design.plant_grid(cfg, [44.0], ("aileron", "rudder"))
-    K = per_side.gain_matrix(GAINS, ("aileron", "rudder"))
+    K = per_side.gain_matrix(GAINS | ANGLES, ("aileron", "rudder"))
     M = design.closed_matrix(plant.A[0], plant.B[0], plant.Cy, design._lag_matrices(K, 0.005, 0.008))
     assert _same_spectrum(np.linalg.eigvals(M), system.eigenvalues())
 
@@ -61,7 +65,8 @@ def test_paper_matrices_match_the_paper_controller():
     x = [d[f"{s}.{k}"] / sc for s in ("aileron", "rudder") for k, sc in zip(("kp", "ki", "kd"), design.PAPER_SCALE)]
     plant = design.plant_grid(cfg, [40.0], ("aileron", "rudder"))
     M = design.closed_matrix(plant.A[0], plant.B[0], plant.Cy, design.paper_matrices(x, 0.005))
-    assert _same_spectrum(np.linalg.eigvals(M), system.eigenvalues())
+    washouts = -design.WASHOUT_RAD_S * np.ones(4)      # the design plant's angle washouts (unused by the PID)
+    assert _same_spectrum(np.linalg.eigvals(M), np.r_[system.eigenvalues(), washouts])
 
 
 def test_jsbsim_closed_loop_agrees_with_linear():

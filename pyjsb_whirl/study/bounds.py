@@ -84,22 +84,24 @@ def lqr_gain(model: linear.LinearModel, surfaces, r: float):
     return np.asarray(K), A, B[:, cols], states
 
 
-def activity(model, K, A, B, states) -> tuple[float, complex]:
-    """deg of surface per deg of nacelle in the least damped closed-loop whirl-band mode."""
-    lam, V = np.linalg.eig(A - B @ K)
-    nac = [i for i, s in enumerate(states) if s.endswith("theta_rad") or s.endswith("psi_rad")]
-    nac = [i for i in nac if not s_is_body(states[i])]
-    band = [j for j in range(len(lam)) if 20 < abs(lam[j].imag) < 150]
-    j = max(band, key=lambda j: lam[j].real) if band else int(np.argmax(lam.real))
-    v = V[:, j]
-    return float(np.max(np.abs(K @ v)) / np.max(np.abs(v[nac]))), complex(lam[j])
+def whirl_shape(A, states):
+    """Right eigenvector of the least damped open-loop backward whirl (40-70 rad/s), scaled to
+    1 rad of the largest nacelle angle."""
+    lam, V = np.linalg.eig(A)
+    band = [j for j in range(len(lam)) if 40 < lam[j].imag < 70]
+    j = max(band, key=lambda j: lam[j].real)
+    nac = [i for i, s in enumerate(states) if s.endswith(("_theta_rad", "_psi_rad")) and s != "theta_body_rad"]
+    return V[:, j] / np.max(np.abs(V[nac, j])), complex(lam[j])
 
 
-def s_is_body(name: str) -> bool:
-    return name in ("theta_body_rad", "psi_body_rad")
+def activity(K, A, states) -> float:
+    """Surface activity of a full-state gain u = -K x: deg of surface per deg of nacelle in the
+    open-loop whirl mode's shape (max over surfaces of |K v|, v at 1 rad of nacelle)."""
+    v, _ = whirl_shape(A, states)
+    return float(np.max(np.abs(K @ v)))
 
 
-def lqr_bound(cfg: Config, surfaces=("aileron_rad", "rudder_rad"), weights=(1e-2, 1e-1, 1.0, 10.0, 100.0),
+def lqr_bound(cfg: Config, surfaces=("aileron_rad", "rudder_rad"), weights=(0.1, 10.0, 1e3, 1e5),
               speeds=None) -> list[dict]:
     """Per control weight r: at each speed the LQR designed there; its activity and stability."""
     cfg_open = Config(cfg.nacelle, cfg.options.replace(control="off"), {}, cfg.root)
@@ -114,8 +116,10 @@ def lqr_bound(cfg: Config, surfaces=("aileron_rad", "rudder_rad"), weights=(1e-2
             except Exception as exc:              # not stabilisable through these surfaces
                 per.append({"speed_mps": float(v), "stabilised": False, "note": type(exc).__name__})
                 continue
-            act, lam = activity(m, K, A, B, states)
-            per.append({"speed_mps": float(v), "stabilised": bool(np.max(np.linalg.eigvals(A - B @ K).real) < 0),
-                        "activity_deg_per_deg": act, "least_damped_whirl": lam})
+            lam = np.linalg.eigvals(A - B @ K)
+            fast = lam[np.abs(lam) > 3.0]
+            per.append({"speed_mps": float(v), "stabilised": bool(np.max(fast.real) < 0),
+                        "activity_deg_per_deg": activity(K, A, states),
+                        "least_damped_whirl": complex(fast[np.argmax(fast.real)])})
         rows.append({"r": r, "speeds": per})
     return rows

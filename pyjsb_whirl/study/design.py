@@ -82,7 +82,8 @@ RATE_FRACTION = 0.7        # linear peak doublet rates kept below 70 % of the li
 
 @dataclass
 class Plant:
-    """Standard-form plant models on a speed grid: x' = A x + B u, rates y = Cy x."""
+    """Standard-form plant models on a speed grid: x' = A x + B u, measured y = Cy x (the four rates, then
+    the four angles through the per-side law's washout, whose states are appended to the plant's)."""
     speeds: np.ndarray
     A: list
     B: list
@@ -112,9 +113,18 @@ def plant_grid(cfg: Config, speeds, surfaces) -> Plant:
         states = m.plant.states
         weights = m.mode_weights["antisymmetric"]
         sites = m.sites
-    Cy = np.zeros((4, len(states)))
+    # the per-side law's angle washouts as plant states (z' = w (angle - z); measured angle - z)
+    na = 4
+    Cr = np.zeros((4, len(states)))
+    Ca = np.zeros((na, len(states)))
     for i, name in enumerate(per_side.rate_inputs()):
-        Cy[i, states.index(name)] = 1.0
+        (Cr if i < 4 else Ca)[i % 4, states.index(name)] = 1.0
+    w = WASHOUT_RAD_S
+    As = [np.block([[A, np.zeros((A.shape[0], na))], [w * Ca, -w * np.eye(na)]]) for A in As]
+    Bs = [np.vstack([B, np.zeros((na, B.shape[1]))]) for B in Bs]
+    Bel = [np.concatenate([b, np.zeros(na)]) for b in Bel]
+    Cy = np.block([[Cr, np.zeros((4, na))], [Ca, -np.eye(na)]])
+    states = list(states) + [f"washout_{i}" for i in range(na)]
     x_off = np.zeros(len(states))
     delta = math.radians(cfg.options.offset_deg) * len(sites)
     for site, (w_th, w_ps) in zip(sites, weights):
@@ -124,6 +134,7 @@ def plant_grid(cfg: Config, speeds, surfaces) -> Plant:
 
 
 ROLLOFF_S = 0.008
+WASHOUT_RAD_S = 1.0        # the angle terms' washout (per_side.py)
 
 
 def _case(case):
@@ -309,7 +320,9 @@ def margins_ok(margins) -> bool:
                min(m["phase_margin_lag_deg"], m["phase_margin_lead_deg"]) >= PM_DEG - 1e-6 for m in margins)
 
 
-PAPER_SCALE = np.array([1.0, 10.0, 0.01])     # kp, ki, kd: the search variables are gains / scale
+PAPER_SCALE = np.array([1.0, 10.0, 0.01])
+#: per-side search variables are the gains over this: rate gains rad/(rad/s), angle gains 10 rad/rad
+PER_SIDE_SCALE = np.r_[np.ones(4), 10.0 * np.ones(4)]     # kp, ki, kd: the search variables are gains / scale
 
 
 def paper_matrices(x, case, nf: float = 100.0, n_sites: int = 2):
@@ -322,16 +335,16 @@ def paper_matrices(x, case, nf: float = 100.0, n_sites: int = 2):
     blocks = []
     for axis in range(2):
         kp, ki, kd = g[axis]
-        w = np.zeros((1, 4))
-        w[0, axis::2] = 1.0 / n_sites
+        w = np.zeros((1, 8))                 # the rates (the first 4 measurements)
+        w[0, axis:4:2] = 1.0 / n_sites
         # PID states (integral, filter) on input e: xi' = e, xf' = -nf xf + nf e; u = ki xi - kd nf xf + (kp + kd nf) e
         Ap, Bp = np.array([[0.0, 0.0], [0.0, -nf]]), np.array([[1.0], [nf]])
         Cp, Dp = np.array([[ki, -kd * nf]]), np.array([[kp + kd * nf]])
         if tau > 0:      # lag state xl' = (w y - xl) / tau, e = xl
             A = np.block([[np.array([[-1.0 / tau]]), np.zeros((1, 2))], [Bp, Ap]])
-            B = np.vstack([w / tau, np.zeros((2, 4))])
+            B = np.vstack([w / tau, np.zeros((2, 8))])
             C = np.hstack([Dp, Cp])
-            D = np.zeros((1, 4))
+            D = np.zeros((1, 8))
         else:
             A, B, C, D = Ap, Bp @ w, Cp, Dp @ w
         blocks.append((A, B, C, D))
@@ -343,13 +356,16 @@ def paper_matrices(x, case, nf: float = 100.0, n_sites: int = 2):
 def structure_fn(structure: str, n_surfaces: int):
     """(ctrl(x, tau), number of variables, x -> settings) of a structure."""
     if structure == "per-side":
+        def K_of(x):
+            return np.asarray(x).reshape(n_surfaces, 8) * PER_SIDE_SCALE
+
         def ctrl(x, tau):
-            return _lag_matrices(np.asarray(x).reshape(n_surfaces, 4), tau)
+            return _lag_matrices(K_of(x), tau)
 
         def settings(x):
-            return {"structure": 1.0, "per-side.rolloff-s": ROLLOFF_S, **per_side.gain_settings(np.asarray(x).reshape(n_surfaces, 4),
-                                                                per_side.SURFACE_NAMES[:n_surfaces])}
-        return ctrl, 4 * n_surfaces, settings
+            return {"structure": 1.0, "per-side.rolloff-s": ROLLOFF_S, "per-side.washout-rad_s": WASHOUT_RAD_S,
+                    **per_side.gain_settings(K_of(x), per_side.SURFACE_NAMES[:n_surfaces])}
+        return ctrl, 8 * n_surfaces, settings
     if structure == "paper":
         if n_surfaces != 2:
             raise UserError("the paper's structure drives the aileron and the rudder only (surfaces=aileron,rudder)")
@@ -374,15 +390,17 @@ def worst_real_ctrl(plant, ctrl_fn, x, target, lags):
 
 
 def rates_ok(plant: Plant, ctrl, speed: float, options) -> bool:
-    """The linear doublet response's peak surface rates at the grid speed nearest ``speed`` within
+    """The linear doublet response's peak surface rates at the highest grid speed below ``speed``
+    (where the loop is stable: above, the response grows and its peak says nothing) within
     RATE_FRACTION of the rate limit (the JSBSim check has the last word)."""
-    k = int(np.argmin(np.abs(plant.speeds - speed)))
+    below = np.nonzero(plant.speeds < speed)[0]
+    k = int(below[-1]) if len(below) else 0
     return bool(np.all(doublet_rates(plant, k, ctrl, options) <= RATE_FRACTION * RATE_LIMIT_DEG_S))
 
 
 def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_S), reg: float = 1e-3,
              starts: int = 3, seed: int = 0, x0=None, log=None, options=None, step: float = 0.01,
-             maxiter: int = 150):
+             maxiter: int = 150, time_budget_s: float | None = None):
     """Variables of ``structure`` that keep every fast mode stable up to the highest target speed.
 
     For a target speed V*, minimise the largest real part over the grid speeds <= V* and the
@@ -396,7 +414,12 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
     x0 = np.zeros(n) if x0 is None else np.asarray(x0, float)
     target = 1.10 * v_open
     first = True
+    t0 = time.perf_counter()
     while target <= plant.speeds[-1]:
+        if time_budget_s is not None and time.perf_counter() - t0 > time_budget_s:
+            if log:
+                log(f"  time budget of {time_budget_s:g} s spent: stop at {best_v:.2f} m/s")
+            break
         def f(x):
             return max(worst_real_ctrl(plant, ctrl_fn, x, target, lags),
                        margin_real(plant, ctrl_fn(x, 0.0), v_open)) + reg * float(x @ x)
@@ -460,12 +483,14 @@ def verify(cfg: Config, settings: dict, v_crit: float, bracket: float = 0.01, dt
 
 
 def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Path | None = None,
-           write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None) -> dict:
+           write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None,
+           time_budget_s: float | None = 45.0) -> dict:
     """Design ``structure`` on the linear model, check it in JSBSim; gains to ``out``/gains.json.
 
     ``cfg.gains`` carries the fixed settings (``use-elevator`` from ``surfaces``; a sensor model
     there is ignored by the design, whose cases are set here: lag 0, DESIGN_LAG_S and one frame
-    of delay). With ``write`` the gains become the defaults of the system file.
+    of delay). With ``write`` the gains become the defaults of the system file. The search stops
+    raising its target once ``time_budget_s`` is spent (None: until a target fails).
     """
     t0 = time.perf_counter()
     if cfg.options.base_motion != "kinematic":
@@ -477,17 +502,20 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     ctrl_fn, n, to_settings = structure_fn(structure, len(surfaces))
     v_open = critical_speed(plant, ctrl_fn(np.zeros(n), 0.0), fine=True)
     cases = (0.0, DESIGN_LAG_S, (0.0, cfg.options.dt))
-    x, _ = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log)
+    x, _ = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log,
+                    time_budget_s=time_budget_s)
     crit = {"lag 0": critical_speed(plant, ctrl_fn(x, 0.0), fine=True),
             f"lag {DESIGN_LAG_S * 1e3:g} ms": critical_speed(plant, ctrl_fn(x, DESIGN_LAG_S), fine=True),
             "delay 1 frame": critical_speed(plant, ctrl_fn(x, (0.0, cfg.options.dt)), fine=True)}
     v_crit = crit["lag 0"]
     settings = to_settings(x)
-    k = int(np.argmin(np.abs(plant.speeds - min(v_crit, plant.speeds[-1]))))
+    below = np.nonzero(plant.speeds < v_crit)[0]
+    k = int(below[-1]) if len(below) else 0
     doc = {"structure": structure, "surfaces": list(surfaces), "settings": settings,
            "open_loop_critical_speed_mps": v_open, "critical_speed_mps": crit,
            "increase_percent": {k_: 100 * (v / v_open - 1) for k_, v in crit.items()},
            "margins_at_open_loop_critical_speed": loop_margins(plant, ctrl_fn(x, 0.0), v_open),
+           "linear_doublet_rates_at_mps": float(plant.speeds[k]),
            "linear_doublet_peak_rate_deg_s": dict(zip(surfaces, map(float, doublet_rates(
                plant, k, ctrl_fn(x, 0.0), cfg.options)))),
            "design_seconds": time.perf_counter() - t0}

@@ -4,7 +4,7 @@
 surface command is a static combination of the four nacelle rates
 (left/right, pitch/yaw; rad/s),
 
-    delta_s = sum_j K[s, j] * rate_j,      s in (aileron, rudder, elevator),
+    delta_s = sum_j K[s, j] * rate_j + sum_j K_a[s, j] * angle_j,   s in (aileron, rudder, elevator),
 
 then a first-order roll-off 1/(tau_r s + 1) (``per-side.rolloff-s``) and the
 sensor model of the paper's structure, applied to the command: a
@@ -15,15 +15,19 @@ with the gain (they are the same linear filter on every channel), so this is
 exactly a lag and a delay on each of the four sensors. The elevator row acts
 only with ``use-elevator`` = 1 (``surfaces=aileron,rudder,elevator``).
 
-Why static rate gains and no more terms: the whirl mode sits at one frequency
-(~55 rad/s, changing little with airspeed) and the per-side matrix already
-gives every mode its own combination of the four rates; a design with
-static gains and the 5 ms lag in the loop reaches the issue's targets on the
-linear model (docs/control.md). Derivative, integral or washout terms would
-add phase freedom at that one frequency that the gain matrix's sign and
-cross terms already give (theta-dot and psi-dot of a whirl mode are 90 deg
-apart, so a combination of the two is a free phase), at the cost of
-parameters and of the filter poles the lag makes sensitive.
+Which terms, and why (docs/control.md has the numbers): the rate gains alone
+reached 47.1 m/s (+23 %) under the design rules; the angle gains (the
+integral terms of the paper's PID, per side: the angles are the rates'
+integrals and the coupling writes them, so no integrator state is needed)
+add 90 deg of phase freedom per channel and reached 51 m/s. The roll-off
+(8 ms) keeps the loop out of the forward whirl (~540 1/s), which a rate loop
+otherwise pulls toward the axis, where the run's explicit step resolves it
+badly (a design stable in the linear model went unstable in JSBSim at dt).
+No derivative term: the rates are the derivative already. A washout on the
+angles only: the nacelles trim at a static deflection, 0.1-0.45 deg at 38-60 m/s, which a washout s/(s + w)
+on each angle, w = ``per-side.washout-rad_s`` = 1 rad/s, keeps from becoming a
+surface offset when the loop closes; at 55 rad/s it changes the angle
+terms by 1 % in gain and 1 deg in phase).
 """
 from __future__ import annotations
 
@@ -37,18 +41,27 @@ SIDES = ("left", "right")
 AXES = ("theta", "psi")
 
 
+#: the measured signals: the four rates (rad/s), then the four angles (rad)
+KINDS = ("dot", "angle")
+
+
 def rate_inputs(sites=SIDES) -> list[str]:
-    """The controller's inputs: the plant outputs ``{site}_{axis}_dot_rad_s``, site-major."""
-    return [f"{s}_{a}_dot_rad_s" for s in sites for a in AXES]
+    """The controller's inputs, plant outputs: ``{site}_{axis}_dot_rad_s`` then ``{site}_{axis}_rad``."""
+    return [f"{s}_{a}_dot_rad_s" for s in sites for a in AXES] + [f"{s}_{a}_rad" for s in sites for a in AXES]
 
 
-def gain_name(surface: str, site: str, axis: str) -> str:
-    """The setting of one gain: ``k.aileron.left-theta-dot`` (property whirl/control/k/aileron/left-theta-dot)."""
-    return f"k.{surface}.{site}-{axis}-dot"
+def gain_name(surface: str, site: str, axis: str, kind: str = "dot") -> str:
+    """The setting of one gain: ``k.aileron.left-theta-dot`` (property whirl/control/k/aileron/left-theta-dot,
+    rad per rad/s) or, for an angle, ``k.aileron.left-theta`` (rad per rad)."""
+    return f"k.{surface}.{site}-{axis}-dot" if kind == "dot" else f"k.{surface}.{site}-{axis}"
 
 
 def gain_names(surfaces=SURFACE_NAMES, sites=SIDES) -> list[str]:
-    return [gain_name(u, s, a) for u in surfaces for s in sites for a in AXES]
+    return [gain_name(u, s, a, k) for u in surfaces for k in KINDS for s in sites for a in AXES]
+
+
+def _columns(sites):
+    return [(s, a, k) for k in KINDS for s in sites for a in AXES]
 
 
 def surfaces_of(settings: dict) -> tuple[str, ...]:
@@ -57,14 +70,16 @@ def surfaces_of(settings: dict) -> tuple[str, ...]:
 
 
 def gain_matrix(settings: dict, surfaces=SURFACE_NAMES, sites=SIDES) -> np.ndarray:
-    """K (surfaces x 4 rates), rad per rad/s, from the settings (missing gains are 0)."""
-    return np.array([[settings.get(gain_name(u, s, a), 0.0) for s in sites for a in AXES] for u in surfaces])
+    """K (surfaces x 8: the 4 rates, rad per rad/s, then the 4 angles, rad per rad) from the settings
+    (missing gains are 0)."""
+    return np.array([[settings.get(gain_name(u, s, a, k), 0.0) for s, a, k in _columns(sites)] for u in surfaces])
 
 
 def gain_settings(K: np.ndarray, surfaces=SURFACE_NAMES, sites=SIDES) -> dict:
+    """Settings of K (surfaces x 4 rates, or x 8 with the angles)."""
     K = np.atleast_2d(K)
-    return {gain_name(u, s, a): float(K[i, 2 * j + b]) for i, u in enumerate(surfaces)
-            for j, s in enumerate(sites) for b, a in enumerate(AXES)}
+    cols = _columns(sites)[:K.shape[1]]
+    return {gain_name(u, s, a, k): float(K[i, c]) for i, u in enumerate(surfaces) for c, (s, a, k) in enumerate(cols)}
 
 
 def lags(*taus) -> control.StateSpace:
@@ -93,16 +108,28 @@ def command_filter(settings: dict, dt: float) -> control.StateSpace:
 def per_side_controller(sites, settings: dict, dt: float, K: np.ndarray | None = None) -> Descriptor:
     """The per-side law as a standard system: inputs the four rates, outputs ``{surface}_rad``.
 
-    ``K`` (surfaces x 4) overrides the gains of ``settings`` (the design loop uses it).
+    ``K`` (surfaces x 8) overrides the gains of ``settings`` (the design loop uses it).
     """
     surfaces = surfaces_of(settings)
     K = gain_matrix(settings, surfaces, sites) if K is None else np.atleast_2d(np.asarray(K, float))
     surfaces = surfaces[:K.shape[0]]
     A, B, C, D = filtered_gain(K, command_filter(settings, dt))
     m, p = K.shape
+    inputs = rate_inputs(sites)[:p]
     n = A.shape[0]
     states = [f"ctrl_{u}_{i}" for u in surfaces for i in range(n // m)]
-    return Descriptor(np.eye(n), A, B, C, D, states, rate_inputs(sites), [f"{u}_rad" for u in surfaces])
+    if p > 4:
+        # washout z' = w (angle - z) on each angle, the gain sees angle - z
+        w = settings.get("per-side.washout-rad_s", 1.0)
+        na = p - 4
+        Aw, Bw = -w * np.eye(na), np.hstack([np.zeros((na, 4)), w * np.eye(na)])
+        Cw = np.vstack([np.zeros((4, na)), -np.eye(na)])            # measured -> [rates; angle - z]
+        A = np.block([[A, B @ Cw], [np.zeros((na, n)), Aw]])
+        B = np.vstack([B, Bw])
+        C = np.hstack([C, D @ Cw])
+        states = states + [f"ctrl_washout_{i}" for i in range(na)]
+        n += na
+    return Descriptor(np.eye(n), A, B, C, D, states, inputs, [f"{u}_rad" for u in surfaces])
 
 
 def filtered_gain(K: np.ndarray, f: control.StateSpace):

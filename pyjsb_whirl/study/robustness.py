@@ -1,0 +1,138 @@
+"""Robustness and controllability tables of docs/control.md (issue 15): ``python -m pyjsb_whirl.study.robustness``.
+
+* sensor lag 0, 2.5, 5, 10, 20 ms and +-20 % mount stiffness / damping: the linear
+  model (:func:`pyjsb_whirl.study.design.critical_speed` of the per-side law, and
+  :func:`pyjsb_whirl.study.linear.analyse`-equivalent matrices for the paper's PID);
+* rate limit 460, 200, 100, 50 deg/s and backlash 0, 0.1, 0.25, 0.5 deg: not linear,
+  JSBSim (:func:`pyjsb_whirl.study.experiment.coupled_boundary`, every mode excited);
+* modal controllability per mode, surface, formulation and rotation
+  (:func:`pyjsb_whirl.study.bounds.modal_controllability`, at 38 m/s);
+* the LQR bound against control weight (:func:`pyjsb_whirl.study.bounds.lqr_bound`).
+
+Each table is printed as markdown with the command that made it.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from ..jsb import fcs
+from . import bounds, design, linear, per_side
+from .config import build_config
+from .experiment import coupled_boundary
+
+LAGS_S = (0.0, 0.0025, 0.005, 0.01, 0.02)
+RATE_LIMITS = (460.0, 200.0, 100.0, 50.0)
+BACKLASH_DEG = (0.0, 0.1, 0.25, 0.5)
+MOUNT = (("k_theta", "k_psi"), ("c_theta", "c_psi"))
+
+
+def _paper_x(settings):
+    return [settings[f"{s}.{k}"] / sc for s in ("aileron", "rudder")
+            for k, sc in zip(("kp", "ki", "kd"), design.PAPER_SCALE)]
+
+
+def linear_rows(gains: dict, sets=(), speeds=None) -> list[dict]:
+    """Critical speeds (linear) of the open loop, the paper's PID (declared defaults) and the per-side
+    gains, against sensor lag and the mount's stiffness and damping."""
+    speeds = np.arange(34.0, 64.01, 1.0) if speeds is None else speeds
+    surfaces = per_side.surfaces_of(gains)
+    rows = []
+    variants = [("nominal", [])]
+    for names in MOUNT:
+        for f in (0.8, 1.2):
+            base = build_config(None, list(sets)).nacelle
+            variants.append((f"{'+'.join(names)} x{f:g}", [f"{n}={getattr(base, n) * f}" for n in names]))
+    paper = {**fcs.declared_defaults(), **gains}
+    for label, extra in variants:
+        cfg = build_config(None, list(sets) + extra)
+        plant = design.plant_grid(cfg, speeds, surfaces)
+        K = per_side.gain_matrix(gains, surfaces)
+        ro = gains.get("per-side.rolloff-s", 0.0)
+        lags = LAGS_S if label == "nominal" else (0.0,)
+        for lag in lags:
+            open_ = design.critical_speed(plant, design._lag_matrices(np.zeros_like(K), 0.0, 0.0), fine=True)
+            ps = design.critical_speed(plant, design._lag_matrices(K, lag, ro), fine=True)
+            pp = design.critical_speed(plant, design.paper_matrices(_paper_x(paper), lag), fine=True) \
+                if len(surfaces) == 2 else float("nan")
+            rows.append({"case": label, "lag_ms": lag * 1e3, "open_mps": open_, "paper_mps": pp, "per_side_mps": ps})
+    return rows
+
+
+def jsbsim_rows(gains: dict, sets=(), tol=0.1) -> list[dict]:
+    rows = []
+    for name, values, key in (("rate limit deg/s", RATE_LIMITS, "actuator.rate_limit_deg_s"),
+                              ("backlash deg", BACKLASH_DEG, "actuator.backlash_deg")):
+        for v in values:
+            cfg = build_config(None, list(sets) + [f"{k}={x}" for k, x in gains.items()] + [f"{key}={v}"],
+                               control="on")
+            b = coupled_boundary(cfg, tol=tol)
+            rows.append({"parameter": name, "value": v, "critical_speed_mps": b["critical_speed_mps"],
+                         "critical_mode": b["critical_mode"],
+                         "modes": {m["symmetry"]: m["critical_speed_mps"] for m in b["modes"]},
+                         "peak_actuator_rate_deg_s": b.get("peak_actuator_rate_deg_s")})
+    return rows
+
+
+def controllability_rows(speed=38.0) -> list[dict]:
+    rows = []
+    for form in ("consistent", "paper"):
+        for rot in ("co", "counter"):
+            cfg = build_config(None, [f"formulation={form}", f"rotation={rot}"])
+            m = linear.linearize(cfg, speed)
+            for r in bounds.modal_controllability(m):
+                rows.append({"formulation": form, "rotation": rot, **r})
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m pyjsb_whirl.study.robustness")
+    ap.add_argument("--gains", help="gains.json of 'pyjsb-whirl design' (default: the system's declared defaults)")
+    ap.add_argument("--set", action="append", default=[], help="NAME=VALUE (as pyjsb-whirl --set)")
+    ap.add_argument("--table", choices=("linear", "jsbsim", "controllability", "lqr"), required=True)
+    args = ap.parse_args(argv)
+    gains = json.loads(open(args.gains).read()) if args.gains else \
+        {k: v for k, v in fcs.declared_defaults().items() if k.startswith("k.") or k in ("structure", "per-side.rolloff-s")}
+    gains.update(build_config(None, args.set).gains)
+    sets = [s for s in args.set if s.split("=")[0] not in build_config(None, args.set).gains and
+            not s.startswith(("surfaces", "sensor.", "actuator."))]
+    cmd = "python -m pyjsb_whirl.study.robustness " + " ".join(sys.argv[1:] if argv is None else argv)
+    print(f"`{cmd}`\n")
+    if args.table == "linear":
+        print("| case | sensor lag ms | open loop m/s | paper PID m/s | per-side m/s |\n|---|---|---|---|---|")
+        for r in linear_rows(gains, sets):
+            print(f"| {r['case']} | {r['lag_ms']:g} | {r['open_mps']:.2f} | {r['paper_mps']:.2f} | {r['per_side_mps']:.2f} |")
+    elif args.table == "jsbsim":
+        print("| parameter | value | critical speed m/s | mode | symmetric | antisymmetric |\n|---|---|---|---|---|---|")
+        for r in jsbsim_rows(gains, sets):
+            m = r["modes"]
+            f = lambda v: "none in range" if v is None else f"{v:.2f}"
+            print(f"| {r['parameter']} | {r['value']:g} | {r['critical_speed_mps']:.2f} | {r['critical_mode']} | "
+                  f"{f(m.get('symmetric'))} | {f(m.get('antisymmetric'))} |")
+    elif args.table == "controllability":
+        print("| formulation | rotation | mode | eigenvalue 1/s | aileron | rudder | elevator |\n|---|---|---|---|---|---|---|")
+        for r in controllability_rows():
+            lam = r["eigenvalue"]
+            print(f"| {r['formulation']} | {r['rotation']} | {r['mode']} | {lam.real:.3f}{lam.imag:+.2f}j | "
+                  f"{r['aileron']:.3f} | {r['rudder']:.3f} | {r['elevator']:.3f} |")
+    else:
+        cfg = build_config(None, sets)
+        surf = tuple(f"{s}_rad" for s in per_side.surfaces_of(gains))
+        print("| r (control weight) | speed m/s | stabilised | activity deg/deg | least damped fast mode 1/s |\n"
+              "|---|---|---|---|---|")
+        for row in bounds.lqr_bound(cfg, surf):
+            for p in row["speeds"]:
+                if p["stabilised"]:
+                    lam = p["least_damped_whirl"]
+                    print(f"| {row['r']:g} | {p['speed_mps']:g} | yes | {p['activity_deg_per_deg']:.1f} | "
+                          f"{lam.real:.2f}{lam.imag:+.1f}j |")
+                else:
+                    print(f"| {row['r']:g} | {p['speed_mps']:g} | no ({p.get('note', 'unstable')}) | - | - |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
