@@ -13,7 +13,7 @@ from pyjsb_whirl.study.config import build_config
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc to find the workers")
 
 SETS = ["t_end=2.0"]
-SPEEDS = "36:38:1"
+SPEEDS = "36:40:0.5"          # 18 cases: a signal after the first finds the rest still running
 ARGV = [sys.executable, "-m", "pyjsb_whirl", "sweep", "--speeds", SPEEDS, "--set", *SETS, "--workers", "2"]
 
 
@@ -59,7 +59,7 @@ def alive_after(pids, seconds=5.0):
 
 
 def interrupted_sweep(out, method, send):
-    """Start a 6-case sweep, wait for its first finished case, call ``send(proc)``; returns (proc, stderr, children)."""
+    """Start an 18-case sweep, wait for its first finished case, call ``send(proc)``; returns (proc, stderr, children)."""
     proc = subprocess.Popen([*ARGV, "--start-method", method, "--out", str(out)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
     # the progress bar is quiet off a terminal: wait for the first finished row in sweep.csv
@@ -83,7 +83,7 @@ def check_clean_end(proc, err, workers, code, last_line, out, undisturbed):
     assert err.strip().splitlines()[-1] == last_line
     assert alive_after(workers) == [], "orphaned workers"
     kept = (out / "sweep.csv").read_text().splitlines()
-    assert kept[0] == ",".join(sw.COLUMNS) and 1 <= len(kept) - 1 < 6      # the finished cases, and only those
+    assert kept[0] == ",".join(sw.COLUMNS) and 1 <= len(kept) - 1 < 18      # the finished cases, and only those
     assert all(line + "\n" in undisturbed.decode() for line in kept[1:])
     rerun = subprocess.run([*ARGV, "--out", str(out)], capture_output=True, text=True, timeout=120)
     assert rerun.returncode == 0, rerun.stderr

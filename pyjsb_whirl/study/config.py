@@ -20,6 +20,7 @@ from ..core.validation import check_control_setting, check_model, check_options,
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
 from ..jsb.paths import ROOT
+from . import aliases
 
 
 @dataclass
@@ -37,7 +38,7 @@ FORMULATIONS = {"paper": PAPER_FORMULATION, "consistent": {"flow": "local", "bas
 
 
 def valid_names(root: Path = ROOT) -> list[str]:
-    return field_names() + option_names() + ["formulation"] + fcs.setting_names(root)
+    return field_names() + option_names() + ["formulation"] + list(aliases.NAMES) + fcs.setting_names(root)
 
 
 def build_config(params_file: str | None = None, sets: list[str] | None = None,
@@ -69,9 +70,13 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
         _flatten_control(ctl)
         for table, names in (("nacelle", nac), ("run", run), ("control", ctl)):
             given.update({n: f"[{table}] {n} in {params_file}" for n in names})
+        for name in [n for n in ctl if n in aliases.NAMES]:
+            ctl.update(aliases.expand(name, ctl.pop(name)))
     for name, value in parse_set_options(sets).items():
         given[name] = f"--set {name}"
-        if name in field_names():
+        if name in aliases.NAMES:
+            ctl.update(aliases.expand(name, value))
+        elif name in field_names():
             nac[name] = value
         elif name in option_names() or name == "formulation":
             run[name] = value
@@ -102,6 +107,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
     check_options(options)
     gains = {}
+    ctl = aliases.resolve(ctl, options.dt)
     for name, value in ctl.items():
         if name not in control_names:
             raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(control_names)}")
