@@ -113,11 +113,8 @@ def _flutter_coupled(args, cfg) -> int:
     tol = check_tol(TOL_DEFAULT if args.tol is None else args.tol, "--tol")
     predictions = None
     if args.guess == "linear":
-        from .core.onset import DIVERGENCE, onset
-        from .study.linear import predict
-        iso = onset(cfg.nacelle)
-        if iso.mode != DIVERGENCE:
-            predictions = predict(cfg, iso.critical_speed_mps, half_width=12.0 if cfg.options.control == "on" else 6.0)
+        from .study.linear import predictions_for
+        predictions = predictions_for(cfg)
     doc = coupled_boundary(cfg, tol=tol, predictions=predictions)
     if args.json:
         _print_json(doc)

@@ -63,7 +63,8 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
     cfg = config(settings, params, root, **kwargs)
     if model == "coupled":
         from .experiment import coupled_boundary
-        return coupled_boundary(cfg, tol=tol)
+        from .linear import predictions_for
+        return coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg))
     if model == "isolated":
         from ..core.flutter import critical_speed
         r = critical_speed(cfg.nacelle)

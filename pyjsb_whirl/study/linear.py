@@ -527,6 +527,16 @@ def predict(cfg: Config, around: float, half_width: float = 6.0, step: float = 2
     return whirl_predictions(analyse(cfg, grid, tol=tol))
 
 
+def predictions_for(cfg: Config) -> dict | None:
+    """The linear model's prediction of each whirl mode's critical speed, to start the JSBSim search
+    (:func:`pyjsb_whirl.study.experiment.coupled_boundary`); None when the nacelle has no whirl flutter."""
+    from ..core.onset import DIVERGENCE, onset
+    iso = onset(cfg.nacelle)
+    if iso.mode == DIVERGENCE:
+        return None
+    return predict(cfg, iso.critical_speed_mps, half_width=12.0 if cfg.options.control == "on" else 6.0)
+
+
 def whirl_predictions(doc: dict) -> dict:
     """The lowest critical speed per whirl-mode symmetry of an :func:`analyse` document."""
     out = {}
