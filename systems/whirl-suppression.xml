@@ -112,38 +112,41 @@
        (set surfaces=aileron,rudder,elevator): its command is added to the
        aircraft's elevator command (aircraft/whirl12/whirl12.xml); it is
        exactly 0 otherwise. -->
+  <!-- default 0 (paper) for now: the per-side design below beats it (docs/control.md), but the
+       existing tests drive the paper's PID through the default structure -->
   <property value="0">whirl/control/structure</property>
   <property value="0">whirl/control/use-elevator</property>
   <!-- per-side roll-off: a first-order low-pass 1/(tau s + 1) on every per-side command,
        tau in s (0 = none). It keeps the loop out of the forward whirl (~540 rad/s) and
        the surfaces' rates down (docs/control.md). -->
-  <property value="0">whirl/control/per-side/rolloff-s</property>
+  <property value="0.008">whirl/control/per-side/rolloff-s</property>
   <!-- washout of the angle terms, s/(s + w), w in rad/s: the nacelles trim at a static
        deflection (0.1-0.45 deg at 38-60 m/s) that the angle gains must not turn into a
        surface offset when the loop closes -->
   <property value="1">whirl/control/per-side/washout-rad_s</property>
-  <!-- per-side gains, rad of surface per rad/s of nacelle rate -->
-  <property value="0">whirl/control/k/aileron/left-theta-dot</property>
-  <property value="0">whirl/control/k/aileron/left-psi-dot</property>
-  <property value="0">whirl/control/k/aileron/right-theta-dot</property>
-  <property value="0">whirl/control/k/aileron/right-psi-dot</property>
-  <property value="0">whirl/control/k/rudder/left-theta-dot</property>
-  <property value="0">whirl/control/k/rudder/left-psi-dot</property>
-  <property value="0">whirl/control/k/rudder/right-theta-dot</property>
-  <property value="0">whirl/control/k/rudder/right-psi-dot</property>
+  <!-- per-side gains, rad of surface per rad/s of nacelle rate: the defaults are the design of
+       pyjsb-whirl design (co-rotating, aileron + rudder; docs/control.md) -->
+  <property value="0.151586">whirl/control/k/aileron/left-theta-dot</property>
+  <property value="0.0528504">whirl/control/k/aileron/left-psi-dot</property>
+  <property value="-0.116268">whirl/control/k/aileron/right-theta-dot</property>
+  <property value="-0.259925">whirl/control/k/aileron/right-psi-dot</property>
+  <property value="0.0692117">whirl/control/k/rudder/left-theta-dot</property>
+  <property value="-0.180029">whirl/control/k/rudder/left-psi-dot</property>
+  <property value="-0.0778935">whirl/control/k/rudder/right-theta-dot</property>
+  <property value="-0.1259">whirl/control/k/rudder/right-psi-dot</property>
   <property value="0">whirl/control/k/elevator/left-theta-dot</property>
   <property value="0">whirl/control/k/elevator/left-psi-dot</property>
   <property value="0">whirl/control/k/elevator/right-theta-dot</property>
   <property value="0">whirl/control/k/elevator/right-psi-dot</property>
   <!-- per-side angle gains, rad of surface per rad of nacelle angle (the integral of the rate) -->
-  <property value="0">whirl/control/k/aileron/left-theta</property>
-  <property value="0">whirl/control/k/aileron/left-psi</property>
-  <property value="0">whirl/control/k/aileron/right-theta</property>
-  <property value="0">whirl/control/k/aileron/right-psi</property>
-  <property value="0">whirl/control/k/rudder/left-theta</property>
-  <property value="0">whirl/control/k/rudder/left-psi</property>
-  <property value="0">whirl/control/k/rudder/right-theta</property>
-  <property value="0">whirl/control/k/rudder/right-psi</property>
+  <property value="0.547437">whirl/control/k/aileron/left-theta</property>
+  <property value="-0.299427">whirl/control/k/aileron/left-psi</property>
+  <property value="0.270516">whirl/control/k/aileron/right-theta</property>
+  <property value="3.86308">whirl/control/k/aileron/right-psi</property>
+  <property value="0.369351">whirl/control/k/rudder/left-theta</property>
+  <property value="0.765332">whirl/control/k/rudder/left-psi</property>
+  <property value="0.490953">whirl/control/k/rudder/right-theta</property>
+  <property value="-1.32538">whirl/control/k/rudder/right-psi</property>
   <property value="0">whirl/control/k/elevator/left-theta</property>
   <property value="0">whirl/control/k/elevator/left-psi</property>
   <property value="0">whirl/control/k/elevator/right-theta</property>

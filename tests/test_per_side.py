@@ -16,8 +16,31 @@ GAINS = {"structure": 1.0, "per-side.rolloff-s": 0.008,
          "k.aileron.left-theta-dot": 0.0770665, "k.aileron.left-psi-dot": 0.694807,
          "k.aileron.right-theta-dot": -0.340080, "k.aileron.right-psi-dot": -0.0253036,
          "k.rudder.left-theta-dot": 0.0155522, "k.rudder.left-psi-dot": 0.0447919,
-         "k.rudder.right-theta-dot": -0.0822883, "k.rudder.right-psi-dot": -0.131746}
+         "k.rudder.right-theta-dot": -0.0822883, "k.rudder.right-psi-dot": -0.131746,
+         **{f"k.{u}.{s}-{a}": 0.0 for u in ("aileron", "rudder") for s in ("left", "right") for a in ("theta", "psi")}}
 
+
+#: the default design (pyjsb-whirl design, rates and washed-out angles), linear boundary 48.8 m/s
+DESIGN = {
+         "structure": 1,
+         "per-side.rolloff-s": 0.008,
+         "per-side.washout-rad_s": 1,
+         "k.aileron.left-theta-dot": 0.151586,
+         "k.aileron.left-psi-dot": 0.0528504,
+         "k.aileron.right-theta-dot": -0.116268,
+         "k.aileron.right-psi-dot": -0.259925,
+         "k.aileron.left-theta": 0.547437,
+         "k.aileron.left-psi": -0.299427,
+         "k.aileron.right-theta": 0.270516,
+         "k.aileron.right-psi": 3.86308,
+         "k.rudder.left-theta-dot": 0.0692117,
+         "k.rudder.left-psi-dot": -0.180029,
+         "k.rudder.right-theta-dot": -0.0778935,
+         "k.rudder.right-psi-dot": -0.1259,
+         "k.rudder.left-theta": 0.369351,
+         "k.rudder.left-psi": 0.765332,
+         "k.rudder.right-theta": 0.490953,
+         "k.rudder.right-psi": -1.32538}
 
 #: angle gains (rad/rad) to test the angle path and its washout
 ANGLES = {"k.aileron.left-psi": 0.5, "k.rudder.right-theta": -0.3}
@@ -69,18 +92,28 @@ def test_paper_matrices_match_the_paper_controller():
     assert _same_spectrum(np.linalg.eigvals(M), np.r_[system.eigenvalues(), washouts])
 
 
-def test_jsbsim_closed_loop_agrees_with_linear():
+@pytest.mark.parametrize("gains,speed", [(GAINS, 42.0), (DESIGN, 44.0)])
+def test_jsbsim_closed_loop_agrees_with_linear(gains, speed):
     """The FCS system's per-side law in JSBSim and the linear closed loop: each whirl mode's damping
-    at 42 m/s (JSBSim: identified from the doublet + offset response, every mode excited)."""
-    cfg = build_config(None, _sets(GAINS), control="on")
-    _, system, _ = linear.system_at(cfg, 42.0)
+    (JSBSim: identified from the doublet + offset response, every mode excited)."""
+    cfg = build_config(None, _sets(gains), control="on")
+    _, system, _ = linear.system_at(cfg, speed)
     lam = [l for l in system.eigenvalues() if 20 < l.imag < 150]
-    s = run_summary(cfg, 42.0)
+    s = run_summary(cfg, speed)
+    # the lightly damped modes (a mode damped beyond 0.2 is gone in a few cycles: its identified
+    # frequency and damping are loose) and, above all, the least damped one
+    checked = 0
     for mode in ("symmetric", "antisymmetric"):
         w, z = s["modes"][mode]["frequency_rad_s"], s["modes"][mode]["zeta"]
+        if z > 0.2:
+            continue
         near = min(lam, key=lambda l: abs(l.imag - w))
         assert abs(near.imag - w) < 0.05 * w, (mode, w, near)
         assert abs(-near.real / abs(near) - z) < 0.02, (mode, z, near)
+        checked += 1
+    assert checked >= 1
+    least = min(-l.real / abs(l) for l in lam)
+    assert abs(least - min(s["modes"][m]["zeta"] for m in ("symmetric", "antisymmetric"))) < 0.02
     assert max(s["peak_actuator_rate_deg_s"].values()) < 460.0
 
 
@@ -109,3 +142,19 @@ def test_margin_test_sees_a_destabilising_gain():
     bad = design.loop_margins(plant, design._lag_matrices(-K, 0.0, 0.008), 39.0)
     assert design.margins_ok(good)
     assert not design.margins_ok(bad)
+
+
+def test_jsbsim_boundary_brackets_the_linear_one():
+    """The default design's linear critical speed (48.82 m/s) against JSBSim: stable 3 % below,
+    unstable 3 % above (the design's own check runs 1 % either side at dt, dt/2, dt/4)."""
+    from pyjsb_whirl.study.experiment import effective_zeta
+    cfg = build_config(None, _sets(DESIGN), control="on")
+    v = design.critical_speed(design.plant_grid(cfg, np.arange(46.0, 52.1, 2.0), ("aileron", "rudder")),
+                              design.structure_fn("per-side", 2)[0](
+                                  (per_side.gain_matrix(DESIGN, ("aileron", "rudder")) / design.PER_SIDE_SCALE).ravel(),
+                                  0.0), fine=True)
+    assert 48.0 < v < 49.5
+    below, above = run_summary(cfg, 0.97 * v), run_summary(cfg, 1.03 * v)
+    assert min(effective_zeta(below, m) for m in ("symmetric", "antisymmetric")) > 0.0
+    assert min(effective_zeta(above, m) for m in ("symmetric", "antisymmetric")) < 0.0
+    assert max(below["peak_actuator_rate_deg_s"].values()) < 460.0
