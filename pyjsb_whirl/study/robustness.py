@@ -62,10 +62,15 @@ def linear_rows(gains: dict, sets=(), speeds=None) -> list[dict]:
     return rows
 
 
-def jsbsim_rows(gains: dict, sets=(), tol=0.1) -> list[dict]:
+JSBSIM_CASES = {"rate": ("rate limit deg/s", RATE_LIMITS, "actuator.rate_limit_deg_s"),
+                "backlash": ("backlash deg", BACKLASH_DEG, "actuator.backlash_deg")}
+
+
+def jsbsim_rows(gains: dict, sets=(), tol=0.2, which=("rate", "backlash")) -> list[dict]:
+    """Per-side closed loop (structure 1) in JSBSim against rate limit and backlash: coupled_boundary."""
     rows = []
-    for name, values, key in (("rate limit deg/s", RATE_LIMITS, "actuator.rate_limit_deg_s"),
-                              ("backlash deg", BACKLASH_DEG, "actuator.backlash_deg")):
+    gains = {**gains, "structure": 1.0}
+    for name, values, key in (JSBSIM_CASES[w] for w in which):
         for v in values:
             cfg = build_config(None, list(sets) + [f"{k}={x}" for k, x in gains.items()] + [f"{key}={v}"],
                                control="on")
@@ -88,14 +93,51 @@ def controllability_rows(speed=38.0) -> list[dict]:
     return rows
 
 
+def activity_per_mode(cfg, speed=38.0) -> list[float]:
+    """deg of surface per deg of nacelle of ``cfg``'s controller in each open-loop backward whirl
+    mode at ``speed`` (the controller's frequency response at the mode's eigenvalue on its shape)."""
+    m = linear.linearize(build_config(None, [], **{"flow": cfg.options.flow, "base_motion": cfg.options.base_motion,
+                                                   "rotation": cfg.options.rotation}), speed)
+    C = linear.controller(m.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt)
+    tab = linear.mode_table(m, m.plant)
+    st = m.plant.states
+    nac = [st.index(f"{s}_{q}") for s in m.sites for q in ("theta_rad", "psi_rad")]
+    out = []
+    for sym in ("symmetric", "antisymmetric"):
+        e = next(e for e in tab if e["name"] == f"whirl backward {sym}")
+        v = e["vector"] / np.max(np.abs(e["vector"][nac]))
+        y = np.array([v[st.index(n)] for n in C.inputs])
+        H = C.C @ np.linalg.solve(e["eigenvalue"] * np.eye(C.A.shape[0]) - C.A, C.B) + C.D if C.A.size else C.D
+        out.append(float(np.max(np.abs(H @ y))))
+    return out
+
+
+def mode_rows(speeds=None) -> list[dict]:
+    """Each whirl mode's linear critical speed: open loop, the paper's PID (declared defaults), the
+    per-side design (declared defaults, structure 1), in both formulations."""
+    speeds = np.arange(36.0, 56.01, 1.0) if speeds is None else speeds
+    rows = []
+    for form in ("consistent", "paper"):
+        for label, sets, ctl in (("open loop", [], "off"), ("paper PID", ["structure=paper"], "on"),
+                                 ("per-side design", ["structure=per-side"], "on")):
+            cfg = build_config(None, [f"formulation={form}"] + sets, control=ctl)
+            doc = linear.analyse(cfg, speeds)
+            rows.append({"formulation": form, "controller": label, **linear.whirl_predictions(doc),
+                         "aircraft": doc["critical_speed_mps"],
+                         "activity": activity_per_mode(cfg) if ctl == "on" else None})
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pyjsb_whirl.study.robustness")
     ap.add_argument("--gains", help="gains.json of 'pyjsb-whirl design' (default: the system's declared defaults)")
     ap.add_argument("--set", action="append", default=[], help="NAME=VALUE (as pyjsb-whirl --set)")
-    ap.add_argument("--table", choices=("linear", "jsbsim", "controllability", "lqr"), required=True)
+    ap.add_argument("--table", choices=("linear", "jsbsim", "controllability", "lqr", "modes", "check"), required=True)
+    ap.add_argument("--speed", type=float, help="check: the boundary to bracket (JSBSim at 0.99 and 1.01 of it)")
+    ap.add_argument("--only", choices=tuple(JSBSIM_CASES), help="jsbsim: one parameter only")
     args = ap.parse_args(argv)
     gains = json.loads(open(args.gains).read()) if args.gains else \
-        {k: v for k, v in fcs.declared_defaults().items() if k.startswith("k.") or k in ("structure", "per-side.rolloff-s")}
+        {k: v for k, v in fcs.declared_defaults().items() if k.startswith(("k.", "per-side."))}
     gains.update(build_config(None, args.set).gains)
     sets = [s for s in args.set if s.split("=")[0] not in build_config(None, args.set).gains and
             not s.startswith(("surfaces", "sensor.", "actuator."))]
@@ -107,11 +149,26 @@ def main(argv=None) -> int:
             print(f"| {r['case']} | {r['lag_ms']:g} | {r['open_mps']:.2f} | {r['paper_mps']:.2f} | {r['per_side_mps']:.2f} |")
     elif args.table == "jsbsim":
         print("| parameter | value | critical speed m/s | mode | symmetric | antisymmetric |\n|---|---|---|---|---|---|")
-        for r in jsbsim_rows(gains, sets):
+        for r in jsbsim_rows(gains, sets, which=(args.only,) if args.only else tuple(JSBSIM_CASES)):
             m = r["modes"]
             f = lambda v: "none in range" if v is None else f"{v:.2f}"
             print(f"| {r['parameter']} | {r['value']:g} | {r['critical_speed_mps']:.2f} | {r['critical_mode']} | "
                   f"{f(m.get('symmetric'))} | {f(m.get('antisymmetric'))} |")
+    elif args.table == "check":
+        cfg = build_config(None, args.set)
+        print("| speed m/s | dt s | zeta symmetric | zeta antisymmetric | peak rates deg/s |\n|---|---|---|---|---|")
+        for r in design.verify(cfg, {**gains, "structure": 1.0}, args.speed, workers=1):
+            rates = ", ".join(f"{k} {v:.0f}" for k, v in r["peak_actuator_rate_deg_s"].items())
+            print(f"| {r['speed_mps']:.2f} | {r['dt_s']:g} | {r['zeta']['symmetric']:.4f} | "
+                  f"{r['zeta']['antisymmetric']:.4f} | {rates} |")
+    elif args.table == "modes":
+        print("| formulation | controller | symmetric m/s | antisymmetric m/s | aircraft m/s | "
+              "activity deg/deg (sym, anti) |\n|---|---|---|---|---|---|")
+        f = lambda v: "none in 36-56" if v is None else f"{v:.2f}"
+        for r in mode_rows():
+            act = "-" if r["activity"] is None else ", ".join(f"{a:.1f}" for a in r["activity"])
+            print(f"| {r['formulation']} | {r['controller']} | {f(r.get('symmetric'))} | {f(r.get('antisymmetric'))} | "
+                  f"{f(r['aircraft'])} | {act} |")
     elif args.table == "controllability":
         print("| formulation | rotation | mode | eigenvalue 1/s | aileron | rudder | elevator |\n|---|---|---|---|---|---|---|")
         for r in controllability_rows():
