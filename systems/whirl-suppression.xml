@@ -112,9 +112,9 @@
        (set surfaces=aileron,rudder,elevator): its command is added to the
        aircraft's elevator command (aircraft/whirl12/whirl12.xml); it is
        exactly 0 otherwise. -->
-  <!-- default 0 (paper) for now: the per-side design below beats it (docs/control.md), but the
-       existing tests drive the paper's PID through the default structure -->
-  <property value="0">whirl/control/structure</property>
+  <!-- default 1 (per-side): the design below beats the paper's PIDs on the whole aircraft
+       (48.8 against 38.1 m/s, docs/control.md); structure 0 runs the paper's PIDs -->
+  <property value="1">whirl/control/structure</property>
   <property value="0">whirl/control/use-elevator</property>
   <!-- per-side roll-off: a first-order low-pass 1/(tau s + 1) on every per-side command,
        tau in s (0 = none). It keeps the loop out of the forward whirl (~540 rad/s) and

@@ -42,7 +42,7 @@ def test_halving_dt_moves_closed_loop_boundary_less_than_half_percent():
     """The paper's formulation, for which the default gains were tuned: the symmetric mode's
     closed-loop boundary is second order in dt; the antisymmetric mode stays at the isolated
     nacelle's (no surface reaches it in that formulation), and so does the aircraft's boundary."""
-    sets = ["formulation=paper", "excitation=elevator"]
+    sets = ["formulation=paper", "excitation=elevator", "structure=paper"]
     a = coupled_boundary(build_config(sets=sets, control="on"), tol=0.05, report_run=False)
     b = coupled_boundary(build_config(sets=sets + ["dt=0.00125"], control="on"), tol=0.05,
                          guess=symmetric(a), report_run=False)
@@ -85,7 +85,7 @@ def test_both_damping_methods_agree_on_coupled_runs(speed, control):
     Closed loop in the paper's formulation (the gains' own), symmetric excitation: its
     antisymmetric mode is not excited there and grows past 38.1 m/s."""
     from pyjsb_whirl.study.experiment import run_summary
-    sets = [] if control == "off" else ["formulation=paper", "excitation=elevator"]
+    sets = [] if control == "off" else ["formulation=paper", "excitation=elevator", "structure=paper"]
     s = run_summary(build_config(sets=sets, control=control), speed)
     assert not s["diverged"]
     for name, m in s["modes"].items():

@@ -46,6 +46,7 @@ def make_fdm(dt=DT, defaults=False, **props):
     assert fdm.load_model("rig")
     fdm["ic/h-sl-ft"] = 20000.0
     assert fdm.run_ic()
+    fdm["whirl/control/structure"] = 0.0          # these tests check the paper's PID structure
     if not defaults:
         for k in GAINS:
             fdm[k] = 0.0

@@ -81,7 +81,7 @@ def test_linear_block_is_the_design_law():
 
 
 def test_paper_matrices_match_the_paper_controller():
-    cfg = build_config(None, ["sensor.lag_s=0.005"], control="on")
+    cfg = build_config(None, ["sensor.lag_s=0.005", "structure=paper"], control="on")
     model, system, _ = linear.system_at(cfg, 40.0)
     from pyjsb_whirl.jsb import fcs
     d = {**fcs.declared_defaults(cfg.root), **cfg.gains}

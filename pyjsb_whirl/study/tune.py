@@ -72,9 +72,10 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
 
     def objective(x):
         gains = dict(zip(GAIN_NAMES, (x * SCALE).tolist()))
+        run_gains = {**gains, "structure": 0.0}          # the PID gains act in the paper's structure only
         try:
-            doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=gains)
-            docs = [doc] + [coupled_boundary(f, guess=doc["critical_speed_mps"], tol=tol, gains=gains,
+            doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=run_gains)
+            docs = [doc] + [coupled_boundary(f, guess=doc["critical_speed_mps"], tol=tol, gains=run_gains,
                                              report_run=False) | {"peak_deflection_deg": doc["peak_deflection_deg"]}
                             for f in finer]
         except UserError:
