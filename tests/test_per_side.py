@@ -158,3 +158,12 @@ def test_jsbsim_boundary_brackets_the_linear_one():
     assert min(effective_zeta(below, m) for m in ("symmetric", "antisymmetric")) > 0.0
     assert min(effective_zeta(above, m) for m in ("symmetric", "antisymmetric")) < 0.0
     assert max(below["peak_actuator_rate_deg_s"].values()) < 460.0
+
+
+def test_design_cli_bad_input_is_one_line_and_exit_2(capsys):
+    from pyjsb_whirl.cli import main
+    assert main(["design", "--set", "surfaces=foo"]) == 2
+    assert main(["design", "--set", "formulation=paper", "--no-check"]) == 2
+    assert main(["design", "--structure", "paper", "--set", "surfaces=aileron,rudder,elevator", "--no-check"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 3 and all(line.startswith("pyjsb-whirl: error:") for line in err)
