@@ -25,9 +25,9 @@ def test_simulate_frame_equals_the_csv_log(tmp_path):
 
 def test_settings_by_cli_names_reach_the_run():
     """{"aileron.kp": 0} is honoured (0.1's API dropped CLI-style names silently)."""
-    base = pw.simulate(38.5, control="on", t_end=2.0)
-    zero = pw.simulate(38.5, control="on", t_end=2.0, settings={"aileron.kp": 0.0, "aileron.ki": 0.0,
-                                                                "aileron.kd": 0.0})
+    base = pw.simulate(38.5, control="on", t_end=2.0, structure="paper")
+    zero = pw.simulate(38.5, control="on", t_end=2.0, structure="paper",
+                       settings={"aileron.kp": 0.0, "aileron.ki": 0.0, "aileron.kd": 0.0})
     assert np.abs(zero["aileron_pos_deg"] - zero["aileron_pos_deg"].iloc[0]).max() < 1e-12
     assert np.abs(base["aileron_pos_deg"] - base["aileron_pos_deg"].iloc[0]).max() > 1e-3
 

@@ -67,13 +67,16 @@ def test_closed_loop_by_descriptor_equals_python_control_interconnect():
     assert_same_spectrum(ours, np.linalg.eigvals(loop.A), rtol=1e-6)
 
 
-def test_paper_form_antisymmetric_mode_is_out_of_the_surfaces_reach():
-    """Paper formulation, co-rotating: L - R obeys the isolated equations, whatever the controller."""
-    cfg = build_config(sets=["formulation=paper"], control="on")
+@pytest.mark.parametrize("structure", ["paper", "per-side"])
+def test_paper_form_antisymmetric_mode_is_out_of_the_surfaces_reach(structure):
+    """Paper formulation, co-rotating: L - R obeys the isolated equations, whatever the controller
+    (the mean-rate PID, or the per-side gain matrix that feeds L - R back)."""
+    cfg = build_config(sets=["formulation=paper", f"structure={structure}"], control="on")
     m, sys, poles = linear.system_at(cfg, 40.0)
-    anti = [e for e in linear.mode_table(m, sys, poles) if e["name"] == "whirl backward antisymmetric"]
-    iso = flutter.modes(NacelleParams(), 40.0)[0].eigenvalue
-    assert len(anti) == 1 and anti[0]["eigenvalue"] == pytest.approx(iso, rel=1e-6)
+    iso = [mo.eigenvalue for mo in flutter.modes(NacelleParams(), 40.0)]
+    lam = sys.eigenvalues()
+    for e in iso:
+        assert np.min(np.abs(lam - e)) < 1e-6 * abs(e)
 
 
 @pytest.mark.parametrize("sets, control_", [([], "off"), (["formulation=paper"], "off")])
@@ -88,11 +91,14 @@ def test_agrees_with_the_time_domain_search_per_mode(sets, control_):
     assert doc["critical_speed_mps"] == pytest.approx(min(pred.values()), rel=0.005)
 
 
-@pytest.mark.parametrize("sets", [[], ["rotation=counter"]])
+@pytest.mark.parametrize("sets", [["structure=paper"], ["structure=paper", "rotation=counter"],
+                                  ["dt=0.00125"]])
 def test_closed_loop_aircraft_boundary_agrees_with_the_time_domain(sets):
-    """Closed loop (today's gains): the aircraft's boundary, its lowest whirl mode, within 0.5 %."""
+    """Closed loop: the aircraft's boundary, its lowest whirl mode, within 0.5 %: the paper's PID, and the
+    per-side design (the default; at dt/2: at dt the time domain sits 0.55 % above the continuous model,
+    at dt/2 0.3 %, converging on it)."""
     cfg = build_config(sets=sets, control="on")
-    pred = linear.predict(cfg, 38.0, half_width=8.0)
+    pred = linear.predictions_for(cfg)
     low = min(pred, key=pred.get)
     doc = coupled_boundary(cfg, predictions=pred, report_run=False)
     assert doc["critical_mode"] == low
