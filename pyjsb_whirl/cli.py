@@ -122,6 +122,8 @@ def _flutter_coupled(args, cfg) -> int:
     print(f"coupled aircraft, control {cfg.options.control}: whirl flutter at {doc['critical_speed_mps']:.3f} m/s "
           f"in the {doc['critical_mode']} mode, {doc['frequency_rad_s']:.2f} rad/s ({doc['simulations']} "
           f"simulations; isolated nacelle {doc['isolated_critical_speed_mps']:.3f} m/s)")
+    for w in doc.get("warnings", []):
+        print(f"  WARNING: {w}")
     for m in doc["modes"]:
         v = "stable or not found in range (" + m.get("note", "") + ")" if m["critical_speed_mps"] is None else \
             f"{m['critical_speed_mps']:.3f} m/s, {m['frequency_rad_s']:.2f} rad/s"

@@ -95,6 +95,16 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         raise UserError("no whirl mode has a stability boundary in the trim range: "
                         + "; ".join(f"{m['symmetry']}: {m['note']}" for m in modes))
     crit = min(found, key=lambda m: m["critical_speed_mps"])
+    # every run below the aircraft's boundary must be stable in every mode; a run that is not means a
+    # mode's search missed its crossing (the reported boundary would be too high): say so
+    warnings = []
+    for (v, exc), s in sorted(cache.items(), key=lambda kv: kv[0][0]):
+        if v < crit["critical_speed_mps"] - tol:
+            for mode in MODES:
+                z = effective_zeta(s, mode)
+                if s["modes"][mode].get("excited") and z < 0:
+                    warnings.append(f"the {mode} mode is unstable (zeta {z:.4f}) at {v:g} m/s, below the "
+                                    f"boundary found ({crit['critical_speed_mps']:.3f} m/s)")
     doc = {
         "model": "coupled",
         "control": cfg.options.control,
@@ -106,6 +116,7 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         "simulations": len(cache),
         "isolated_critical_speed_mps": iso_speed,
         "history": crit["history"],
+        "warnings": warnings,
     }
     if report_run:
         at = run_summary(cfg, crit["critical_speed_mps"], gains, hint)

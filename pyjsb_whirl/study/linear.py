@@ -34,7 +34,7 @@ from scipy.optimize import brentq, linear_sum_assignment
 from ..core import kernel
 from ..core.descriptor import Descriptor, feedback, standard
 from ..core.errors import UserError
-from ..core.flutter import whirl_direction
+from ..core.flutter import gyroscopic_frequencies, whirl_direction
 from ..jsb import fcs
 from ..jsb.coupling import MODES
 from ..jsb.linear_airframe import LOAD_COMPONENTS, STATE_NAMES as AIR_STATES, airframe_model
@@ -312,9 +312,13 @@ def classify(model: LinearModel, states, lam, vec, controller_poles=()) -> dict:
     entry = {"eigenvalue": complex(lam), "frequency_rad_s": abs(lam.imag), "damping_ratio":
              -lam.real / abs(lam) if abs(lam) > 0 else 0.0, "participation": share}
     near_ctrl = any(abs(lam - p) < 0.05 * abs(p) + 1e-3 for p in controller_poles)
+    # a loop that feeds the nacelles back to the surfaces makes the airframe move with a whirl mode; an
+    # oscillation at whirl frequency (above half the nacelle's backward whirl in vacuum, far above the
+    # airframe's own modes) in which the nacelles take part is still that whirl mode
+    whirl_band = osc and abs(lam.imag) >= 0.5 * gyroscopic_frequencies(model.params[0])[0] and share["nac"] >= 0.05
     if near_ctrl and share["nac"] < 0.9:
         entry.update(name="controller", symmetry=None, kind="controller")
-    elif top == "nac":
+    elif top == "nac" or whirl_band:
         col = {s: i for i, s in enumerate(states)}
         coords = {}
         for m, weights in model.mode_weights.items():

@@ -313,3 +313,31 @@ def loop_figure(responses: dict, margins: dict, omega, path, speed: float) -> Fi
     fig.tight_layout()
     _save(fig, path)
     return fig
+
+
+def robustness_figure(rows: list[dict], path) -> Figure:
+    """The whole aircraft's closed-loop critical speed against sensor lag (linear model), per controller.
+
+    ``rows`` as :func:`pyjsb_whirl.study.robustness.linear_rows` gives them;
+    the nominal rows give the curves, the mount-parameter rows (no lag) the
+    markers at 0 ms.
+    """
+    fig = _new_figure(8.0, 5.5)
+    ax = fig.subplots()
+    nominal = [r for r in rows if r["case"] == "nominal"]
+    lag = [r["lag_ms"] for r in nominal]
+    for key, label, color in (("per_side_mps", "per-side design", "tab:blue"), ("paper_mps", "paper's PID", "tab:red"),
+                              ("open_mps", "open loop", "black")):
+        ax.plot(lag, [r[key] for r in nominal], "o-", color=color, label=label)
+    for r in rows:
+        if r["case"] != "nominal":
+            ax.plot([0.0], [r["per_side_mps"]], "v" if "x0.8" in r["case"] else "^", color="tab:blue", alpha=0.6)
+            ax.annotate(r["case"], (0.0, r["per_side_mps"]), fontsize=7, xytext=(4, 0), textcoords="offset points")
+    ax.set_xlabel("sensor lag, ms")
+    ax.set_ylabel("critical speed (lowest whirl mode), m/s")
+    ax.set_title("Robustness of the whirl suppression (linear model; markers: mount stiffness, damping x0.8, x1.2)")
+    ax.grid(True, alpha=0.4)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    _save(fig, path)
+    return fig

@@ -135,6 +135,7 @@ def main(argv=None) -> int:
     ap.add_argument("--table", choices=("linear", "jsbsim", "controllability", "lqr", "modes", "check"), required=True)
     ap.add_argument("--speed", type=float, help="check: the boundary to bracket (JSBSim at 0.99 and 1.01 of it)")
     ap.add_argument("--only", choices=tuple(JSBSIM_CASES), help="jsbsim: one parameter only")
+    ap.add_argument("--figure", metavar="PNG", help="linear: also draw the critical speed against sensor lag")
     args = ap.parse_args(argv)
     gains = json.loads(open(args.gains).read()) if args.gains else \
         {k: v for k, v in fcs.declared_defaults().items() if k.startswith(("k.", "per-side."))}
@@ -145,7 +146,11 @@ def main(argv=None) -> int:
     print(f"`{cmd}`\n")
     if args.table == "linear":
         print("| case | sensor lag ms | open loop m/s | paper PID m/s | per-side m/s |\n|---|---|---|---|---|")
-        for r in linear_rows(gains, sets):
+        rows = linear_rows(gains, sets)
+        if args.figure:
+            from .plots import robustness_figure
+            robustness_figure(rows, args.figure)
+        for r in rows:
             print(f"| {r['case']} | {r['lag_ms']:g} | {r['open_mps']:.2f} | {r['paper_mps']:.2f} | {r['per_side_mps']:.2f} |")
     elif args.table == "jsbsim":
         print("| parameter | value | critical speed m/s | mode | symmetric | antisymmetric |\n|---|---|---|---|---|---|")
