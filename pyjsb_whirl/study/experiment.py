@@ -46,13 +46,20 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     over the trim range has ``critical_speed_mps`` None and a ``note``.
     With ``report_run`` one more simulation at the critical speed gives the
     peak actuator rates, deflections and settling time there.
-    ``predictions`` (mode -> speed, e.g. the linear model's,
-    :func:`pyjsb_whirl.study.linear.whirl_predictions`) start each mode's
-    bracket at its predicted speed with a step of ``prediction_step`` m/s.
+    ``predictions`` (mode -> speed) start each mode's bracket at its
+    predicted speed with a step of ``prediction_step`` m/s; by default (no
+    ``guess`` either) they are the linear model's
+    (:func:`pyjsb_whirl.study.linear.predictions_for`).
     """
     iso = require_whirl(cfg)
     hint = iso.frequency_rad_s
     iso_speed = iso.critical_speed_mps
+    if predictions is None and guess is None:
+        # start at the linear model's prediction of each mode: a search from the isolated speed can miss a
+        # mode that a loop leaves at the isolated speed while it moves the other (measured: the paper
+        # formulation under the per-side loop)
+        from .linear import predictions_for
+        predictions = predictions_for(cfg)
     gains = cfg.gains if gains is None else gains
     cache: dict = {}
 
