@@ -263,6 +263,7 @@ def _cmd_linear(args) -> int:
 
     cfg = _config(args, control=args.control)
     speeds = parse_speeds(args.speeds)
+    linear.AIRFRAME_METHOD["method"] = args.airframe
     if len(speeds) < 2:
         raise UserError("--speeds needs at least two speeds to follow the modes")
     doc = linear.analyse(cfg, speeds)
@@ -475,6 +476,9 @@ def build_parser() -> argparse.ArgumentParser:
     li.add_argument("--control", choices=("off", "on"), default="off", help="close the loop")
     li.add_argument("--speeds", default="30:50:1", help="START:STOP:STEP or a list, m/s")
     li.add_argument("--plot", metavar="DIR", help="write V-g/V-f, root locus and loop (margins) figures")
+    li.add_argument("--airframe", choices=("fglinearization", "direct"), default="fglinearization",
+                    help="the airframe block: JSBSim's FGLinearization, or converged direct differences through "
+                         "JSBSim (the same model to about 1e-6, about 3 times faster)")
     common(li)
     li.set_defaults(func=_cmd_linear)
 
