@@ -231,18 +231,6 @@ def critical_speed(plant: Plant, ctrl, upto: float | None = None, fine: bool = F
     return math.inf
 
 
-def worst_real(plant: Plant, K, target: float, lags) -> float:
-    """Largest fast real part over grid speeds <= target and the design lags."""
-    out = -math.inf
-    for tau in lags:
-        ctrl = _lag_matrices(K, tau)
-        for k, v in enumerate(plant.speeds):
-            if v > target:
-                break
-            out = max(out, fast_max_real(closed_matrix(plant.A[k], plant.B[k], plant.Cy, ctrl)))
-    return out
-
-
 #: the loop perturbations of the margin test: gains g (6 dB both ways) and phases phi (45 deg both ways)
 GAINS = (0.5, 0.71, 1.41, 2.0)
 PHASES_DEG = (-45.0, -30.0, -15.0, 15.0, 30.0, 45.0)
@@ -379,6 +367,7 @@ def structure_fn(structure: str, n_surfaces: int):
 
 
 def worst_real_ctrl(plant, ctrl_fn, x, target, lags):
+    """Largest fast real part over grid speeds <= target and the lags, the controller ``ctrl_fn(x, lag)``."""
     out = -math.inf
     for tau in lags:
         ctrl = ctrl_fn(x, tau)
