@@ -51,6 +51,19 @@ def model_files(root: str | Path, aircraft: str) -> list[Path]:
     return sorted(seen)
 
 
+def package_versions() -> dict[str, str]:
+    """Versions of this package (as installed, else as loaded) and of JSBSim: what a result was made with."""
+    import sys
+    from importlib import metadata
+
+    import jsbsim
+    try:
+        own = metadata.version("pyjsb_whirl")
+    except metadata.PackageNotFoundError:   # pragma: no cover - run from a source tree
+        own = getattr(sys.modules.get(__package__.split(".")[0]), "__version__", "unknown")
+    return {"pyjsb_whirl": own, "jsbsim": getattr(jsbsim, "__version__", "unknown")}
+
+
 def model_digest(root: str | Path, aircraft: str) -> dict[str, str]:
     """sha256 of each file of :func:`model_files`, by its path relative to ``root``."""
     root = Path(root)

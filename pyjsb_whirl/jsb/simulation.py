@@ -16,6 +16,7 @@ the script's initial condition and events). :func:`simulate_speed` and
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -63,10 +64,14 @@ class RunResult:
         The nacelle sites, left to right.
     rate_limit_deg_s : float
         The actuators' rate limit in force during the run.
+    config : dict
+        What the run was given (:meth:`Simulation.config`): nacelle
+        parameters, options, controller settings, root, aircraft, script.
     meta : dict
-        The run's configuration (:meth:`Simulation.metadata`): nacelle
-        parameters, options, controller settings, root, aircraft, script,
-        package and JSBSim versions, sha256 of every XML file JSBSim may load.
+        ``config`` with the controller's declared defaults merged in, the
+        package and JSBSim versions and the sha256 of every XML file JSBSim
+        may load; worked out on first use (a flight log, a frame), not by
+        every run of a sweep.
     mode_weights : dict
         Per whirl mode ("symmetric", "antisymmetric"), the weights
         (w_theta, w_psi) per site that make the mode's coordinate
@@ -83,7 +88,18 @@ class RunResult:
     sites: tuple = ("left", "right")
     rate_limit_deg_s: float = math.nan
     mode_weights: dict = field(default_factory=dict)
-    meta: dict = field(default_factory=dict)
+    config: dict = field(default_factory=dict)
+
+    @functools.cached_property
+    def meta(self) -> dict:
+        from .model_files import model_digest, package_versions
+        c = self.config
+        if not c:
+            return {}
+        versions = package_versions()
+        return {"package_version": versions["pyjsb_whirl"], "jsbsim_version": versions["jsbsim"], **c,
+                "settings": {**fcs.declared_defaults(c["root"]), **c["settings"]},
+                "xml_sha256": model_digest(c["root"], c["aircraft"])}
 
     def column(self, name: str) -> np.ndarray:
         return self.log[:, self.columns.index(name)]
@@ -224,20 +240,13 @@ class Simulation:
         sim.settings, sim.script = dict(settings or {}), str(path)
         return sim
 
-    def metadata(self) -> dict:
-        """The run's configuration, as it goes beside its flight log."""
+    def config(self) -> dict:
+        """What the run was given (its flight log's metadata adds the versions and XML digests:
+        :attr:`RunResult.meta`)."""
         import dataclasses
-        import sys
-
-        import jsbsim
-
-        from .model_files import model_digest
-        pkg = sys.modules.get(__package__.split(".")[0])
-        return {"package_version": getattr(pkg, "__version__", "unknown"), "jsbsim_version": jsbsim.__version__,
-                "nacelle": self.params.as_dict(), "options": dataclasses.asdict(self.options),
-                "settings": {**fcs.declared_defaults(self.root), **self.settings}, "root": str(self.root),
-                "aircraft": self.aircraft, "script": self.script,
-                "xml_sha256": model_digest(self.root, self.aircraft)}
+        return {"nacelle": self.params.as_dict(), "options": dataclasses.asdict(self.options),
+                "settings": dict(self.settings), "root": str(self.root), "aircraft": self.aircraft,
+                "script": self.script}
 
     # ---- 2. trim ------------------------------------------------------------
     def trim(self, iterations: int = 6) -> dict:
@@ -335,7 +344,7 @@ class Simulation:
                 break
             state = coupling.step(state)        # nacelles to the new time, their loads written
         return RunResult(rows[:n], diverged, reason, self.speed_mps, options, dict(self.trim_info), columns,
-                         coupling.names, fcs.rate_limit_deg_s(fdm), coupling.mode_weights, self.metadata())
+                         coupling.names, fcs.rate_limit_deg_s(fdm), coupling.mode_weights, self.config())
 
     @jsbsim_calls
     def start(self) -> RunResult:

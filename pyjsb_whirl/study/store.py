@@ -38,7 +38,7 @@ from ..core import outputs
 from ..core.errors import UserError
 from ..jsb import fcs
 from ..jsb.fdm import AIRCRAFT
-from ..jsb.model_files import model_digest
+from ..jsb.model_files import model_digest, package_versions
 
 LOCK_NAME = ".sweep.lock"
 KEY_LENGTH = 16
@@ -50,17 +50,6 @@ _owned: dict[str, list] = {}  # lock file -> [descriptor, holders] in this proce
 
 
 # ---------------------------------------------------------------- resume key
-
-
-def package_versions() -> dict[str, str]:
-    """Versions of this package (as installed) and of JSBSim."""
-    from importlib import metadata
-    try:
-        own = metadata.version("pyjsb_whirl")
-    except metadata.PackageNotFoundError:   # pragma: no cover - run from a source tree
-        own = "unknown"
-    import jsbsim
-    return {"pyjsb_whirl": own, "jsbsim": getattr(jsbsim, "__version__", "unknown")}
 
 
 def resume_key(cfg) -> str:
