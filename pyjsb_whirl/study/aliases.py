@@ -58,23 +58,25 @@ def expand(name: str, value) -> dict:
         return {"aileron.backlash-deg": v, "rudder.backlash-deg": v}
     if name == "surfaces":
         key = ",".join(p.strip() for p in str(value).split(","))
-        try:
-            key = {0.0: "aileron,rudder", 1.0: "aileron,rudder,elevator"}.get(float(key), key)
-        except ValueError:
-            pass
-        if key not in SURFACE_SETS:
-            raise UserError(f"surfaces must be one of {' or '.join(SURFACE_SETS)}, got {value!r}")
-        return {"use-elevator": SURFACE_SETS[key]}
+        code = _choice(key, {0.0: "aileron,rudder", 1.0: "aileron,rudder,elevator"}, SURFACE_SETS,
+                       f"surfaces must be one of {' or '.join(SURFACE_SETS)}, got {value!r}")
+        return {"use-elevator": code}
     if name == "structure":
-        key = str(value).strip()
-        try:
-            key = {0.0: "0", 1.0: "1"}.get(float(key), key)
-        except ValueError:
-            pass
-        if key not in STRUCTURES:
-            raise UserError(f"structure must be paper or per-side, got {value!r}")
-        return {"structure": STRUCTURES[key]}
+        code = _choice(str(value).strip(), {0.0: "0", 1.0: "1"}, STRUCTURES,
+                       f"structure must be paper or per-side, got {value!r}")
+        return {"structure": code}
     raise KeyError(name)
+
+
+def _choice(key: str, numeric: dict, table: dict, message: str) -> float:
+    """A named choice's property value; its number (``numeric``: 0, 1) is accepted too (TOML, the FCS)."""
+    try:
+        key = numeric.get(float(key), key)
+    except ValueError:
+        pass
+    if key not in table:
+        raise UserError(message)
+    return table[key]
 
 
 def resolve(settings: dict, dt: float) -> dict:
