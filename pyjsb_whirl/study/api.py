@@ -66,10 +66,10 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
         from .linear import predictions_for
         return coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg))
     if model == "isolated":
-        from ..core.flutter import critical_speed
-        r = critical_speed(cfg.nacelle)
+        from ..core.onset import DIVERGENCE, onset          # as the CLI: a slow precession is a divergence too
+        r = onset(cfg.nacelle)
         return {"model": "isolated", "critical_speed_mps": r.critical_speed_mps, "frequency_rad_s": r.frequency_rad_s,
-                "mode": r.mode, "kind": r.kind}
+                "mode": r.mode, "kind": "divergence" if r.mode == DIVERGENCE else "flutter"}
     if model == "linear":
         from .linear import analyse
         from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
