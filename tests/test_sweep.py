@@ -167,6 +167,25 @@ def test_interrupted_sweep_resumes_to_identical_file(cfg, tmp_path):
     assert (part / "sweep.csv").read_bytes() == (whole / "sweep.csv").read_bytes()
 
 
+def test_a_signal_just_after_a_row_is_appended_keeps_that_row(cfg, tmp_path, monkeypatch):
+    """Ctrl-C or SIGTERM can land the instant after a row reached the disk; the final rewrite keeps it."""
+    from pyjsb_whirl.study import store
+    real = store.Appender.append
+    appended = []
+
+    def append_then_interrupt(self, cells):
+        real(self, cells)
+        appended.append(cells)
+        if len(appended) == 2:
+            raise KeyboardInterrupt        # as the signal handler would, between two bytecodes after the fsync
+
+    monkeypatch.setattr(store.Appender, "append", append_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        sw.sweep(cfg, SPEEDS, ("off", "on"), tmp_path, progress=False, case_runner=fake_summary)
+    lines = (tmp_path / "sweep.csv").read_text().splitlines()
+    assert lines[0] == ",".join(sw.COLUMNS) and len(lines) == 3, lines     # both appended rows survive
+
+
 def test_in_process_sweep_gives_the_same_rows_as_workers(reference, cfg, tmp_path):
     # workers=1 runs in this process; open loop only, to keep the suite fast
     _, data = reference

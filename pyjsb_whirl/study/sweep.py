@@ -472,8 +472,10 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
 
     def record(row: dict) -> None:
         cells = format_row(row, hash_)
-        appender.append(cells)
+        # the row joins the final rewrite before it reaches the disk: a signal that lands after
+        # the append (the row already on disk) must not let that rewrite drop it
         rows[_key(cells)] = cells
+        appender.append(cells)
         bar.case(row)
 
     try:
