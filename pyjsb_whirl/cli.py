@@ -41,7 +41,8 @@ def _cmd_flutter(args) -> int:
 
     if args.model not in ("isolated", "coupled"):
         raise UserError(f"unknown model '{args.model}'; valid models: isolated, coupled")
-    cfg = _config(args, control=args.control)
+    # isolated: every controller setting is refused below, whatever the structure
+    cfg = _config(args, control=args.control, controller="in force" if args.model == "coupled" else "any")
     if args.model == "coupled":
         settings.for_coupled(args.match_speed)
     else:
@@ -142,7 +143,7 @@ def _cmd_tune(args) -> int:
     from .jsb.fcs import check_writable_defaults, write_defaults
     from .study.tune import GAIN_NAMES, check_evaluations, tune
 
-    cfg = _config(args)
+    cfg = _config(args, controller="paper")        # tune searches the paper's PID
     settings.for_tune(cfg, GAIN_NAMES)
     check_evaluations(args.evaluations)
     if args.write:
@@ -173,7 +174,7 @@ def _cmd_tune(args) -> int:
 def _cmd_design(args) -> int:
     from .study.design import design
 
-    cfg = _config(args)
+    cfg = _config(args, controller="any")          # the design sets the structure's gains itself
     say = (lambda msg: print(msg, file=sys.stderr, flush=True))
     doc = design(cfg, args.structure, out=args.out, write=args.write, check=not args.no_check,
                  workers=args.workers, log=None if args.json else say,
@@ -245,7 +246,7 @@ def _cmd_reproduce(args) -> int:
     from .study.reproduce import reproduce
 
     check_workers(args.workers, "--workers")        # before the boundary searches, not after them
-    cfg = _config(args)
+    cfg = _config(args, controller="any")          # the experiment runs the paper's PID and the per-side law
     settings.for_reproduce(cfg)
     say = (lambda msg: print(msg, file=sys.stderr)) if args.json else print
     summary = reproduce(cfg, args.out, workers=args.workers, log=say)

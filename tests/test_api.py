@@ -35,8 +35,9 @@ def test_settings_by_cli_names_reach_the_run():
 @pytest.mark.parametrize("call", [lambda: pw.simulate(38.0, stiffness=3),
                                   lambda: pw.simulate(38.0, settings={"aileron.kq": 1}),
                                   lambda: pw.boundary(model="wing"),
-                                  lambda: pw.simulate()])
-def test_unknown_names_are_refused(call):
+                                  lambda: pw.simulate(),
+                                  lambda: pw.simulate(38.0, settings={"aileron.kp": 0.1})])   # a PID gain
+def test_unknown_names_are_refused(call):          # and settings the structure in force does not read
     with pytest.raises(pw.UserError):
         call()
 

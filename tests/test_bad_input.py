@@ -143,6 +143,17 @@ CASES = [
      "[run] dt in {d}/runtable.toml is not used by flutter --model isolated"),
     ("--match-speed on coupled", ["flutter", "--model", "coupled", "--match-speed", "50"],
      "--match-speed is not used by flutter --model coupled"),
+    # ---- settings of the controller structure not in force (the FCS runs one at a time)
+    ("PID gain under per-side", ["run", S, "--control", "on", "--set", "aileron.kp=-5"],
+     "--set aileron.kp is not used by the per-side controller structure (the default)"),
+    ("derivative filter under per-side", ["flutter", "--model", "coupled", "--set", "derivative-filter-rad_s=50"],
+     "--set derivative-filter-rad_s is not used by the per-side controller structure (the default)"),
+    ("matrix gain under paper", SW + ["--speeds", "40", "--set", "structure=paper", "--set", "k.rudder.left-psi=1"],
+     "--set k.rudder.left-psi is not used by the paper's controller structure (chosen)"),
+    ("elevator under paper", ["linear", "--set", "structure=paper", "--set", "surfaces=aileron,rudder,elevator"],
+     "--set surfaces is not used by the paper's controller structure (chosen)"),
+    ("per-side gain to tune", ["tune", "--set", "per-side.rolloff-s=0.01"],
+     "--set per-side.rolloff-s is not used by the paper's controller structure"),
     # ---- parameter files
     ("malformed TOML", ["flutter", "--params", "{d}/bad.toml"], "malformed TOML"),
     ("unknown TOML table", ["flutter", "--params", "{d}/table.toml"], "unknown table 'wing'"),

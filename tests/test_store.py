@@ -76,7 +76,7 @@ def test_the_package_versions_are_in_the_key(monkeypatch):
     assert sw.config_hash(build_config(sets=SETS)) != before
 
 
-@pytest.mark.parametrize("sets", [["k_theta=7"], ["flow=aircraft"], ["dt=0.002"], ["rudder.kp=0.1"],
+@pytest.mark.parametrize("sets", [["k_theta=7"], ["flow=aircraft"], ["dt=0.002"], ["k.rudder.left-psi-dot=0.1"],
                                   ["sensor.lag-s=0.01"]])
 def test_parameters_options_and_settings_are_in_the_key(sets):
     assert sw.config_hash(build_config(sets=SETS + sets)) != sw.config_hash(build_config(sets=SETS))

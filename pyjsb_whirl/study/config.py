@@ -20,7 +20,7 @@ from ..core.validation import check_control_setting, check_model, check_options,
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
 from ..jsb.paths import ROOT
-from . import aliases
+from . import aliases, settings
 
 
 @dataclass
@@ -42,10 +42,13 @@ def valid_names(root: Path = ROOT) -> list[str]:
 
 
 def build_config(params_file: str | None = None, sets: list[str] | None = None,
-                 root: str | Path | None = None, **option_overrides) -> Config:
+                 root: str | Path | None = None, *, controller: str = "in force", **option_overrides) -> Config:
     """Merge defaults, the TOML file, then ``--set`` items (later wins).
 
     ``root`` is the JSBSim root directory (default: this repository).
+    ``controller``: the structure whose settings the command reads ("paper",
+    "per-side"; "in force": the ``structure`` setting or the system's default;
+    "any": a command that runs both), for :func:`pyjsb_whirl.study.settings.for_structure`.
     """
     root = Path(root).resolve() if root else ROOT
     if not (root / "aircraft").is_dir():
@@ -123,7 +126,13 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
         gains[name] = v
     nacelle = nacelle_params(nac)
     check_model(nacelle)                # each value valid alone; now the coefficients they give are finite
-    return Config(nacelle, options, gains, root, given)
+    cfg = Config(nacelle, options, gains, root, given)
+    if controller == "in force":
+        code = gains.get("structure", fcs.declared_defaults(root).get("structure", 0.0))
+        settings.for_structure(cfg, settings.STRUCTURE_NAMES.get(code, "paper"), default="structure" not in gains)
+    elif controller != "any":
+        settings.for_structure(cfg, controller)
+    return cfg
 
 
 def _flatten_control(ctl: dict) -> None:

@@ -24,6 +24,12 @@ from . import bounds, design, linear, per_side
 from .config import build_config
 from .experiment import coupled_boundary
 
+
+def _build(*args, **kwargs):
+    """A configuration for this study, which runs the paper's PID and the per-side law both."""
+    return build_config(*args, controller="any", **kwargs)
+
+
 LAGS_S = (0.0, 0.0025, 0.005, 0.01, 0.02)
 RATE_LIMITS = (460.0, 200.0, 100.0, 50.0)
 BACKLASH_DEG = (0.0, 0.1, 0.25, 0.5)
@@ -44,11 +50,11 @@ def linear_rows(gains: dict, sets=(), speeds=None) -> list[dict]:
     variants = [("nominal", [])]
     for names in MOUNT:
         for f in (0.8, 1.2):
-            base = build_config(None, list(sets)).nacelle
+            base = _build(None, list(sets)).nacelle
             variants.append((f"{'+'.join(names)} x{f:g}", [f"{n}={getattr(base, n) * f}" for n in names]))
     paper = {**fcs.declared_defaults(), **gains}
     for label, extra in variants:
-        cfg = build_config(None, list(sets) + extra)
+        cfg = _build(None, list(sets) + extra)
         plant = design.plant_grid(cfg, speeds, surfaces)
         K = per_side.gain_matrix(gains, surfaces)
         ro = gains.get("per-side.rolloff-s", 0.0)
@@ -72,7 +78,7 @@ def jsbsim_rows(gains: dict, sets=(), tol=0.2, which=("rate", "backlash")) -> li
     gains = {**gains, "structure": 1.0}
     for name, values, key in (JSBSIM_CASES[w] for w in which):
         for v in values:
-            cfg = build_config(None, list(sets) + [f"{k}={x}" for k, x in gains.items()] + [f"{key}={v}"],
+            cfg = _build(None, list(sets) + [f"{k}={x}" for k, x in gains.items()] + [f"{key}={v}"],
                                control="on")
             b = coupled_boundary(cfg, tol=tol)
             rows.append({"parameter": name, "value": v, "critical_speed_mps": b["critical_speed_mps"],
@@ -86,7 +92,7 @@ def controllability_rows(speed=38.0) -> list[dict]:
     rows = []
     for form in ("consistent", "paper"):
         for rot in ("co", "counter"):
-            cfg = build_config(None, [f"formulation={form}", f"rotation={rot}"])
+            cfg = _build(None, [f"formulation={form}", f"rotation={rot}"])
             m = linear.linearize(cfg, speed)
             for r in bounds.modal_controllability(m):
                 rows.append({"formulation": form, "rotation": rot, **r})
@@ -96,7 +102,7 @@ def controllability_rows(speed=38.0) -> list[dict]:
 def activity_per_mode(cfg, speed=38.0) -> list[float]:
     """deg of surface per deg of nacelle of ``cfg``'s controller in each open-loop backward whirl
     mode at ``speed`` (the controller's frequency response at the mode's eigenvalue on its shape)."""
-    m = linear.linearize(build_config(None, [], **{"flow": cfg.options.flow, "base_motion": cfg.options.base_motion,
+    m = linear.linearize(_build(None, [], **{"flow": cfg.options.flow, "base_motion": cfg.options.base_motion,
                                                    "rotation": cfg.options.rotation}), speed)
     C = linear.controller(m.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt)
     tab = linear.mode_table(m, m.plant)
@@ -120,7 +126,7 @@ def mode_rows(speeds=None) -> list[dict]:
     for form in ("consistent", "paper"):
         for label, sets, ctl in (("open loop", [], "off"), ("paper PID", ["structure=paper"], "on"),
                                  ("per-side design", ["structure=per-side"], "on")):
-            cfg = build_config(None, [f"formulation={form}"] + sets, control=ctl)
+            cfg = _build(None, [f"formulation={form}"] + sets, control=ctl)
             doc = linear.analyse(cfg, speeds)
             rows.append({"formulation": form, "controller": label, **linear.whirl_predictions(doc),
                          "aircraft": doc["critical_speed_mps"],
@@ -139,8 +145,8 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     gains = json.loads(open(args.gains).read()) if args.gains else \
         {k: v for k, v in fcs.declared_defaults().items() if k.startswith(("k.", "per-side."))}
-    gains.update(build_config(None, args.set).gains)
-    sets = [s for s in args.set if s.split("=")[0] not in build_config(None, args.set).gains and
+    gains.update(_build(None, args.set).gains)
+    sets = [s for s in args.set if s.split("=")[0] not in _build(None, args.set).gains and
             not s.startswith(("surfaces", "sensor.", "actuator."))]
     cmd = "python -m pyjsb_whirl.study.robustness " + " ".join(sys.argv[1:] if argv is None else argv)
     print(f"`{cmd}`\n")
@@ -160,7 +166,7 @@ def main(argv=None) -> int:
             print(f"| {r['parameter']} | {r['value']:g} | {r['critical_speed_mps']:.2f} | {r['critical_mode']} | "
                   f"{f(m.get('symmetric'))} | {f(m.get('antisymmetric'))} |")
     elif args.table == "check":
-        cfg = build_config(None, args.set)
+        cfg = _build(None, args.set)
         print("| speed m/s | dt s | zeta symmetric | zeta antisymmetric | peak rates deg/s |\n|---|---|---|---|---|")
         for r in design.verify(cfg, {**gains, "structure": 1.0}, args.speed, workers=1):
             rates = ", ".join(f"{k} {v:.0f}" for k, v in r["peak_actuator_rate_deg_s"].items())
@@ -181,7 +187,7 @@ def main(argv=None) -> int:
             print(f"| {r['formulation']} | {r['rotation']} | {r['mode']} | {lam.real:.3f}{lam.imag:+.2f}j | "
                   f"{r['aileron']:.3f} | {r['rudder']:.3f} | {r['elevator']:.3f} |")
     else:
-        cfg = build_config(None, sets)
+        cfg = _build(None, sets)
         surf = tuple(f"{s}_rad" for s in per_side.surfaces_of(gains))
         print("| r (control weight) | speed m/s | stabilised | activity deg/deg | least damped fast mode 1/s |\n"
               "|---|---|---|---|---|")

@@ -17,6 +17,15 @@ A command that would silently run without it refuses instead:
 * ``reproduce``: it runs open and closed loop both, so ``control`` is refused;
 * ``sweep``: ``--set control=on`` is honoured as ``--control on``; both
   given and different is a contradiction.
+
+And by the controller structure (:func:`for_structure`, called by
+:func:`pyjsb_whirl.study.config.build_config`): the FCS system runs one
+structure at a time, so a gain of the other one would be read by nothing.
+The paper's PID (``structure=paper``) reads :data:`PAPER_ONLY`, the per-side
+law (``per-side``, the default) the names under :data:`PER_SIDE_PREFIXES` and
+the elevator (``surfaces=aileron,rudder,elevator``); a given setting of the
+structure not in force is refused. The sensor model, the servos and the rate
+limit act in both.
 """
 from __future__ import annotations
 
@@ -24,6 +33,37 @@ from ..core.errors import UserError
 from ..core.options import option_names
 
 SCRIPT_OWNED = ("dt", "t_end", "altitude_m", "doublet_deg", "doublet_start_s", "doublet_step_s")
+
+
+#: the paper PID's settings (eqs 25-26): its gains, the derivative filter, the rate source
+PAPER_ONLY = ("aileron.kp", "aileron.ki", "aileron.kd", "rudder.kp", "rudder.ki", "rudder.kd",
+              "derivative-filter-rad_s", "source")
+#: the per-side law's settings: its gain matrix and its filters
+PER_SIDE_PREFIXES = ("k.", "per-side.")
+STRUCTURE_NAMES = {0.0: "paper", 1.0: "per-side"}
+
+
+def for_structure(cfg, structure: str, default: bool = False) -> None:
+    """Refuse a given setting that ``structure`` ("paper" or "per-side") does not read.
+
+    ``default``: the structure is the system's default, not the user's choice (said in the message).
+    """
+    chosen = "the default" if default else "chosen"
+    if structure == "per-side":
+        hint = "add --set structure=paper to run the paper's PID, or set the per-side gains k.*"
+        for name in PAPER_ONLY:
+            if name in cfg.given:
+                raise UserError(f"{cfg.given[name]} is not used by the per-side controller structure ({chosen}): "
+                                f"it is a setting of the paper's PID; {hint}")
+    elif structure == "paper":
+        hint = "the paper's PID reads aileron.k*, rudder.k*; add --set structure=per-side for the gain matrix"
+        for name, where in cfg.given.items():
+            if name.startswith(PER_SIDE_PREFIXES):
+                raise UserError(f"{where} is not used by the paper's controller structure ({chosen}): "
+                                f"it is a setting of the per-side law; {hint}")
+        if "surfaces" in cfg.given and cfg.gains.get("use-elevator", 0.0) >= 0.5:
+            raise UserError(f"{cfg.given['surfaces']} is not used by the paper's controller structure ({chosen}): "
+                            f"its two PIDs drive the aileron and the rudder only; add --set structure=per-side")
 
 
 def refuse(cfg, names, command: str, why: str) -> None:
