@@ -13,7 +13,8 @@
 
     whirl/left|right rates => [source] => raw => [sensor model, optional]
       => whirl/control/pitch-rate-rad_sec => PID => (x enabled)
-      => whirl/control/aileron-cmd-rad  (+ pilot fcs/aileron-cmd-norm * 20 deg)
+      => whirl/control/aileron-cmd-rad => [servo lag, optional]
+      => whirl/control/servo/aileron-rad  (+ pilot fcs/aileron-cmd-norm * 20 deg)
       = fcs/aileron-cmd-total-rad => clip +-20 deg => actuator (rate limit)
       => backlash (hysteresis) => fcs/aileron-pos-rad
 
@@ -107,7 +108,7 @@
              then a roll-off and the sensor model's lag and delay applied to each surface
              command (for a static gain lag and delay commute with it, so this
              is the same as lagging each of the four sensors). Sensor noise and
-             quantisation act in the paper structure only.
+             quantisation act on each of the four rate sensors, before the gain.
        The elevator is used only with whirl/control/use-elevator = 1
        (set surfaces=aileron,rudder,elevator): its command is added to the
        aircraft's elevator command (aircraft/whirl12/whirl12.xml); it is
@@ -154,6 +155,13 @@
 
   <!-- Actuator rate limit, deg/s (both surfaces; read every frame). -->
   <property value="460">whirl/control/rate-limit-deg_s</property>
+
+  <!-- SERVO MODEL (actuator.bandwidth_hz): a first-order servo of bandwidth f (-3 dB),
+       w/(s + w), w = 2 pi f, on the whirl controller's command to each surface (aileron,
+       rudder, elevator; lag_filter, Tustin), before the clip and the rate-limited actuator.
+       The pilot's commands (trim, the elevator doublet) go around it, so the experiment's
+       excitation is the same with any servo. 0 = ideal servo (default: exact bypass). -->
+  <property value="0">whirl/control/servo/bandwidth-hz</property>
 
   <!-- Backlash (full hysteresis width, deg) between actuator and surface.
        0 = none (exact pass-through). -->
@@ -508,16 +516,147 @@
       <c1>whirl/control/per-side/washout-rad_s</c1>
     </washout_filter>
 
+    <!-- the four rate sensors: noise (private generators, seeds 3-6) then quantisation, while
+         the sensor model is on; exact pass-through otherwise (rate + 0). The angle terms read
+         the nacelle angles (a real system integrates the sensed rates; the integral passes
+         the rate noise only at about 1/(w dt) less). -->
+    <switch name="whirl/control/per-side/sensor-on">
+      <default value="0"/>
+      <test value="1">
+        whirl/control/sensor-model GE 0.5
+      </test>
+    </switch>
+    <fcs_function name="whirl/control/per-side/left-theta-dot-noisy-rad_sec">
+      <function>
+        <sum>
+          <property>whirl/left/theta-dot-rad_sec</property>
+          <product>
+            <property>whirl/control/sensor/noise-rad_sec</property>
+            <property>whirl/control/per-side/sensor-on</property>
+            <random seed="3"/>
+          </product>
+        </sum>
+      </function>
+    </fcs_function>
+    <fcs_function name="whirl/control/per-side/left-theta-dot-quantfn-rad_sec">
+      <function>
+        <roundmultiple>
+          <property>whirl/control/per-side/left-theta-dot-noisy-rad_sec</property>
+          <max>
+            <property>whirl/control/sensor/quantum-rad_sec</property>
+            <value>1.0e-12</value>
+          </max>
+        </roundmultiple>
+      </function>
+    </fcs_function>
+    <switch name="whirl/control/per-side/left-theta-dot-sensed-rad_sec">
+      <default value="whirl/control/per-side/left-theta-dot-noisy-rad_sec"/>
+      <test logic="AND" value="whirl/control/per-side/left-theta-dot-quantfn-rad_sec">
+        whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/quantum-rad_sec GT 0
+      </test>
+    </switch>
+    <fcs_function name="whirl/control/per-side/left-psi-dot-noisy-rad_sec">
+      <function>
+        <sum>
+          <property>whirl/left/psi-dot-rad_sec</property>
+          <product>
+            <property>whirl/control/sensor/noise-rad_sec</property>
+            <property>whirl/control/per-side/sensor-on</property>
+            <random seed="4"/>
+          </product>
+        </sum>
+      </function>
+    </fcs_function>
+    <fcs_function name="whirl/control/per-side/left-psi-dot-quantfn-rad_sec">
+      <function>
+        <roundmultiple>
+          <property>whirl/control/per-side/left-psi-dot-noisy-rad_sec</property>
+          <max>
+            <property>whirl/control/sensor/quantum-rad_sec</property>
+            <value>1.0e-12</value>
+          </max>
+        </roundmultiple>
+      </function>
+    </fcs_function>
+    <switch name="whirl/control/per-side/left-psi-dot-sensed-rad_sec">
+      <default value="whirl/control/per-side/left-psi-dot-noisy-rad_sec"/>
+      <test logic="AND" value="whirl/control/per-side/left-psi-dot-quantfn-rad_sec">
+        whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/quantum-rad_sec GT 0
+      </test>
+    </switch>
+    <fcs_function name="whirl/control/per-side/right-theta-dot-noisy-rad_sec">
+      <function>
+        <sum>
+          <property>whirl/right/theta-dot-rad_sec</property>
+          <product>
+            <property>whirl/control/sensor/noise-rad_sec</property>
+            <property>whirl/control/per-side/sensor-on</property>
+            <random seed="5"/>
+          </product>
+        </sum>
+      </function>
+    </fcs_function>
+    <fcs_function name="whirl/control/per-side/right-theta-dot-quantfn-rad_sec">
+      <function>
+        <roundmultiple>
+          <property>whirl/control/per-side/right-theta-dot-noisy-rad_sec</property>
+          <max>
+            <property>whirl/control/sensor/quantum-rad_sec</property>
+            <value>1.0e-12</value>
+          </max>
+        </roundmultiple>
+      </function>
+    </fcs_function>
+    <switch name="whirl/control/per-side/right-theta-dot-sensed-rad_sec">
+      <default value="whirl/control/per-side/right-theta-dot-noisy-rad_sec"/>
+      <test logic="AND" value="whirl/control/per-side/right-theta-dot-quantfn-rad_sec">
+        whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/quantum-rad_sec GT 0
+      </test>
+    </switch>
+    <fcs_function name="whirl/control/per-side/right-psi-dot-noisy-rad_sec">
+      <function>
+        <sum>
+          <property>whirl/right/psi-dot-rad_sec</property>
+          <product>
+            <property>whirl/control/sensor/noise-rad_sec</property>
+            <property>whirl/control/per-side/sensor-on</property>
+            <random seed="6"/>
+          </product>
+        </sum>
+      </function>
+    </fcs_function>
+    <fcs_function name="whirl/control/per-side/right-psi-dot-quantfn-rad_sec">
+      <function>
+        <roundmultiple>
+          <property>whirl/control/per-side/right-psi-dot-noisy-rad_sec</property>
+          <max>
+            <property>whirl/control/sensor/quantum-rad_sec</property>
+            <value>1.0e-12</value>
+          </max>
+        </roundmultiple>
+      </function>
+    </fcs_function>
+    <switch name="whirl/control/per-side/right-psi-dot-sensed-rad_sec">
+      <default value="whirl/control/per-side/right-psi-dot-noisy-rad_sec"/>
+      <test logic="AND" value="whirl/control/per-side/right-psi-dot-quantfn-rad_sec">
+        whirl/control/sensor-model GE 0.5
+        whirl/control/sensor/quantum-rad_sec GT 0
+      </test>
+    </switch>
+
     <!-- ===== aileron: gain matrix row, then the sensor model (lag, delay) ===== -->
     <fcs_function name="whirl/control/per-side/aileron-raw-rad">
       <function>
         <product>
           <property>whirl/control/per-side/on</property>
           <sum>
-          <product><property>whirl/control/k/aileron/left-theta-dot</property><property>whirl/left/theta-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/aileron/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/aileron/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/aileron/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/aileron/left-theta-dot</property><property>whirl/control/per-side/left-theta-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/aileron/left-psi-dot</property><property>whirl/control/per-side/left-psi-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/aileron/right-theta-dot</property><property>whirl/control/per-side/right-theta-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/aileron/right-psi-dot</property><property>whirl/control/per-side/right-psi-dot-sensed-rad_sec</property></product>
           <product><property>whirl/control/k/aileron/left-theta</property><property>whirl/control/per-side/left-theta-washed-rad</property></product>
           <product><property>whirl/control/k/aileron/left-psi</property><property>whirl/control/per-side/left-psi-washed-rad</property></product>
           <product><property>whirl/control/k/aileron/right-theta</property><property>whirl/control/per-side/right-theta-washed-rad</property></product>
@@ -623,10 +762,10 @@
         <product>
           <property>whirl/control/per-side/on</property>
           <sum>
-          <product><property>whirl/control/k/rudder/left-theta-dot</property><property>whirl/left/theta-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/rudder/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/rudder/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/rudder/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/rudder/left-theta-dot</property><property>whirl/control/per-side/left-theta-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/rudder/left-psi-dot</property><property>whirl/control/per-side/left-psi-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/rudder/right-theta-dot</property><property>whirl/control/per-side/right-theta-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/rudder/right-psi-dot</property><property>whirl/control/per-side/right-psi-dot-sensed-rad_sec</property></product>
           <product><property>whirl/control/k/rudder/left-theta</property><property>whirl/control/per-side/left-theta-washed-rad</property></product>
           <product><property>whirl/control/k/rudder/left-psi</property><property>whirl/control/per-side/left-psi-washed-rad</property></product>
           <product><property>whirl/control/k/rudder/right-theta</property><property>whirl/control/per-side/right-theta-washed-rad</property></product>
@@ -733,10 +872,10 @@
           <property>whirl/control/per-side/on</property>
           <property>whirl/control/use-elevator</property>
           <sum>
-          <product><property>whirl/control/k/elevator/left-theta-dot</property><property>whirl/left/theta-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/elevator/left-psi-dot</property><property>whirl/left/psi-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/elevator/right-theta-dot</property><property>whirl/right/theta-dot-rad_sec</property></product>
-          <product><property>whirl/control/k/elevator/right-psi-dot</property><property>whirl/right/psi-dot-rad_sec</property></product>
+          <product><property>whirl/control/k/elevator/left-theta-dot</property><property>whirl/control/per-side/left-theta-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/elevator/left-psi-dot</property><property>whirl/control/per-side/left-psi-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/elevator/right-theta-dot</property><property>whirl/control/per-side/right-theta-dot-sensed-rad_sec</property></product>
+          <product><property>whirl/control/k/elevator/right-psi-dot</property><property>whirl/control/per-side/right-psi-dot-sensed-rad_sec</property></product>
           <product><property>whirl/control/k/elevator/left-theta</property><property>whirl/control/per-side/left-theta-washed-rad</property></product>
           <product><property>whirl/control/k/elevator/left-psi</property><property>whirl/control/per-side/left-psi-washed-rad</property></product>
           <product><property>whirl/control/k/elevator/right-theta</property><property>whirl/control/per-side/right-theta-washed-rad</property></product>
@@ -836,12 +975,6 @@
         whirl/control/sensor/delay-frames GE 0.5 </test>
     </switch>
 
-    <!-- the elevator's whirl command in deg, added in the aircraft's pitch channel
-         (this system loads, and runs, before the aircraft's flight_control) -->
-    <pure_gain name="whirl/control/elevator-cmd-deg">
-      <input>whirl/control/per-side/elevator-cmd-rad</input>
-      <gain>57.29577951308232</gain>
-    </pure_gain>
 
   </channel>
 
@@ -986,6 +1119,63 @@
 
   </channel>
 
+  <channel name="Whirl servo">
+
+    <!-- servo bandwidth w = 2 pi f, rad/s (guarded: never 0) -->
+    <fcs_function name="whirl/control/servo/c1-rad_sec">
+      <function>
+        <product>
+          <value>6.283185307179586</value>
+          <max>
+            <property>whirl/control/servo/bandwidth-hz</property>
+            <value>1.0e-6</value>
+          </max>
+        </product>
+      </function>
+    </fcs_function>
+
+    <lag_filter name="whirl/control/servo/aileron-lagfilter-rad">
+      <input>whirl/control/aileron-cmd-rad</input>
+      <c1>whirl/control/servo/c1-rad_sec</c1>
+    </lag_filter>
+    <switch name="whirl/control/servo/aileron-rad">
+      <default value="whirl/control/aileron-cmd-rad"/>
+      <test value="whirl/control/servo/aileron-lagfilter-rad">
+        whirl/control/servo/bandwidth-hz GT 0
+      </test>
+    </switch>
+
+    <lag_filter name="whirl/control/servo/rudder-lagfilter-rad">
+      <input>whirl/control/rudder-cmd-rad</input>
+      <c1>whirl/control/servo/c1-rad_sec</c1>
+    </lag_filter>
+    <switch name="whirl/control/servo/rudder-rad">
+      <default value="whirl/control/rudder-cmd-rad"/>
+      <test value="whirl/control/servo/rudder-lagfilter-rad">
+        whirl/control/servo/bandwidth-hz GT 0
+      </test>
+    </switch>
+
+    <lag_filter name="whirl/control/servo/elevator-lagfilter-rad">
+      <input>whirl/control/per-side/elevator-cmd-rad</input>
+      <c1>whirl/control/servo/c1-rad_sec</c1>
+    </lag_filter>
+    <switch name="whirl/control/servo/elevator-rad">
+      <default value="whirl/control/per-side/elevator-cmd-rad"/>
+      <test value="whirl/control/servo/elevator-lagfilter-rad">
+        whirl/control/servo/bandwidth-hz GT 0
+      </test>
+    </switch>
+
+    <!-- the elevator's whirl command in deg, added in the aircraft's pitch channel
+         (this system loads, and runs, before the aircraft's flight_control) -->
+    <pure_gain name="whirl/control/elevator-cmd-deg">
+      <input>whirl/control/servo/elevator-rad</input>
+      <gain>57.29577951308232</gain>
+    </pure_gain>
+
+  </channel>
+
   <channel name="Roll">
 
     <!-- pilot: cmd-norm -1..1 times the maximum deflection, 20 deg -->
@@ -996,7 +1186,7 @@
 
     <summer name="fcs/aileron-cmd-total-rad">
       <input>fcs/aileron-cmd-pilot-rad</input>
-      <input>whirl/control/aileron-cmd-rad</input>
+      <input>whirl/control/servo/aileron-rad</input>
     </summer>
 
     <!-- clip BEFORE the actuator: FGActuator rate-limits before it clips, so
@@ -1100,7 +1290,7 @@
 
     <summer name="fcs/rudder-cmd-total-rad">
       <input>fcs/rudder-cmd-pilot-rad</input>
-      <input>whirl/control/rudder-cmd-rad</input>
+      <input>whirl/control/servo/rudder-rad</input>
     </summer>
 
     <!-- clip BEFORE the actuator: FGActuator rate-limits before it clips, so

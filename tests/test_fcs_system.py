@@ -489,6 +489,83 @@ def test_sensor_noise_gaussian_and_reproducible():
     assert not np.allclose(e, -(y1 + u))        # pitch, yaw independent
 
 
+def tustin_lag_step(n, c1, dt=DT):
+    """FGFilter's lag (Tustin of c1/(s + c1)) driven by a unit step from rest."""
+    c = dt * c1
+    ca, cb = c / (2 + c), (2 - c) / (2 + c)
+    out, y, u_prev = np.empty(n), 0.0, 0.0
+    for i in range(n):
+        y = ca * (1.0 + u_prev) + cb * y
+        u_prev = 1.0
+        out[i] = y
+    return out
+
+
+PER_SIDE_SENSED = tuple(f"whirl/control/per-side/{s}-{a}-dot-sensed-rad_sec"
+                        for s in ("left", "right") for a in ("theta", "psi"))
+
+
+def _per_side_sensed(fdm, n, rates=(0.3, -0.2, 0.1, 0.4)):
+    out = np.empty((n, 4))
+    for i in range(n):
+        for prop, r in zip(("whirl/left/theta-dot-rad_sec", "whirl/left/psi-dot-rad_sec",
+                            "whirl/right/theta-dot-rad_sec", "whirl/right/psi-dot-rad_sec"), rates):
+            fdm[prop] = r
+        assert fdm.run()
+        out[i] = [fdm[p] for p in PER_SIDE_SENSED]
+    return out, np.array(rates)          # left theta, left psi, right theta, right psi
+
+
+def test_per_side_sensors_exact_while_the_sensor_model_is_off():
+    fdm = make_fdm(**{"whirl/control/structure": 1, "whirl/control/sensor/noise-rad_sec": 0.1,
+                      "whirl/control/sensor/quantum-rad_sec": 0.01})
+    y, rates = _per_side_sensed(fdm, 50)
+    assert np.array_equal(y, np.tile(rates, (50, 1)))
+
+
+def test_per_side_sensor_noise_and_quantisation():
+    """sensor.noise acts on each of the four rate sensors of the per-side law: independent, reproducible."""
+    sigma = 0.05
+    props = {"whirl/control/structure": 1, "whirl/control/sensor-model": 1,
+             "whirl/control/sensor/noise-rad_sec": sigma}
+    y1, rates = _per_side_sensed(make_fdm(**props), 2000)
+    y2, _ = _per_side_sensed(make_fdm(**props), 2000)
+    assert np.array_equal(y1, y2)
+    e = y1 - rates
+    assert np.all(np.abs(e.mean(axis=0)) < 4 * sigma / np.sqrt(len(e)))
+    np.testing.assert_allclose(e.std(axis=0), sigma, rtol=0.1)
+    assert np.max(np.abs(np.corrcoef(e.T) - np.eye(4))) < 0.1          # four independent sensors
+    q = 0.25
+    y, rates = _per_side_sensed(make_fdm(**{**props, "whirl/control/sensor/noise-rad_sec": 0.0,
+                                            "whirl/control/sensor/quantum-rad_sec": q}), 5)
+    np.testing.assert_allclose(y, np.tile(np.round(rates / q) * q, (5, 1)), atol=1e-15)
+
+
+@pytest.mark.parametrize("bandwidth_hz", [0.0, 5.0, 30.0])
+def test_servo_bandwidth_is_a_first_order_lag_on_the_controller_command(bandwidth_hz):
+    """actuator.bandwidth_hz: Tustin of w/(s + w), w = 2 pi f, between the controller's command and the
+    actuator, on the aileron and rudder (the paper PID) and on the elevator (per-side); 0 = exact bypass."""
+    kp = 0.2
+    fdm = make_fdm(**{"whirl/control/enabled": 1, "whirl/control/aileron/kp": kp,
+                      "whirl/control/rudder/kp": kp, "whirl/control/servo/bandwidth-hz": bandwidth_hz})
+    fdm.run()                         # FGFilter's first frame just initializes
+    n = 60
+    y = drive(fdm, np.ones(n), np.ones(n), record=("whirl/control/aileron-cmd-rad", "whirl/control/servo/aileron-rad",
+                                                   "whirl/control/servo/rudder-rad", "fcs/aileron-cmd-total-rad"))
+    assert np.all(y["whirl/control/aileron-cmd-rad"] == kp)
+    ref = np.full(n, kp) if bandwidth_hz == 0 else kp * tustin_lag_step(n, 2 * np.pi * bandwidth_hz)
+    np.testing.assert_allclose(y["whirl/control/servo/aileron-rad"], ref, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(y["whirl/control/servo/rudder-rad"], ref, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(y["fcs/aileron-cmd-total-rad"], y["whirl/control/servo/aileron-rad"])
+    # the elevator command of the per-side law goes through the same servo
+    fdm = make_fdm(**{"whirl/control/enabled": 1, "whirl/control/structure": 1, "whirl/control/use-elevator": 1,
+                      "whirl/control/per-side/rolloff-s": 0.0, "whirl/control/k/elevator/left-theta-dot": kp,
+                      "whirl/control/servo/bandwidth-hz": bandwidth_hz})
+    fdm.run()
+    y = drive(fdm, np.ones(n), record=("whirl/control/elevator-cmd-deg",))
+    np.testing.assert_allclose(y["whirl/control/elevator-cmd-deg"], np.degrees(ref), rtol=1e-12, atol=1e-12)
+
+
 def test_reset_restores_declared_defaults():
     """JSBSim quirk: reset_to_initial_conditions() resets every property
     declared in the system file to its XML default."""

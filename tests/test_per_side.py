@@ -65,7 +65,9 @@ def test_settings_by_physical_name():
     assert g["use-elevator"] == 1.0 and g["structure"] == 1.0
     assert g["aileron.backlash-deg"] == g["rudder.backlash-deg"] == 0.25
     assert g["rate-limit-deg_s"] == 200.0
-    for bad in ("surfaces=elevator", "structure=pid", "sensor.lag_s=-1", "actuator.rate_limit_deg_s=0"):
+    assert build_config(None, ["actuator.bandwidth_hz=20"]).gains["servo.bandwidth-hz"] == 20.0
+    for bad in ("surfaces=elevator", "structure=pid", "sensor.lag_s=-1", "actuator.rate_limit_deg_s=0",
+                "actuator.bandwidth_hz=-1", "actuator.bandwidth_hz=128"):     # above 1/(pi dt) = 127 Hz
         with pytest.raises(UserError):
             build_config(None, [bad])
 
@@ -92,6 +94,19 @@ def test_paper_matrices_match_the_paper_controller():
     assert _same_spectrum(np.linalg.eigvals(M), np.r_[system.eigenvalues(), washouts])
 
 
+@pytest.mark.parametrize("structure", ["per-side", "paper"])
+def test_servo_is_the_first_order_lag_of_its_bandwidth_in_the_loop(structure):
+    """A servo w/(s + w) on each surface command is, for either structure (a static gain matrix, or a
+    SISO PID per surface), the same loop as a sensor lag 1/(w): the two linear closed loops' spectra
+    agree; and the servo moves the spectrum (it is in the loop)."""
+    f = 20.0
+    base = ["structure=" + structure]
+    spectra = [linear.system_at(build_config(None, base + extra, control="on"), 44.0)[1].eigenvalues()
+               for extra in ([f"actuator.bandwidth_hz={f}"], [f"sensor.lag_s={1 / (2 * math.pi * f)}"], [])]
+    assert _same_spectrum(spectra[0], spectra[1])
+    assert not _same_spectrum(spectra[0], spectra[2])
+
+
 @pytest.mark.parametrize("gains,speed", [(GAINS, 42.0), (DESIGN, 44.0)])
 def test_jsbsim_closed_loop_agrees_with_linear(gains, speed):
     """The FCS system's per-side law in JSBSim and the linear closed loop: each whirl mode's damping
@@ -115,6 +130,29 @@ def test_jsbsim_closed_loop_agrees_with_linear(gains, speed):
     least = min(-l.real / abs(l) for l in lam)
     assert abs(least - min(s["modes"][m]["zeta"] for m in ("symmetric", "antisymmetric"))) < 0.02
     assert max(s["peak_actuator_rate_deg_s"].values()) < 460.0
+
+
+def test_jsbsim_servo_is_the_lag_of_its_bandwidth_and_agrees_with_linear():
+    """In JSBSim the servo (on the command, after the controller) and a sensor lag of the same time
+    constant (in the per-side law, also on the command) are the same discrete filter in the same loop:
+    the same response to the last digit. The least damped whirl mode agrees with the linear model."""
+    f, speed = 20.0, 46.0
+    servo = build_config(None, _sets(DESIGN) + [f"actuator.bandwidth_hz={f}"], control="on")
+    lag = build_config(None, _sets(DESIGN) + [f"sensor.lag_s={1 / (2 * math.pi * f)}"], control="on")
+    a = simulate_speed(speed, servo.nacelle, servo.options, servo.gains).to_frame(index=True)
+    b = simulate_speed(speed, lag.nacelle, lag.options, lag.gains).to_frame(index=True)
+    nacelle = [c for c in a.columns if c.startswith(("left_", "right_"))]
+    np.testing.assert_allclose(a[nacelle].to_numpy(), b[nacelle].to_numpy(), rtol=0, atol=1e-12)
+    ideal = build_config(None, _sets(DESIGN), control="on")
+    c = simulate_speed(speed, ideal.nacelle, ideal.options, ideal.gains).to_frame(index=True)
+    assert np.max(np.abs(a[nacelle].to_numpy() - c[nacelle].to_numpy())) > 1e-4      # the servo acts
+    lam = [l for l in linear.system_at(servo, speed)[1].eigenvalues() if 20 < l.imag < 150]
+    s = run_summary(servo, speed)
+    least = min(lam, key=lambda l: -l.real / abs(l))
+    z = {m: s["modes"][m]["zeta"] for m in ("symmetric", "antisymmetric")}
+    mode = min(z, key=z.get)
+    assert abs(s["modes"][mode]["frequency_rad_s"] - least.imag) < 0.05 * least.imag
+    assert abs(z[mode] - (-least.real / abs(least))) < 0.02
 
 
 def test_elevator_path_untouched_without_whirl_command():

@@ -158,6 +158,7 @@ CONTROL_RANGES = {
     "sensor.delay-frames": (0.0, 20.0, True, "a whole number of frames, 0 to 20"),
     "sensor.quantum-rad_sec": (0.0, math.inf, False, "a step >= 0, rad/s"),
     "source": (0.0, 2.0, True, "0 (left), 1 (right) or 2 (mean)"),
+    "servo.bandwidth-hz": (0.0, math.inf, False, "a bandwidth >= 0 Hz (0: ideal servo)"),
 }
 
 

@@ -5,8 +5,10 @@ name (``--set``, TOML, API)   FCS settings it writes (:mod:`pyjsb_whirl.jsb.fcs`
 ============================  ==================================================================
 ``sensor.lag_s``              ``sensor.lag-s`` (first-order lag, s) and ``sensor-model`` = 1
 ``sensor.delay_s``            ``sensor.delay-frames`` = round(delay / dt) (0..20) and ``sensor-model`` = 1
-``sensor.noise``              ``sensor.noise-rad_sec`` (std dev, rad/s; paper structure) and ``sensor-model`` = 1
+``sensor.noise``              ``sensor.noise-rad_sec`` (std dev, rad/s, on every rate sensor) and ``sensor-model`` = 1
 ``actuator.rate_limit_deg_s`` ``rate-limit-deg_s`` (aileron and rudder servos)
+``actuator.bandwidth_hz``     ``servo.bandwidth-hz``: a first-order servo w/(s + w), w = 2 pi f, on the
+                              controller's command to each surface, before the rate limit (0: ideal)
 ``actuator.backlash_deg``     ``aileron.backlash-deg`` and ``rudder.backlash-deg`` (full width, deg)
 ``surfaces``                  ``use-elevator``: ``aileron,rudder`` 0, ``aileron,rudder,elevator`` 1
 ``structure``                 ``structure``: ``paper`` 0, ``per-side`` 1
@@ -14,8 +16,10 @@ name (``--set``, TOML, API)   FCS settings it writes (:mod:`pyjsb_whirl.jsb.fcs`
 
 A delay in seconds becomes whole FCS frames of the run's dt (the system's
 delay line), so it is resolved once the run options are known
-(:func:`resolve`). ``actuator.bandwidth_hz`` (a servo model) is not
-provided: the servos are JSBSim ``<actuator>`` elements with a rate limit only.
+(:func:`resolve`). The servo is discretised by the FCS (Tustin), which
+resolves a bandwidth up to 1/(pi dt) (127 Hz at dt = 1/400 s; above, the
+discrete lag rings at the frame rate): a higher one is refused, 0 is the
+ideal servo.
 """
 from __future__ import annotations
 
@@ -26,7 +30,7 @@ from ..core.errors import UserError
 SURFACE_SETS = {"aileron,rudder": 0.0, "aileron,rudder,elevator": 1.0}
 STRUCTURES = {"paper": 0.0, "per-side": 1.0, "0": 0.0, "1": 1.0}
 NAMES = ("sensor.lag_s", "sensor.delay_s", "sensor.noise", "actuator.rate_limit_deg_s",
-         "actuator.backlash_deg", "surfaces", "structure")
+         "actuator.backlash_deg", "actuator.bandwidth_hz", "surfaces", "structure")
 
 
 def _number(name: str, value) -> float:
@@ -53,6 +57,8 @@ def expand(name: str, value) -> dict:
         if v <= 0:
             raise UserError(f"setting '{name}' must be positive, got {value!r}")
         return {"rate-limit-deg_s": v}
+    if name == "actuator.bandwidth_hz":
+        return {"servo.bandwidth-hz": _number(name, value)}
     if name == "actuator.backlash_deg":
         v = _number(name, value)
         return {"aileron.backlash-deg": v, "rudder.backlash-deg": v}
@@ -88,4 +94,8 @@ def resolve(settings: dict, dt: float) -> dict:
         if frames > 20:
             raise UserError(f"sensor.delay_s={delay:g} s is {frames} frames of dt={dt:g} s; the delay line holds 20")
         out["sensor.delay-frames"] = float(frames)
+    f = out.get("servo.bandwidth-hz", 0.0)
+    if isinstance(f, (int, float)) and f > 1.0 / (math.pi * dt):
+        raise UserError(f"actuator.bandwidth_hz={f:g} Hz is above 1/(pi dt) = {1.0 / (math.pi * dt):.0f} Hz, "
+                        f"which the FCS frame of dt={dt:g} s does not resolve; use 0 for an ideal servo")
     return out

@@ -40,6 +40,7 @@ from ..jsb.coupling import MODES
 from ..jsb.linear_airframe import LOAD_COMPONENTS, STATE_NAMES as AIR_STATES, airframe_model
 from ..jsb.simulation import Simulation
 from .config import Config
+from . import per_side
 from .per_side import per_side_controller
 
 #: nacelle state names per site (the time-domain log's)
@@ -216,9 +217,10 @@ def paper_controller(sites, settings: dict, dt: float) -> Descriptor:
     Sensors: the nacelle pitch and yaw rates of the ``source`` (0 left, 1
     right, 2 mean of the sites), a first-order lag ``sensor.lag-s`` and a
     transport delay ``sensor.delay-frames`` x dt (2nd-order Pade); PID per
-    surface with the derivative filter kd N s / (s + N); ideal actuators (the
-    rate limit is not linear; the deflection limits are not reached in a
-    linear analysis). Noise and quantisation are left out (not linear).
+    surface with the derivative filter kd N s / (s + N); the servo 1/(s/w + 1),
+    w = 2 pi ``servo.bandwidth-hz`` (none at 0); the rate limit is not linear
+    and the deflection limits are not reached in a linear analysis. Noise and
+    quantisation are left out (not linear).
     """
     src = settings.get("source", 2.0)
     n = len(sites)
@@ -245,8 +247,11 @@ def paper_controller(sites, settings: dict, dt: float) -> Descriptor:
             raise UserError("the linear model needs a derivative filter (derivative-filter-rad_s > 0)")
         # kp + ki/s + kd N s/(s + N), states: integral, filter
         pid = control.ss([[0.0, 0.0], [0.0, -nf]], [[1.0], [nf]], [[ki, -kd * nf]], [[kp + kd * nf]],
-                         inputs=[f"{axis}_rate"], outputs=[f"{surf}_rad"], name=f"{surf}_pid")
-        blocks += [sel, lag, delay, pid]
+                         inputs=[f"{axis}_rate"], outputs=[f"{surf}_cmd_rad"], name=f"{surf}_pid")
+        sv = per_side.lags(per_side.servo_tau(settings))
+        servo = control.ss(sv.A, sv.B, sv.C, sv.D, inputs=[f"{surf}_cmd_rad"], outputs=[f"{surf}_rad"],
+                           name=f"{surf}_servo")
+        blocks += [sel, lag, delay, pid, servo]
     inputs = [f"{s}_{a}_dot_rad_s" for s in sites for a in ("theta", "psi")]
     sys = control.interconnect(blocks, inplist=inputs, outlist=["aileron_rad", "rudder_rad"],
                                inputs=inputs, outputs=["aileron_rad", "rudder_rad"], name="controller")

@@ -6,7 +6,8 @@ surface command is a static combination of the four nacelle rates
 
     delta_s = sum_j K[s, j] * rate_j + sum_j K_a[s, j] * angle_j,   s in (aileron, rudder, elevator),
 
-then a first-order roll-off 1/(tau_r s + 1) (``per-side.rolloff-s``) and the
+then a first-order roll-off 1/(tau_r s + 1) (``per-side.rolloff-s``), the
+servo 1/(s/w + 1) (``servo.bandwidth-hz``, w = 2 pi f) and the
 sensor model of the paper's structure, applied to the command: a
 first-order lag 1/(tau s + 1) (``sensor.lag-s``) and a transport delay of
 ``sensor.delay-frames`` x dt (2nd-order Pade here, a delay line in JSBSim),
@@ -91,10 +92,17 @@ def lags(*taus) -> control.StateSpace:
     return sys
 
 
+def servo_tau(settings: dict) -> float:
+    """The servo's time constant 1/(2 pi f), s, of ``servo.bandwidth-hz`` f (0: ideal servo)."""
+    f = settings.get("servo.bandwidth-hz", 0.0)
+    return 1.0 / (2.0 * np.pi * f) if f > 0 else 0.0
+
+
 def command_filter(settings: dict, dt: float) -> control.StateSpace:
     """The filter on every surface command (SISO, unit DC gain): the roll-off
-    ``per-side.rolloff-s``, then the sensor model's lag and delay (while ``sensor-model`` is on)."""
-    sys = lags(settings.get("per-side.rolloff-s", 0.0))
+    ``per-side.rolloff-s`` and the servo (``servo.bandwidth-hz``), then the sensor model's lag and
+    delay (while ``sensor-model`` is on)."""
+    sys = lags(settings.get("per-side.rolloff-s", 0.0), servo_tau(settings))
     if settings.get("sensor-model", 0.0) < 0.5:
         return sys
     sys = control.series(sys, lags(settings.get("sensor.lag-s", 0.0)))
