@@ -333,7 +333,7 @@ def robustness_figure(rows: list[dict], path) -> Figure:
         if r["case"] != "nominal":
             ax.plot([0.0], [r["per_side_mps"]], "v" if "x0.8" in r["case"] else "^", color="tab:blue", alpha=0.6)
             ax.annotate(r["case"], (0.0, r["per_side_mps"]), fontsize=7, xytext=(4, 0), textcoords="offset points")
-    ax.set_xlabel("sensor lag, ms")
+    ax.set_xlabel("sensor lag, ms (a first-order servo of bandwidth f is the same loop: lag 1/(2 pi f))")
     ax.set_ylabel("critical speed (lowest whirl mode), m/s")
     ax.set_title("Robustness of the whirl suppression (linear model; markers: mount stiffness, damping x0.8, x1.2)")
     ax.grid(True, alpha=0.4)

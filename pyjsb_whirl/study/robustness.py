@@ -33,6 +33,7 @@ def _build(*args, **kwargs):
 LAGS_S = (0.0, 0.0025, 0.005, 0.01, 0.02)
 RATE_LIMITS = (460.0, 200.0, 100.0, 50.0)
 BACKLASH_DEG = (0.0, 0.1, 0.25, 0.5)
+SERVO_HZ = (0.0, 50.0, 20.0, 10.0)          # 0: ideal servo
 MOUNT = (("k_theta", "k_psi"), ("c_theta", "c_psi"))
 
 
@@ -69,11 +70,13 @@ def linear_rows(gains: dict, sets=(), speeds=None) -> list[dict]:
 
 
 JSBSIM_CASES = {"rate": ("rate limit deg/s", RATE_LIMITS, "actuator.rate_limit_deg_s"),
-                "backlash": ("backlash deg", BACKLASH_DEG, "actuator.backlash_deg")}
+                "backlash": ("backlash deg", BACKLASH_DEG, "actuator.backlash_deg"),
+                "servo": ("servo bandwidth Hz", SERVO_HZ, "actuator.bandwidth_hz")}
 
 
-def jsbsim_rows(gains: dict, sets=(), tol=0.2, which=("rate", "backlash")) -> list[dict]:
-    """Per-side closed loop (structure 1) in JSBSim against rate limit and backlash: coupled_boundary."""
+def jsbsim_rows(gains: dict, sets=(), tol=0.2, which=tuple(JSBSIM_CASES)) -> list[dict]:
+    """Per-side closed loop (structure 1) in JSBSim against rate limit, backlash and servo bandwidth:
+    coupled_boundary."""
     rows = []
     gains = {**gains, "structure": 1.0}
     for name, values, key in (JSBSIM_CASES[w] for w in which):
