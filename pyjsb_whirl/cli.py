@@ -213,6 +213,9 @@ def _cmd_run(args) -> int:
 
     cfg = _config(args, control=args.control)
     settings.for_script_run(cfg)
+    script_dt = script_dt_and_end(Path(args.script).resolve())[0]
+    if script_dt != cfg.options.dt:          # the FCS runs at the script's step: delays and servo follow it
+        cfg = _config(args, control=args.control, settings_dt=script_dt)
     inputs = [args.script, getattr(args, "params", None)]
     if args.csv:
         check_aircraft(cfg.root, script_dt_and_end(Path(args.script).resolve())[2])   # inputs' errors first,

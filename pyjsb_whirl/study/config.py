@@ -42,13 +42,17 @@ def valid_names(root: Path = ROOT) -> list[str]:
 
 
 def build_config(params_file: str | None = None, sets: list[str] | None = None,
-                 root: str | Path | None = None, *, controller: str = "in force", **option_overrides) -> Config:
+                 root: str | Path | None = None, *, controller: str = "in force", settings_dt: float | None = None,
+                 **option_overrides) -> Config:
     """Merge defaults, the TOML file, then ``--set`` items (later wins).
 
     ``root`` is the JSBSim root directory (default: this repository).
     ``controller``: the structure whose settings the command reads ("paper",
     "per-side"; "in force": the ``structure`` setting or the system's default;
     "any": a command that runs both), for :func:`pyjsb_whirl.study.settings.for_structure`.
+    ``settings_dt``: the step the FCS will run at when it is not the ``dt``
+    option (a script's ``<run dt>``): the delay in frames and the servo's
+    highest bandwidth follow it.
     """
     root = Path(root).resolve() if root else ROOT
     if not (root / "aircraft").is_dir():
@@ -110,7 +114,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
     check_options(options)
     gains = {}
-    ctl = aliases.resolve(ctl, options.dt)
+    ctl = aliases.resolve(ctl, settings_dt or options.dt)
     for name, value in ctl.items():
         if name not in control_names:
             raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(control_names)}")
