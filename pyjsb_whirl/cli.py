@@ -281,14 +281,17 @@ def _cmd_linear(args) -> int:
         figures = []
         plots.vg_vf_figure(doc, folder / "vg_vf.png", whirl_only=False)
         figures.append("vg_vf.png")
-        # margins and root locus of the controller at the open-loop critical speed
-        open_cfg = cfg if cfg.options.control == "off" else _config(args, control="off")
-        ol = doc if cfg.options.control == "off" else linear.analyse(open_cfg, speeds)
-        v_ol = ol["critical_speed_mps"] or speeds[len(speeds) // 2]
+        # margins and root locus of the controller in force at the open-loop critical speed
+        if cfg.options.control == "off":
+            v_ol = doc["critical_speed_mps"]
+        else:                                   # the open loop's lowest whirl mode, by its linear prediction
+            pred = linear.predictions_for(_config(args, control="off"))
+            v_ol = min(pred.values()) if pred else None
+        v_ol = v_ol or speeds[len(speeds) // 2]
         model = linear.linearize(cfg, v_ol)
         from .jsb import fcs
         settings = {**fcs.declared_defaults(cfg.root), **cfg.gains}
-        ctrl = linear.paper_controller(model.sites, settings, cfg.options.dt)
+        ctrl = linear.controller(model.sites, settings, cfg.options.dt)
         omega = np.logspace(-1, 3.5, 1500)
         m = linear.margins(model, ctrl, omega)
         resp = {s_: linear.loop_gain(model, ctrl, s_, omega) for s_ in ctrl.outputs}

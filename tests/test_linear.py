@@ -116,3 +116,20 @@ def test_margins_are_computed_from_the_loop_response():
         if e["gain_margin_db"] is not None:
             resp = linear.loop_gain(m, ctrl, surf, [e["phase_crossover_rad_s"]])[0]
             assert 20 * np.log10(1 / abs(resp)) == pytest.approx(e["gain_margin_db"], abs=0.2)
+
+
+@pytest.mark.parametrize("structure", ["per-side", "paper"])
+def test_root_locus_scales_the_controller_in_force(structure):
+    """Scale 1 is the closed loop of the structure in force, scale 0 the open loop (plus the controller's
+    own poles): the locus of the per-side default moves its gain matrix, not the paper's PID."""
+    on = build_config(sets=[f"structure={structure}"], control="on")
+    off = build_config(sets=[f"structure={structure}"], control="off")
+    locus = linear.root_locus(on, 44.0, [0.0, 1.0])
+    lam = {k: np.array([complex(e["real"], e["imag"]) for e in p["eigenvalues"]]) for k, p in zip((0, 1), locus)}
+    closed = linear.system_at(on, 44.0)[1].eigenvalues()
+    open_ = linear.system_at(off, 44.0)[1].eigenvalues()
+    whirl = lambda z: np.sort_complex(z[(np.abs(z.imag) > 20) & (np.abs(z.imag) < 150) & (z.imag > 0)])
+    np.testing.assert_allclose(whirl(lam[1]), whirl(closed), rtol=1e-6)
+    for z in whirl(open_):
+        assert np.min(np.abs(lam[0] - z)) < 1e-6 * abs(z)
+    assert max(np.min(np.abs(lam[0] - z)) for z in whirl(lam[1])) > 1.0      # the gains move a whirl mode

@@ -601,13 +601,23 @@ def scaled_settings(settings: dict, scale: float, names) -> dict:
 GAIN_NAMES = tuple(f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd"))
 
 
+def gain_names_in_force(settings: dict) -> tuple[str, ...]:
+    """The gains of the controller structure ``settings`` select: the paper PID's six, or the
+    per-side matrix of the surfaces it drives."""
+    if settings.get("structure", 0.0) >= 0.5:
+        return tuple(per_side.gain_names(per_side.surfaces_of(settings)))
+    return GAIN_NAMES
+
+
 def root_locus(cfg: Config, speed: float, scales, settings: dict | None = None) -> list[dict]:
-    """Closed-loop whirl eigenvalues at ``speed`` with every PID gain times each of ``scales``."""
+    """Closed-loop eigenvalues at ``speed`` with every gain of the controller in force (the
+    structure of the settings: :func:`controller`) times each of ``scales``."""
     model = linearize(cfg, speed, settings)
     base = {**fcs.declared_defaults(cfg.root), **cfg.gains, **(settings or {})}
+    names = gain_names_in_force(base)
     out = []
     for k in scales:
-        ctrl = paper_controller(model.sites, scaled_settings(base, k, GAIN_NAMES), cfg.options.dt)
+        ctrl = controller(model.sites, scaled_settings(base, k, names), cfg.options.dt)
         sys = closed_loop(model, ctrl)
         tab = mode_table(model, sys, np.linalg.eigvals(ctrl.A) if ctrl.A.size else ())
         out.append({"scale": float(k), "eigenvalues": [{"mode": e["name"], "real": e["eigenvalue"].real,

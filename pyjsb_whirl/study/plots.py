@@ -280,7 +280,7 @@ def root_locus_figure(locus: list[dict], path, speed: float) -> Figure:
     ax.axvline(0.0, color="black", lw=0.9)
     ax.set_xlabel("real part, 1/s")
     ax.set_ylabel("imaginary part, rad/s")
-    ax.set_title(f"Root locus of the whirl band at {speed:.2f} m/s: every PID gain times the scale "
+    ax.set_title(f"Root locus of the whirl band at {speed:.2f} m/s: every controller gain times the scale "
                  f"(blue {scales.min():g} \u2192 red {scales.max():g})")
     ax.grid(True, alpha=0.4)
     ax.legend(fontsize=8)
