@@ -444,6 +444,18 @@ def test_sensor_delay_frames(frames):
     assert np.array_equal(y, -expected)
 
 
+def tustin_lag_step(n, c1, dt=DT):
+    """FGFilter's lag (Tustin of c1/(s + c1)) driven by a unit step from rest."""
+    c = dt * c1
+    ca, cb = c / (2 + c), (2 - c) / (2 + c)
+    out, y, u_prev = np.empty(n), 0.0, 0.0
+    for i in range(n):
+        y = ca * (1.0 + u_prev) + cb * y
+        u_prev = 1.0
+        out[i] = y
+    return out
+
+
 def test_sensor_lag_first_order():
     tau = 0.02
     fdm = make_fdm(**{"whirl/control/sensor-model": 1,
@@ -452,14 +464,7 @@ def test_sensor_lag_first_order():
     fdm.run()                         # FGFilter's first frame just initializes
     p, _ = _sensed(fdm, np.ones(n))
     # FGFilter lag = Tustin (bilinear) discretization of 1/(tau s + 1):
-    c = DT / tau
-    ca, cb = c / (2 + c), (2 - c) / (2 + c)
-    ref, y_prev, u_prev = np.empty(n), 0.0, 0.0
-    for i in range(n):
-        y_prev = ca * (1.0 + u_prev) + cb * y_prev
-        u_prev = 1.0
-        ref[i] = y_prev
-    np.testing.assert_allclose(p, ref, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(p, tustin_lag_step(n, 1.0 / tau), rtol=0, atol=1e-14)
     # ~ analytical step response (Tustin sees the step at t = -dt/2)
     t = DT * np.arange(n) + DT / 2
     np.testing.assert_allclose(p, 1 - np.exp(-t / tau), atol=0.01)
@@ -487,18 +492,6 @@ def test_sensor_noise_gaussian_and_reproducible():
     assert abs(e.mean()) < 4 * sigma / np.sqrt(len(u))
     assert np.std(e) == pytest.approx(sigma, rel=0.1)
     assert not np.allclose(e, -(y1 + u))        # pitch, yaw independent
-
-
-def tustin_lag_step(n, c1, dt=DT):
-    """FGFilter's lag (Tustin of c1/(s + c1)) driven by a unit step from rest."""
-    c = dt * c1
-    ca, cb = c / (2 + c), (2 - c) / (2 + c)
-    out, y, u_prev = np.empty(n), 0.0, 0.0
-    for i in range(n):
-        y = ca * (1.0 + u_prev) + cb * y
-        u_prev = 1.0
-        out[i] = y
-    return out
 
 
 PER_SIDE_SENSED = tuple(f"whirl/control/per-side/{s}-{a}-dot-sensed-rad_sec"
