@@ -72,6 +72,32 @@ def single_threaded_blas():
                 os.environ[k] = v
 
 
+START_METHODS = ("auto", "fork", "spawn", "forkserver")
+
+
+def resolve_start_method(method: str = "auto") -> str:
+    """The multiprocessing start method for worker processes.
+
+    "auto" is "fork" on Linux when this process runs a single thread (fork
+    copies no lock another thread might hold) and its BLAS was limited to one
+    thread (a forked worker keeps its parent's BLAS threads: two workers with
+    two BLAS threads each on two cores ran 7x slower); otherwise "spawn",
+    whose fresh workers read the one-thread limit from the environment.
+    """
+    import multiprocessing
+    import threading
+    from ..core.errors import UserError
+    if method not in START_METHODS:
+        raise UserError(f"unknown start method '{method}' (expected one of {', '.join(START_METHODS)})")
+    if method != "auto":
+        if method not in multiprocessing.get_all_start_methods():
+            raise UserError(f"start method '{method}' is not available on this platform")
+        return method
+    if sys.platform.startswith("linux") and threading.active_count() == 1 and blas_limited():
+        return "fork"
+    return "spawn"
+
+
 # ---------------------------------------------------------------- signals
 
 
@@ -186,3 +212,63 @@ def stop_workers(pool, timeout_s: float = 5.0) -> None:
                 p.join(1.0)
         except (OSError, ValueError, AttributeError, AssertionError):
             pass
+
+
+# ---------------------------------------------------------------- a pool for ordered tasks
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on (its affinity where the platform tells it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):      # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def is_worker_process() -> bool:
+    """True in a process started by :mod:`multiprocessing` (a sweep's or a Dask worker, say)."""
+    import multiprocessing
+    return multiprocessing.parent_process() is not None
+
+
+@contextlib.contextmanager
+def worker_pool(workers: int, start_method: str = "auto"):
+    """A :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` processes set up like the sweep's
+    (one BLAS thread each, :func:`worker_init`), or None for one worker (run in this process).
+
+    Any exception, Ctrl-C or SIGTERM among them, stops the workers at once
+    (:func:`stop_workers`); otherwise they are joined on the way out.
+    """
+    if workers <= 1:
+        yield None
+        return
+    import concurrent.futures as cf
+    import multiprocessing
+    method = resolve_start_method(start_method)
+    ctx = multiprocessing.get_context(method)
+    with single_threaded_blas():
+        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=worker_init,
+                                      initargs=(None if method == "forkserver" else os.getpid(),))
+        try:
+            yield pool
+        except BaseException:
+            stop_workers(pool)
+            manager = getattr(pool, "_executor_manager_thread", None)
+            pool.shutdown(wait=False, cancel_futures=True)
+            if manager is not None:     # it sees the workers gone and ends: no thread left to stop a later fork
+                manager.join(5.0)
+            raise
+        pool.shutdown(wait=True)
+
+
+def ordered_map(pool, fn, tasks) -> list:
+    """``[fn(*t) for t in tasks]``, in ``pool`` (:func:`worker_pool`) or, when it is None, here; in order.
+
+    The first task (in order) that raises raises here, as it would in a loop.
+    """
+    tasks = list(tasks)
+    if pool is None:
+        return [fn(*t) for t in tasks]
+    with starting_workers():            # the workers start at the first submits
+        futures = [pool.submit(fn, *t) for t in tasks]
+    return [f.result() for f in futures]

@@ -32,7 +32,6 @@ import math
 import multiprocessing
 import os
 import sys
-import threading
 import time
 from pathlib import Path
 from typing import Callable, Iterable
@@ -43,6 +42,7 @@ from . import store
 from .config import Config
 from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # noqa: F401 (re-exported)
 from .processes import check_workers, starting_workers, stop_workers, worker_init
+from .processes import START_METHODS, resolve_start_method  # noqa: F401 (re-exported)
 
 CSV_NAME = "sweep.csv"
 CONTROLS = ("off", "on")
@@ -285,29 +285,6 @@ class _Progress:
 
 
 # ---------------------------------------------------------------- executors
-
-
-START_METHODS = ("auto", "fork", "spawn", "forkserver")
-
-
-def resolve_start_method(method: str = "auto") -> str:
-    """The multiprocessing start method for sweep workers.
-
-    "auto" is "fork" on Linux when this process runs a single thread (fork
-    copies no lock another thread might hold) and its BLAS was limited to one
-    thread (a forked worker keeps its parent's BLAS threads: two workers with
-    two BLAS threads each on two cores ran 7x slower); otherwise "spawn",
-    whose fresh workers read the one-thread limit from the environment.
-    """
-    if method not in START_METHODS:
-        raise UserError(f"unknown start method '{method}' (expected one of {', '.join(START_METHODS)})")
-    if method != "auto":
-        if method not in multiprocessing.get_all_start_methods():
-            raise UserError(f"start method '{method}' is not available on this platform")
-        return method
-    if sys.platform.startswith("linux") and threading.active_count() == 1 and blas_limited():
-        return "fork"
-    return "spawn"
 
 
 def _run_local(cases, cfg, runner, workers, record, start_method="spawn") -> None:
