@@ -446,7 +446,61 @@ def _crossing(speeds, values):
     return None, None
 
 
-def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = True, tol: float = 1e-3) -> dict:
+#: grid speeds per worker process below which :func:`analyse` (``workers=None``) stays in this process: a
+#: forked worker starts in about 20 ms, one linearisation takes about 0.1 s
+SPEEDS_PER_WORKER = 8
+
+
+def analysis_workers(n_speeds: int) -> int:
+    """How many processes :func:`analyse` uses by default for ``n_speeds`` grid speeds.
+
+    One per usable CPU, at most one per :data:`SPEEDS_PER_WORKER` speeds, where
+    workers can be forked (:func:`~pyjsb_whirl.study.processes.resolve_start_method`:
+    Linux, this process running one thread and one BLAS thread) and this
+    process is not itself a worker (a sweep's, a Dask cluster's); otherwise 1
+    (in this process: a spawned worker spends about 1 s importing, and a
+    calling script would need the ``__main__`` guard).
+    """
+    from .processes import is_worker_process, resolve_start_method, usable_cpus
+    if is_worker_process() or resolve_start_method() != "fork":
+        return 1
+    return max(1, min(usable_cpus(), n_speeds // SPEEDS_PER_WORKER))
+
+
+def _grid_table(cfg: Config, speed: float, settings):
+    """One grid speed of :func:`analyse`: the model and its mode table."""
+    model, _, table = table_at(cfg, speed, settings)
+    return model, table
+
+
+def _refined_crossing(cfg: Config, settings, lo: float, hi: float, vec0, tol: float):
+    """Brent's method on the real part of the mode nearest ``vec0`` (MAC) between ``lo`` and ``hi``:
+    (speed, frequency), either None where it failed (as :func:`analyse` documents)."""
+    def real_at(v):
+        tab = table_at(cfg, v, settings)[2]
+        best = max(tab, key=lambda e: _mac(e["vector"], vec0) if len(e["vector"]) == len(vec0) else 0)
+        real_at.last = best
+        return best["eigenvalue"].real
+
+    vc = freq = None
+    try:
+        vc = brentq(real_at, lo, hi, xtol=tol)
+        real_at(vc)
+        freq = real_at.last["frequency_rad_s"]
+    except ValueError:
+        pass
+    return vc, freq
+
+
+def _in_worker(method: str, fn, *args):
+    """Run ``fn(*args)`` in a worker process with this process's :data:`AIRFRAME_METHOD` (a spawned
+    worker would have the default)."""
+    AIRFRAME_METHOD["method"] = method
+    return fn(*args)
+
+
+def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = True, tol: float = 1e-3,
+            workers: int | None = None) -> dict:
     """Eigenvalues of every mode against airspeed, tracked and named; each mode's critical speed.
 
     The aircraft's critical speed is the lowest whirl mode's; other modes
@@ -456,39 +510,46 @@ def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = Tr
     Each whirl mode's critical speed is refined, where its real part crosses
     zero between two grid speeds, by Brent's method on the real part of the
     eigenvalue nearest it (by eigenvector continuity) to ``tol`` m/s.
+
+    The speeds (and the refinements, one mode per task) are linearised in
+    ``workers`` processes (default :func:`analysis_workers`; 1: in this
+    process); each is the same computation wherever it runs, so the document
+    does not depend on ``workers``.
     """
+    from .processes import check_workers, ordered_map, worker_pool
     speeds = sorted(float(v) for v in speeds)
-    tables, models = [], []
-    for v in speeds:
-        model, _, table = table_at(cfg, v, settings)
-        tables.append(table)
-        models.append(model)
-    tracks = track(tables)
+    workers = analysis_workers(len(speeds)) if workers is None else check_workers(workers)
+    method = AIRFRAME_METHOD["method"]
+    with worker_pool(min(workers, max(len(speeds), 1))) as pool:
+        def each(fn, tasks):
+            if pool is None:
+                return ordered_map(None, fn, tasks)
+            return ordered_map(pool, _in_worker, [(method, fn, *t) for t in tasks])
+
+        grid = each(_grid_table, [(cfg, v, settings) for v in speeds])
+        models = [m for m, _ in grid]
+        tables = [t for _, t in grid]
+        tracks = track(tables)
+        crossings = []
+        for t in tracks:
+            first = next(k for k, j in enumerate(t) if j is not None)
+            reals = [tables[k][j]["eigenvalue"].real if j is not None else None for k, j in enumerate(t)]
+            mags = [abs(tables[k][j]["eigenvalue"]) for k, j in enumerate(t) if j is not None]
+            vc, i = _crossing(speeds, reals) if max(mags) > NEUTRAL_1_S else (None, None)
+            crossings.append((tables[first][t[first]], vc, i))
+        todo = [k for k, (base, vc, i) in enumerate(crossings) if vc is not None and refine and base["kind"] == "whirl"]
+        refined = dict(zip(todo, each(_refined_crossing, [
+            (cfg, settings, speeds[crossings[k][2] - 1], speeds[crossings[k][2]],
+             tables[crossings[k][2] - 1][tracks[k][crossings[k][2] - 1]]["vector"], tol) for k in todo])))
     modes = []
-    for t in tracks:
-        first = next(k for k, j in enumerate(t) if j is not None)
-        base = tables[first][t[first]]
-        reals = [tables[k][j]["eigenvalue"].real if j is not None else None for k, j in enumerate(t)]
-        mags = [abs(tables[k][j]["eigenvalue"]) for k, j in enumerate(t) if j is not None]
-        vc, i = _crossing(speeds, reals) if max(mags) > NEUTRAL_1_S else (None, None)
+    for k, (t, (base, vc, i)) in enumerate(zip(tracks, crossings)):
         freq = None
         if vc is not None:
             j0, j1 = t[i - 1], t[i]
-            if refine and base["kind"] == "whirl":
-                vec0 = tables[i - 1][j0]["vector"]
-
-                def real_at(v):
-                    tab = table_at(cfg, v, settings)[2]
-                    best = max(tab, key=lambda e: _mac(e["vector"], vec0) if len(e["vector"]) == len(vec0) else 0)
-                    real_at.last = best
-                    return best["eigenvalue"].real
-
-                try:
-                    vc = brentq(real_at, speeds[i - 1], speeds[i], xtol=tol)
-                    real_at(vc)
-                    freq = real_at.last["frequency_rad_s"]
-                except ValueError:
-                    pass
+            if k in refined:
+                rvc, rfreq = refined[k]
+                if rvc is not None:
+                    vc, freq = rvc, rfreq
             if freq is None:
                 f0, f1 = tables[i - 1][j0]["frequency_rad_s"], tables[i][j1]["frequency_rad_s"]
                 frac = (vc - speeds[i - 1]) / (speeds[i] - speeds[i - 1])
