@@ -3,7 +3,9 @@
 Run: ``python benchmarks/bench_linear.py [--json]``. Measures the wall time
 of a 30-70 m/s sweep at 0.5 m/s (81 linearisations of the whole coupled
 aircraft, open loop, modes named and tracked), with the airframe block by
-JSBSim's FGLinearization and by direct differences; the time-domain search
+JSBSim's FGLinearization (in the worker processes ``analyse`` starts by
+default, :func:`pyjsb_whirl.study.linear.analysis_workers`, and in this
+process alone) and by direct differences; the time-domain search
 of both whirl modes' boundaries (JSBSim runs, from the isolated speed) and
 the same search started at the linear prediction; and their ratios.
 """
@@ -37,12 +39,14 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     cfg = build_config()
-    res = {"linearisations": len(SPEEDS)}
+    res = {"linearisations": len(SPEEDS), "linear_sweep_workers": linear.analysis_workers(len(SPEEDS))}
     for method in ("fglinearization", "direct"):
         linear.AIRFRAME_METHOD["method"] = method
         t, doc = timed(lambda: linear.analyse(cfg, SPEEDS, refine=False))
         res[f"linear_sweep_{method}_s"] = t
     linear.AIRFRAME_METHOD["method"] = "fglinearization"
+    res["linear_sweep_fglinearization_1_process_s"] = timed(
+        lambda: linear.analyse(cfg, SPEEDS, refine=False, workers=1))[0]
     t_td, td = timed(lambda: coupled_boundary(cfg, report_run=False))
     t_pred, pred = timed(lambda: linear.predict(cfg, 38.1))
     t_lin_td, ltd = timed(lambda: coupled_boundary(cfg, predictions=pred, report_run=False))
