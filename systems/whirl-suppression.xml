@@ -518,8 +518,8 @@
 
     <!-- the four rate sensors: noise (private generators, seeds 3-6) then quantisation, while
          the sensor model is on; exact pass-through otherwise (rate + 0). The angle terms read
-         the nacelle angles (a real system integrates the sensed rates; the integral passes
-         the rate noise only at about 1/(w dt) less). -->
+         the nacelle angles, noise-free (a real system would integrate the sensed rates: a
+         random walk of sigma sqrt(dt t) rad, which the washout bounds; not modelled). -->
     <switch name="whirl/control/per-side/sensor-on">
       <default value="0"/>
       <test value="1">

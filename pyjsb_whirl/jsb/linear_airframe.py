@@ -60,7 +60,7 @@ Alpha column is taken at 57.3 times the trim sideslip; at 80 m/s this puts
 2e-4 1/s into d(beta')/d(alpha) (1e-4 of that row, 3e-5 of the
 eigenvalues). ``method="direct"`` (:func:`direct_linearization`: converged
 central differences through the same IC setters, about 3 ms instead of
-66 ms) has neither this nor the alpha' lag; the two agree to about 1e-5.
+70-95 ms, benchmarks/profile_linear.py) has neither this nor the alpha' lag; the two agree to about 1e-5.
 
 The external-load columns have no counterpart in FGLinearization. They are
 the rigid-body terms (u', v', w') = F/m and (p', q', r') = J^-1 (M + r x F)
@@ -409,7 +409,7 @@ def direct_linearization(fdm) -> JSBSimLinearization:
     (:func:`state_rates`). Central differences (steps: 1e-3 ft/s,
     1e-5 rad or rad/s, 1e-7 rad of latitude and longitude, 1e-2 ft); C is
     measured the same way. About 30 times faster than FGLinearization
-    (2 ms against 66 ms for whirl12: FGLinearization re-evaluates every
+    (2 ms against 70-95 ms for whirl12: FGLinearization re-evaluates every
     column for every row and also differentiates C and D).
 
     Parameters
@@ -700,7 +700,7 @@ def airframe_model(fdm, sites, *, exact: bool = True, method: str = "fglineariza
     method : {"fglinearization", "direct"}
         ``jsbsim.FGLinearization`` (:func:`fglinearization`, default) or the
         converged central differences of :func:`direct_linearization`
-        (2 ms instead of 66 ms; the same matrices to about 1e-5 of each row).
+        (2 ms instead of 70-95 ms; the same matrices to about 1e-5 of each row).
     loads : {"analytic", "jsbsim"}
         The load columns from rigid-body mechanics
         (:func:`load_columns_analytic`, default) or measured through JSBSim

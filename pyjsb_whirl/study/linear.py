@@ -113,7 +113,7 @@ def nacelle_jacobians(k, consts_fn, speed, rho, x0, b0, thrust, mount, tilt, gyr
 
 #: how the airframe block is linearised (:func:`pyjsb_whirl.jsb.linear_airframe.airframe_model`):
 #: "fglinearization" (JSBSim's own, corrected for its one-step alpha' lag) or "direct"
-#: (converged central differences through JSBSim, the same model to ~1e-6, 4 times faster)
+#: (converged central differences through JSBSim, the same model to ~1e-6, a whole linearisation 2-4 times faster: docs/benchmarks.md)
 AIRFRAME_METHOD = {"method": "fglinearization"}
 
 

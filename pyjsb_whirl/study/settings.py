@@ -61,9 +61,10 @@ def for_structure(cfg, structure: str, default: bool = False) -> None:
             if name.startswith(PER_SIDE_PREFIXES):
                 raise UserError(f"{where} is not used by the paper's controller structure ({chosen}): "
                                 f"it is a setting of the per-side law; {hint}")
-        if "surfaces" in cfg.given and cfg.gains.get("use-elevator", 0.0) >= 0.5:
-            raise UserError(f"{cfg.given['surfaces']} is not used by the paper's controller structure ({chosen}): "
-                            f"its two PIDs drive the aileron and the rudder only; add --set structure=per-side")
+        for name in ("surfaces", "use-elevator"):
+            if name in cfg.given and cfg.gains.get("use-elevator", 0.0) >= 0.5:
+                raise UserError(f"{cfg.given[name]} is not used by the paper's controller structure ({chosen}): "
+                                f"its two PIDs drive the aileron and the rudder only; add --set structure=per-side")
 
 
 def refuse(cfg, names, command: str, why: str) -> None:
