@@ -211,11 +211,8 @@ def _cmd_run(args) -> int:
     from .jsb.fdm import check_aircraft, script_dt_and_end
     from .jsb.simulation import FLIGHT_LOG, simulate_script
 
-    cfg = _config(args, control=args.control)
+    cfg = _config(args, control=args.control, script=args.script)     # the FCS runs at the script's step
     settings.for_script_run(cfg)
-    script_dt = script_dt_and_end(Path(args.script).resolve())[0]
-    if script_dt != cfg.options.dt:          # the FCS runs at the script's step: delays and servo follow it
-        cfg = _config(args, control=args.control, settings_dt=script_dt)
     inputs = [args.script, getattr(args, "params", None)]
     if args.csv:
         check_aircraft(cfg.root, script_dt_and_end(Path(args.script).resolve())[2])   # inputs' errors first,
@@ -342,11 +339,19 @@ def _cmd_airframe(args) -> int:
     return 0
 
 
+def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
+    """A subcommand's parser (``help``, ``description``, ``epilog`` with its example), defaults shown
+    in its ``--help``, dispatching to ``func``."""
+    sp = sub.add_parser(name, formatter_class=argparse.ArgumentDefaultsHelpFormatter, **kwargs)
+    sp.set_defaults(func=func)
+    return sp
+
+
 def _register_sweep(sub, common) -> None:
     """``pyjsb-whirl sweep`` (``common`` adds --params/--set/--json/--root)."""
     from .study.sweep import START_METHODS
-    sw = sub.add_parser("sweep", help="batch of coupled runs over airspeed, open and closed loop, to a CSV",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    sw = _command(sub, "sweep", _cmd_sweep,
+                        help="batch of coupled runs over airspeed, open and closed loop, to a CSV",
                         description="One coupled JSBSim run per (speed, control) case, every whirl mode excited "
                                     "and identified; each finished case is appended to OUT/sweep.csv at once, and a "
                                     "rerun skips the cases already there.",
@@ -360,7 +365,6 @@ def _register_sweep(sub, common) -> None:
     sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
     sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
     common(sw)
-    sw.set_defaults(func=_cmd_sweep)
 
 
 def _cmd_sweep(args) -> int:
@@ -406,8 +410,8 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--root", metavar="DIR",
                         help="another JSBSim root directory (default: the one shipped with the package)")
 
-    fl = sub.add_parser("flutter", help="critical whirl-flutter speed (isolated nacelle or coupled aircraft)",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    fl = _command(sub, "flutter", _cmd_flutter,
+                        help="critical whirl-flutter speed (isolated nacelle or coupled aircraft)",
                         description="The isolated nacelle's stability boundary (eigenvalues, aircraft held fixed), "
                                     "or the coupled aircraft's for every whirl mode (JSBSim runs, each mode's "
                                     "bracket started at the linear model's prediction).",
@@ -423,10 +427,9 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--match-speed", type=float, metavar="V",
                     help="isolated: the single parameter changes that would put flutter at V m/s")
     common(fl)
-    fl.set_defaults(func=_cmd_flutter)
 
-    rn = sub.add_parser("run", help="run a JSBSim script with the whirl dynamics",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    rn = _command(sub, "run", _cmd_run,
+                        help="run a JSBSim script with the whirl dynamics",
                         description="Run a JSBSim script (its initial condition, events, dt and end time) with both "
                                     "nacelles coupled, and summarise every whirl mode's damping.",
                         epilog="example: pyjsb-whirl run scripts/whirl12_v38.xml --control on --csv log.csv")
@@ -434,10 +437,9 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--csv", metavar="PATH", help="write the flight log")
     rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
     common(rn)
-    rn.set_defaults(func=_cmd_run)
 
-    tu = sub.add_parser("tune", help="time-domain search of the PID gains (slow; a check of a design)",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    tu = _command(sub, "tune", _cmd_tune,
+                        help="time-domain search of the PID gains (slow; a check of a design)",
                         description="Nelder-Mead over the six PID gains of eqs 25-26, each scored by JSBSim "
                                     "boundary searches at dt, dt/2 and dt/4 (about 20 s an evaluation). Prints the "
                                     "best gains; writes them into the FCS system only with --write.",
@@ -445,10 +447,9 @@ def build_parser() -> argparse.ArgumentParser:
     tu.add_argument("--evaluations", type=int, default=24, help="objective evaluations (at least 8)")
     tu.add_argument("--write", action="store_true", help="write the gains as the defaults of the FCS system file")
     common(tu)
-    tu.set_defaults(func=_cmd_tune)
 
-    de = sub.add_parser("design", help="controller gains on the linear model, checked in JSBSim",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    de = _command(sub, "design", _cmd_design,
+                        help="controller gains on the linear model, checked in JSBSim",
                         description="Gains of the paper's or the per-side controller that maximise the whole "
                                     "aircraft's critical speed on the linear model (every whirl mode, margins, "
                                     "sensor lag), then checked in JSBSim at dt, dt/2 and dt/4.",
@@ -461,10 +462,9 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--budget", type=float, default=45.0,
                     help="seconds of search after which the target stops rising (0: no limit)")
     common(de)
-    de.set_defaults(func=_cmd_design)
 
-    rp = sub.add_parser("reproduce", help="the paper's experiment: boundaries, sweep, figures, summary",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    rp = _command(sub, "reproduce", _cmd_reproduce,
+                        help="the paper's experiment: boundaries, sweep, figures, summary",
                         description="Every whirl mode's boundary in both formulations, open and closed loop; the "
                                     "linear V-g/V-f; the 30-70 m/s sweep and Figure 11; time responses at the "
                                     "paper's speeds; summary.md and summary.json beside the paper's numbers.",
@@ -472,10 +472,9 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", required=True, metavar="DIR", help="output folder")
     rp.add_argument("--workers", type=int, default=2, help="processes for the sweep")
     common(rp)
-    rp.set_defaults(func=_cmd_reproduce)
 
-    li = sub.add_parser("linear", help="linear model of the whole aircraft: every mode against airspeed",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    li = _command(sub, "linear", _cmd_linear,
+                        help="linear model of the whole aircraft: every mode against airspeed",
                         description="Linearise the coupled aircraft (JSBSim's airframe linearisation, both "
                                     "nacelles, the controller as blocks) at each speed; follow every mode by "
                                     "eigenvector continuity; report each whirl mode's critical speed.",
@@ -487,16 +486,14 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the airframe block: JSBSim's FGLinearization, or converged direct differences through "
                          "JSBSim (the same model to about 1e-6, about 3 times faster)")
     common(li)
-    li.set_defaults(func=_cmd_linear)
 
-    af = sub.add_parser("airframe", help="bare airframe: trim and rigid-body modes (JSBSim linearisation)",
-                        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    af = _command(sub, "airframe", _cmd_airframe,
+                        help="bare airframe: trim and rigid-body modes (JSBSim linearisation)",
                         description="Trim the bare airframe (no nacelle loads) and name the eigenvalues of JSBSim's "
                                     "own linearisation: short period, phugoid, Dutch roll, roll, spiral.",
                         epilog="example: pyjsb-whirl airframe --speeds 30:80:10 --json")
     af.add_argument("--speeds", default="30:80:10", help="speeds, m/s (START:STOP:STEP or a list)")
     common(af)
-    af.set_defaults(func=_cmd_airframe)
 
     _register_sweep(sub, common)
     return parser

@@ -62,8 +62,8 @@ def test_refusal_names_where_the_setting_came_from(tmp_path, capsys, sets, where
 def test_a_script_runs_the_fcs_at_its_own_step(tmp_path, capsys):
     """A delay in seconds and the servo's highest bandwidth follow the script's <run dt>, not the dt option."""
     assert build_config(sets=["sensor.delay_s=0.01"]).gains["sensor.delay-frames"] == 4.0          # dt 1/400 s
-    assert build_config(sets=["sensor.delay_s=0.01"], settings_dt=0.005).gains["sensor.delay-frames"] == 2.0
     script = tmp_path / "coarse.xml"
     script.write_text(open(SCRIPT).read().replace('dt="0.0025"', 'dt="0.005"'))
+    assert build_config(sets=["sensor.delay_s=0.01"], script=script).gains["sensor.delay-frames"] == 2.0
     assert main(["run", str(script), "--set", "actuator.bandwidth_hz=100"]) == 2     # 1/(pi dt) = 64 Hz here
     assert "above 1/(pi dt) = 64 Hz" in capsys.readouterr().err

@@ -22,10 +22,10 @@ from .config import Config, build_config
 
 
 def config(settings: dict | None = None, params: str | Path | None = None, root: str | Path | None = None,
-           settings_dt: float | None = None, **kwargs) -> Config:
+           script: str | Path | None = None, **kwargs) -> Config:
     """A validated :class:`~pyjsb_whirl.study.config.Config` from settings by name (later wins).
 
-    ``settings_dt``: the FCS step when it is not the ``dt`` option (a script's ``<run dt>``).
+    ``script``: the JSBSim script it runs (the FCS step, for delays and the servo, is its ``<run dt>``).
     """
     merged = {**(settings or {}), **kwargs}
     sets = []
@@ -33,7 +33,7 @@ def config(settings: dict | None = None, params: str | Path | None = None, root:
         if isinstance(value, bool):
             value = "true" if value else "false"
         sets.append(f"{name}={value}")
-    return build_config(str(params) if params else None, sets, root=root, settings_dt=settings_dt)
+    return build_config(str(params) if params else None, sets, root=root, script=script)
 
 
 def simulate(speed_mps: float | None = None, script: str | Path | None = None, *, settings: dict | None = None,
@@ -51,12 +51,8 @@ def simulate(speed_mps: float | None = None, script: str | Path | None = None, *
     from ..jsb.simulation import simulate_script, simulate_speed
     if (speed_mps is None) == (script is None):
         raise UserError("give a speed or a script (one of them)")
-    cfg = config(settings, params, root, **kwargs)
+    cfg = config(settings, params, root, script=script, **kwargs)
     if script is not None:
-        from ..jsb.fdm import script_dt_and_end
-        script_dt = script_dt_and_end(Path(script).resolve())[0]
-        if script_dt != cfg.options.dt:      # the FCS runs at the script's step: delays and servo follow it
-            cfg = config(settings, params, root, settings_dt=script_dt, **kwargs)
         res = simulate_script(script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
     else:
         res = simulate_speed(float(speed_mps), cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)

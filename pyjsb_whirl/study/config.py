@@ -19,6 +19,7 @@ from ..core.options import BOOLEANS, CHOICES, PAPER_FORMULATION, RunOptions, coe
 from ..core.validation import check_control_setting, check_model, check_options, typed_option
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
+from ..jsb.fdm import script_dt_and_end
 from ..jsb.paths import ROOT
 from . import aliases, settings
 
@@ -42,7 +43,7 @@ def valid_names(root: Path = ROOT) -> list[str]:
 
 
 def build_config(params_file: str | None = None, sets: list[str] | None = None,
-                 root: str | Path | None = None, *, controller: str = "in force", settings_dt: float | None = None,
+                 root: str | Path | None = None, *, controller: str = "in force", script: str | Path | None = None,
                  **option_overrides) -> Config:
     """Merge defaults, the TOML file, then ``--set`` items (later wins).
 
@@ -50,9 +51,9 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     ``controller``: the structure whose settings the command reads ("paper",
     "per-side"; "in force": the ``structure`` setting or the system's default;
     "any": a command that runs both), for :func:`pyjsb_whirl.study.settings.for_structure`.
-    ``settings_dt``: the step the FCS will run at when it is not the ``dt``
-    option (a script's ``<run dt>``): the delay in frames and the servo's
-    highest bandwidth follow it.
+    ``script``: the JSBSim script the configuration runs; the FCS then runs at
+    its ``<run dt>``, not the ``dt`` option, and the delay in frames and the
+    servo's highest bandwidth follow that step.
     """
     root = Path(root).resolve() if root else ROOT
     if not (root / "aircraft").is_dir():
@@ -114,7 +115,8 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
     check_options(options)
     gains = {}
-    ctl = aliases.resolve(ctl, settings_dt or options.dt)
+    fcs_dt = script_dt_and_end(Path(script).resolve())[0] if script else options.dt
+    ctl = aliases.resolve(ctl, fcs_dt)
     for name, value in ctl.items():
         if name not in control_names:
             raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(control_names)}")
