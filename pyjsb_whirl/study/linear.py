@@ -527,8 +527,6 @@ def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = Tr
     method = AIRFRAME_METHOD["method"]
     with worker_pool(min(workers, max(len(speeds), 1))) as pool:
         def each(fn, tasks):
-            if pool is None:
-                return ordered_map(None, fn, tasks)
             return ordered_map(pool, _in_worker, [(method, fn, *t) for t in tasks])
 
         grid = each(_grid_table, [(cfg, v, settings) for v in speeds])

@@ -231,6 +231,16 @@ def is_worker_process() -> bool:
     return multiprocessing.parent_process() is not None
 
 
+def new_pool(workers: int, method: str):
+    """A :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` processes started by ``method``
+    (a resolved start method), each set up by :func:`worker_init` (it dies with this process)."""
+    import concurrent.futures as cf
+    import multiprocessing
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method),
+                                  initializer=worker_init,
+                                  initargs=(None if method == "forkserver" else os.getpid(),))
+
+
 @contextlib.contextmanager
 def worker_pool(workers: int, start_method: str = "auto"):
     """A :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` processes set up like the sweep's
@@ -242,13 +252,8 @@ def worker_pool(workers: int, start_method: str = "auto"):
     if workers <= 1:
         yield None
         return
-    import concurrent.futures as cf
-    import multiprocessing
-    method = resolve_start_method(start_method)
-    ctx = multiprocessing.get_context(method)
     with single_threaded_blas():
-        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=worker_init,
-                                      initargs=(None if method == "forkserver" else os.getpid(),))
+        pool = new_pool(workers, resolve_start_method(start_method))
         try:
             yield pool
         except BaseException:

@@ -29,8 +29,6 @@ import csv
 import dataclasses
 import io
 import math
-import multiprocessing
-import os
 import sys
 import time
 from pathlib import Path
@@ -41,7 +39,7 @@ from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
 from . import store
 from .config import Config
 from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # noqa: F401 (re-exported)
-from .processes import check_workers, starting_workers, stop_workers, worker_init
+from .processes import check_workers, new_pool, starting_workers, stop_workers
 from .processes import START_METHODS, resolve_start_method  # noqa: F401 (re-exported)
 
 CSV_NAME = "sweep.csv"
@@ -297,14 +295,12 @@ def _run_local(cases, cfg, runner, workers, record, start_method="spawn") -> Non
 
 
 def _run_pool(cases, cfg, runner, workers, record, start_method="spawn") -> None:
-    ctx = multiprocessing.get_context(start_method)
     pending = list(cases)       # not yet submitted
     suspects: list = []         # in flight when a worker died: rerun alone to find the culprit
     while pending or suspects:
         alone = bool(suspects)
         queue = suspects if alone else pending
-        pool = cf.ProcessPoolExecutor(max_workers=1 if alone else workers, mp_context=ctx, initializer=worker_init,
-                                      initargs=(None if start_method == "forkserver" else os.getpid(),))
+        pool = new_pool(1 if alone else workers, start_method)
         inflight: dict = {}
         try:
             while queue or inflight:
