@@ -36,6 +36,9 @@ CHECK_SPEEDS_MPS = (0.0, 80.0, 400.0)
 ALTITUDE_RANGE_M = (1.0, 20000.0)          # JSBSim's level flight: above the ground, inside its atmosphere
 AMPLITUDE_BOUND_MAX_DEG = 90.0
 DOUBLET_MAX_DEG = 20.0                     # the elevator's travel (aircraft/whirl12: +-1 stick = +-20 deg)
+#: the surfaces' travel, deg (aircraft/whirl12 and systems/whirl-suppression.xml: the pilot's +-1 command)
+SURFACE_TRAVEL_DEG = {"aileron": 20.0, "rudder": 25.0, "elevator": DOUBLET_MAX_DEG}
+GUST_MAX_MPS = 15.0                        # a gust's peak: 15 m/s is 0.3-0.5 rad of flow angle at 30-50 m/s
 LOG_MEMORY_SHARE = 0.5                     # a run's log may take this share of the memory available
 FALLBACK_MEMORY_BYTES = 2 ** 31            # when the available memory cannot be read
 LOG_COLUMNS_ESTIMATE = 64                  # a generous log width, for checks before the aircraft is loaded
@@ -86,9 +89,56 @@ def check_options(o) -> None:
         raise UserError(f"option 'doublet_deg' must be within +-{DOUBLET_MAX_DEG:g} deg, the elevator's "
                         f"travel (the paper's doublet is 0.25 deg), got {o.doublet_deg:g}")
     check_run_size(o.t_end, o.dt)
+    if abs(o.gust_mps) > GUST_MAX_MPS:
+        raise UserError(f"option 'gust_mps' must be within +-{GUST_MAX_MPS:g} m/s (a gust of U gives a flow angle "
+                        f"of about U / V, beyond the small angles of eqs 5-18 past this), got {o.gust_mps:g}")
+    for name in ("gust_start_s", "turbulence_start_s", "turbulence_s"):
+        if getattr(o, name) < 0:
+            raise UserError(f"option '{name}' must not be negative, got {getattr(o, name):g}")
+    travel = SURFACE_TRAVEL_DEG.get(o.pulse_surface)
+    if travel is None and o.pulse_deg != 0:
+        raise UserError(f"option 'pulse_deg' ({o.pulse_deg:g}) needs a surface: add --set pulse_surface="
+                        f"aileron|rudder|elevator")
+    if travel is not None:
+        if o.pulse_deg == 0 or abs(o.pulse_deg) > travel:
+            raise UserError(f"option 'pulse_deg' must be non-zero and within +-{travel:g} deg, the {o.pulse_surface}'s "
+                            f"travel, with pulse_surface={o.pulse_surface}; got {o.pulse_deg:g}")
+        if o.pulse_s < o.dt:
+            raise UserError(f"option 'pulse_s' ({o.pulse_s:g} s) is shorter than one step dt = {o.dt:g} s: "
+                            f"the pulse would never be applied")
     if o.amplitude_bound_deg > AMPLITUDE_BOUND_MAX_DEG:
         raise UserError(f"option 'amplitude_bound_deg' must be at most {AMPLITUDE_BOUND_MAX_DEG:g} deg, "
                         f"got {o.amplitude_bound_deg:g}")
+
+
+#: options that shape a disturbance, and the option without which they do nothing
+DEPENDENT_OPTIONS = {
+    "gust_length_m": ("gust_mps", "a gust: --set gust_mps=..."),
+    "gust_direction": ("gust_mps", "a gust: --set gust_mps=..."),
+    "gust_shape": ("gust_mps", "a gust: --set gust_mps=..."),
+    "gust_start_s": ("gust_mps", "a gust: --set gust_mps=..."),
+    "turbulence_seed": ("turbulence", "turbulence: --set turbulence=light|moderate|severe"),
+    "turbulence_start_s": ("turbulence", "turbulence: --set turbulence=light|moderate|severe"),
+    "turbulence_s": ("turbulence", "turbulence: --set turbulence=light|moderate|severe"),
+    "turbulence_scale": ("turbulence", "turbulence: --set turbulence=light|moderate|severe"),
+    "pulse_s": ("pulse_surface", "a pulse: --set pulse_surface=aileron|rudder|elevator"),
+    "offset_deg": ("excitation", "a nacelle offset: excitation=all|antisymmetric|symmetric|left|right"),
+}
+
+
+def check_given(o, given) -> None:
+    """Refuse an option the user gave (``given``: names) that the run's other options make do nothing.
+
+    E.g. ``gust_length_m`` without a gust, ``turbulence_seed`` without
+    turbulence, ``offset_deg`` with ``excitation=elevator``: each would leave
+    the run unchanged, silently.
+    """
+    inactive = {"gust_mps": o.gust_mps == 0, "turbulence": o.turbulence == "none",
+                "pulse_surface": o.pulse_surface == "none", "excitation": o.excitation in ("elevator", "none")}
+    for name, (needs, what) in DEPENDENT_OPTIONS.items():
+        if name in given and inactive[needs]:
+            raise UserError(f"option '{name}' does nothing without {what} "
+                            f"({needs} is {getattr(o, needs)!r})")
 
 
 def available_memory_bytes() -> int:
@@ -140,6 +190,11 @@ def typed_option(name: str, value, booleans, choices) -> object:
     if name in choices:
         if not isinstance(value, str):
             raise UserError(f"option '{name}' must be one of {', '.join(choices[name])}, got {value!r}")
+        return value
+    from .options import INTEGERS
+    if name in INTEGERS:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise UserError(f"option '{name}' must be a whole number, got {value!r}")
         return value
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise UserError(f"option '{name}' must be a number, got {value!r}")

@@ -209,10 +209,11 @@ class WhirlCoupling:
         self._thrust = tuple(get(f"propulsion/engine[{s.engine}]/thrust-lbs") for s in self.sites)
         cg = tuple(fdm[f"inertia/cg-{a}-in"] for a in "xyz")
         # hub = pivot + aR forward, body axes: the lever arms of the local flow (flow="local")
-        self._hub_arm = []
+        self.hub_arms = []
         for s, p in zip(self.sites, self.params):
             x, y, z = s.pivot_from_cg_m(cg)
-            self._hub_arm.append((x + p.pivot_ratio * p.radius, y, z))
+            self.hub_arms.append((x + p.pivot_ratio * p.radius, y, z))
+        self._gust = None           # set_flow_offsets: what a gust adds to each hub's flow
         self._out = [tuple(pm.get_node(SIGNAL_PROPERTIES[q].format(site=s.name, force=s.force, moment=s.moment),
                                        True).set_double_value for q in kernel.SIGNAL_NAMES)
                      for s in self.sites]
@@ -237,10 +238,36 @@ class WhirlCoupling:
         if self.options.flow == "local" and speed > 1.0:
             p_, q_, r_ = (g() for g in self._local_in)
             read = [(al, ald, q, qd, (p_ * ry - q_ * rx) / speed, be, bed, r, rd, -(r_ * rx - p_ * rz) / speed)
-                    for rx, ry, rz in self._hub_arm]
+                    for rx, ry, rz in self.hub_arms]
         else:
             read = [(al, ald, q, qd, 0.0, be, bed, r, rd, 0.0)] * len(self.sites)
+        if self._gust is not None:
+            read = self._with_gust(read)
         return speed, rho() * KGM3_PER_SLUGFT3, read
+
+    def set_flow_offsets(self, direction: str, offsets, rate) -> None:
+        """What a gust adds to the flow the nacelles read, from the next :meth:`step` on.
+
+        ``direction`` "vertical" or "lateral"; ``offsets[i]``: the gust at hub i
+        less the gust at the CG, over V (rad, in JSBSim's sense: alpha up,
+        beta wind from the right), added to the hub's local-flow correction
+        with ``flow=local`` (the CG's share is in JSBSim's alpha and beta);
+        ``rate``: the gust's rate at the CG over V (rad/s), added to the flow
+        angle's rate, which JSBSim reports without the wind's.
+        """
+        self._gust = (direction == "vertical", tuple(offsets), rate)
+
+    def _with_gust(self, read):
+        vertical, offsets, rate = self._gust
+        local = self.options.flow == "local"
+        out = []
+        for (al, ald, q, qd, da, be, bed, r, rd, db), off in zip(read, offsets):
+            off = off if local else 0.0
+            if vertical:
+                out.append((al, ald + rate, q, qd, da + off, be, bed, r, rd, db))
+            else:                                   # paper sense: beta = -beta_JSBSim
+                out.append((al, ald, q, qd, da, be, bed - rate, r, rd, db - off))
+        return out
 
     def _coefficients(self, speed, rho):
         per_rotor = {}

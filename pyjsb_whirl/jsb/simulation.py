@@ -32,6 +32,8 @@ from ..core.params import NacelleParams
 from ..core.validation import check_options, check_run_size, unstable_step_message
 from . import fcs
 from .coupling import WhirlCoupling, log_columns
+from .disturbance import Disturbances
+from .pilot import Pilot
 from .messages import jsbsim_calls
 from .fdm import (AIRCRAFT, TRIM_SPEED_RANGE_MPS, check_aircraft, check_speed, full_trim, level_flight,
                   make_fdm, match_density, script_dt_and_end, set_integrators)
@@ -296,15 +298,16 @@ class Simulation:
         """Step to ``options.t_end``; stop early at the amplitude bound or a non-finite state.
 
         Excitation (``options.excitation``) at ``doublet_start_s``: the elevator
-        doublet (speed runs; a script run has its own events) and/or the
-        antisymmetric nacelle offset (:func:`pyjsb_whirl.jsb.coupling.mode_weights`).
+        doublet (speed runs; a script run has its own events) and/or a nacelle
+        offset (:func:`excitation_offsets`). Gusts, turbulence and surface
+        pulses (:class:`pyjsb_whirl.jsb.disturbance.Disturbances`) are written
+        before each step, at the time the step ends.
         """
         fdm, coupling, options = self.fdm, self.coupling, self.options
         check_step(self.params, self.speed_mps, options.dt, self.trim_info.get("rho_kg_m3"))
         doublet = self.doublet and options.excitation in ("all", "elevator")
-        offset_at = options.doublet_start_s if options.excitation in ("all", "antisymmetric") else math.inf
-        delta = math.radians(options.offset_deg) * len(coupling.sites)
-        offsets = [(w_th * delta, w_ps * delta) for w_th, w_ps in coupling.mode_weights["antisymmetric"]]
+        offsets = excitation_offsets(coupling, options)
+        offset_at = options.doublet_start_s if offsets else math.inf
         n_steps = int(round(options.t_end / options.dt))
         columns = log_columns(coupling.names)
         bound = math.radians(options.amplitude_bound_deg)
@@ -313,6 +316,10 @@ class Simulation:
         d0, d1, d2 = (options.doublet_start_s, options.doublet_start_s + options.doublet_step_s,
                       options.doublet_start_s + 2 * options.doublet_step_s)
         doublet_node = fdm.get_property_manager().get_node("fcs/elevator-doublet-deg", True)
+        pilot = Pilot(fdm, options.dt, len(coupling.sites)) if options.pilot == "hold" else None
+        disturbances = Disturbances(fdm, coupling, options, self.speed_mps, t0, pilot)
+        disturbed = disturbances.active
+        write_elevator = doublet or options.pulse_surface == "elevator"
         n = 0
         diverged, reason = False, "completed"
         state = coupling.base_motion()
@@ -336,9 +343,15 @@ class Simulation:
                 coupling.displace(offsets)          # the state at the start of this step
                 coupling.apply_loads(state)
                 offset_at = math.inf
+            amp = 0.0
             if doublet:
                 amp = options.doublet_deg if d0 <= t < d1 else (-options.doublet_deg if d1 <= t < d2 else 0.0)
+            if disturbed:
+                amp = disturbances.before_step(t, amp)
+            if write_elevator:
                 doublet_node.set_double_value(amp)
+            if pilot is not None:
+                pilot.before_step()
             if not fdm.run():
                 reason = "JSBSim stopped the run"
                 break
@@ -357,6 +370,27 @@ class Simulation:
             if isinstance(exc, UserError):
                 raise
             raise UserError(unstable_step_message(self.params, self.speed_mps, self.options.dt, exc)) from None
+
+
+def excitation_offsets(coupling, options: RunOptions) -> list | None:
+    """The nacelle offsets (theta, psi per site, rad) of ``options.excitation``, or None for none.
+
+    "antisymmetric" (and "all") and "symmetric": ``offset_deg`` on every
+    site along the mode's weights (:func:`pyjsb_whirl.jsb.coupling.mode_weights`:
+    for a pair, +-offset); "left", "right": on that site alone.
+    """
+    exc = options.excitation
+    delta = math.radians(options.offset_deg)
+    if exc in ("all", "antisymmetric", "symmetric"):
+        mode = "symmetric" if exc == "symmetric" else "antisymmetric"
+        scale = delta * len(coupling.sites)
+        return [(w_th * scale, w_ps * scale) for w_th, w_ps in coupling.mode_weights[mode]]
+    if exc in ("left", "right"):
+        if exc not in coupling.names:
+            raise UserError(f"excitation={exc}: the aircraft has no nacelle site '{exc}' "
+                            f"(its sites: {', '.join(coupling.names)})")
+        return [(delta, delta) if name == exc else (0.0, 0.0) for name in coupling.names]
+    return None
 
 
 def simulate_speed(speed_mps: float, params: NacelleParams | None = None,

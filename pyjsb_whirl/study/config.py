@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..core.errors import UserError
 from ..core.options import BOOLEANS, CHOICES, PAPER_FORMULATION, RunOptions, coerce_option, option_names
-from ..core.validation import check_control_setting, check_model, check_options, typed_option
+from ..core.validation import check_control_setting, check_given, check_model, check_options, typed_option
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
 from ..jsb.fdm import script_dt_and_end
@@ -114,6 +114,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
         run[name] = value
     options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
     check_options(options)
+    check_given(options, given)
     gains = {}
     fcs_dt = script_dt_and_end(Path(script).resolve())[0] if script else options.dt
     ctl = aliases.resolve(ctl, fcs_dt)

@@ -159,7 +159,7 @@ def linearize(cfg: Config, speed_mps: float, settings: dict | None = None) -> Li
                                  opts.load_path == "mount", bool(opts.thrust_tilt), bool(opts.rotor_gyro))
         # the base motion as rows over the model's variables: b = M X (the a_theta, a_psi entries go to E)
         M = np.zeros((6, n))
-        rx, ry, rz = coupling._hub_arm[i]
+        rx, ry, rz = coupling.hub_arms[i]
         M[0, col["alpha_rad"]] = 1.0
         M[3, col["beta_rad"]] = -1.0                                   # paper beta = -beta_JSBSim
         if opts.flow == "local":

@@ -1,0 +1,224 @@
+"""Real air: whether the aircraft survives a disturbance, and the qualified critical speed.
+
+A small-signal boundary (a 0.25 deg doublet, a 0.02 deg offset) says where a
+mode's damping crosses zero; it does not say what the aircraft survives in
+gusts and turbulence, where the surfaces run into their 460 deg/s rate limit
+and a loop stable in the small becomes unstable in the large. Flutter
+engineers qualify active suppression against a disturbance spec; this module
+does that with JSBSim runs.
+
+Survival (:func:`survives`) of one disturbed run: it ends without reaching
+the amplitude bound; every nacelle angle stays within
+:data:`SMALL_ANGLE_DEG` (3 deg) of trim, the small-angle range of eqs 5-18;
+and after the disturbance has passed the response does not grow
+(:func:`pyjsb_whirl.ident.outcome.classify`: "decays" or "limit-cycle"; a
+limit cycle inside the 3 deg is survived and reported with its amplitude).
+A record that cannot tell growth from decay is extended
+(:data:`OBSERVE_MAX_S`), then counted as not survived.
+
+The **qualified critical speed** for a spec (:data:`SPECS`) is the highest
+speed below which, at every speed checked, every case of the spec is
+survived (:func:`qualified_speed`): scanned downward from the small-signal
+boundary in steps of ``step``, the first survived speed and the first failed
+one above it bisected to ``tol``, and the grid below checked down to the
+bottom of the trim range in steps of ``check_step``.
+
+The default spec, ``moderate``: 60 s of ``turbulence=moderate`` (MIL-HDBK-1797,
+W20 = 30 kt) at seeds 1, 2 and 3, and 1-cosine gusts of 3 m/s, vertical and
+lateral, at gradient distances 10 and 30 m (:data:`SPECS`).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.disturbance import disturbance_end_s
+from ..core.errors import UserError
+from ..core.onset import whirl_hint
+from ..ident.analysis import actuator_rate_deg_s, rate_saturated_time
+from ..ident.outcome import classify
+from ..jsb.simulation import TRIM_SPEED_RANGE_MPS, simulate_speed
+from .config import Config
+
+SMALL_ANGLE_DEG = 3.0          # eqs 5-18 are linear in the nacelle angles: their range
+OBSERVE_S = 8.0                # watched after the disturbance has passed, s
+OBSERVE_MAX_S = 32.0           # the longest the watch is extended to when the record cannot tell
+START_S = 1.0                  # disturbances start 1 s into the run (trimmed flight before)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One disturbance of a spec: a name and the run options that make it."""
+
+    name: str
+    options: tuple             # ((option, value), ...)
+
+    def settings(self) -> dict:
+        return dict(self.options)
+
+
+def _gust(direction: str, length_m: float, peak_mps: float = 3.0) -> Case:
+    return Case(f"1-cosine gust {peak_mps:g} m/s {direction}, H = {length_m:g} m",
+                (("gust_mps", peak_mps), ("gust_direction", direction), ("gust_length_m", length_m),
+                 ("gust_shape", "1-cosine"), ("gust_start_s", START_S)))
+
+
+def _turbulence(level: str, seed: int, duration_s: float = 60.0) -> Case:
+    return Case(f"{duration_s:g} s of {level} turbulence, seed {seed}",
+                (("turbulence", level), ("turbulence_seed", seed), ("turbulence_start_s", START_S),
+                 ("turbulence_s", duration_s)))
+
+
+#: disturbance specs by name; gusts first (short runs: a speed that fails one needs no turbulence run)
+SPECS = {
+    "moderate": tuple([_gust(d, h) for d in ("vertical", "lateral") for h in (10.0, 30.0)]
+                      + [_turbulence("moderate", s) for s in (1, 2, 3)]),
+    "light": tuple([_gust(d, h, 1.5) for d in ("vertical", "lateral") for h in (10.0, 30.0)]
+                   + [_turbulence("light", s) for s in (1, 2, 3)]),
+}
+
+
+def spec_cases(name: str) -> tuple:
+    if name not in SPECS:
+        raise UserError(f"unknown disturbance spec '{name}'; valid specs: {', '.join(SPECS)}")
+    return SPECS[name]
+
+
+def run_case(cfg: Config, speed: float, settings: dict, observe_s: float = OBSERVE_S,
+             observe_max_s: float = OBSERVE_MAX_S) -> dict:
+    """One disturbed run at ``speed`` and its verdict (:func:`survives`); the record is extended while
+    its outcome cannot tell (up to ``observe_max_s`` of watching)."""
+    hint = whirl_hint(cfg.nacelle, speed)
+    watch = observe_s
+    while True:
+        o = cfg.options.replace(**{"excitation": "none", **settings})
+        end = disturbance_end_s(o, speed)
+        o = o.replace(t_end=end + watch)
+        res = simulate_speed(speed, cfg.nacelle, o, cfg.gains, root=cfg.root)
+        verdict = judge(res, end, hint)
+        if verdict["outcome"]["decided"] or res.diverged or watch >= observe_max_s:
+            verdict["observed_s"] = watch
+            return verdict
+        watch = min(2 * watch, observe_max_s)
+
+
+def judge(res, t_from: float, omega_hint: float) -> dict:
+    """The verdict on one disturbed run :class:`~pyjsb_whirl.jsb.simulation.RunResult`: its outcome
+    after ``t_from`` and whether the aircraft survived it."""
+    t = res.column("time_s")
+    channels = {f"{s}_{a}": res.column(f"{s}_{a}_rad") for s in res.sites for a in ("theta", "psi")}
+    stop = float(t[-1]) if len(t) else math.nan
+    out = classify(t, channels, t_from, omega_hint, diverged=res.diverged, t_stop=stop)
+    peak = max((float(np.degrees(np.max(np.abs(y - y[0])))) for y in channels.values() if len(y)), default=math.nan)
+    saturated = {}
+    for surf in ("aileron", "rudder"):
+        rate = actuator_rate_deg_s(t, res.column(f"{surf}_pos_deg"))
+        saturated[surf] = (rate_saturated_time(t, rate, 0.0, res.rate_limit_deg_s) / float(t[-1] - t[0])
+                           if len(t) > 1 else 0.0)
+    ok, why = survives(res.diverged, peak, out)
+    return {"speed_mps": res.speed_mps, "survived": ok, "why": why, "peak_angle_deg": peak,
+            "rate_limited_fraction": saturated, "duration_s": stop, "outcome": out.to_dict()}
+
+
+def survives(diverged: bool, peak_deg: float, outcome) -> tuple[bool, str]:
+    """(survived, why not) by the rule of the module docstring."""
+    if diverged:
+        return False, "diverged: a nacelle angle reached the amplitude bound"
+    if not peak_deg <= SMALL_ANGLE_DEG:
+        return False, f"a nacelle angle left the {SMALL_ANGLE_DEG:g} deg small-angle range ({peak_deg:.2f} deg)"
+    if outcome.outcome == "diverges":
+        return False, f"the response grows after the disturbance ({outcome.growth_rate_1_s:+.3f} 1/s)"
+    if not outcome.decided:
+        return False, "the record could not tell growth from decay"
+    return True, ""
+
+
+def speed_verdict(cfg: Config, speed: float, cases, pool=None) -> dict:
+    """Every case of a spec at ``speed`` (in ``pool`` if given); the first failed case names the failure."""
+    from .processes import ordered_map
+    results = ordered_map(pool, run_case, [(cfg, speed, c.settings()) for c in cases])
+    failed = [(c.name, r) for c, r in zip(cases, results) if not r["survived"]]
+    return {"speed_mps": speed, "survived": not failed,
+            "failed_case": failed[0][0] if failed else None, "why": failed[0][1]["why"] if failed else "",
+            "cases": [{"case": c.name, **r} for c, r in zip(cases, results)]}
+
+
+def qualified_speed(cfg: Config, spec: str = "moderate", upper: float | None = None, step: float = 1.0,
+                    tol: float = 0.1, check_step: float = 2.0, workers: int = 1) -> dict:
+    """The qualified critical speed of ``cfg`` for disturbance ``spec`` (module docstring).
+
+    ``upper``: where the downward scan starts (default: the small-signal boundary the linear
+    model predicts, :func:`pyjsb_whirl.study.linear.predictions_for`).
+    """
+    from .processes import worker_pool
+    cases = spec_cases(spec)
+    lo, hi = TRIM_SPEED_RANGE_MPS
+    if upper is None:
+        from .linear import predictions_for
+        pred = predictions_for(cfg) or {}
+        upper = min([v for v in pred.values() if v is not None] or [hi])
+    upper = min(max(upper, lo), hi)
+    tried: dict = {}
+    with worker_pool(workers) as pool:
+        def at(v: float) -> dict:
+            v = round(v, 6)
+            if v not in tried:
+                tried[v] = speed_verdict(cfg, v, cases, pool)
+            return tried[v]
+
+        v = upper
+        if at(v)["survived"]:
+            passed, failed = v, None
+            while failed is None and v < hi:
+                v = min(v + step, hi)
+                if at(v)["survived"]:
+                    passed = v
+                else:
+                    failed = v
+        else:
+            failed, passed = v, None
+            while passed is None and v > lo:
+                v = max(v - step, lo)
+                if at(v)["survived"]:
+                    passed = v
+                else:
+                    failed = v
+        if passed is not None and failed is not None:
+            while failed - passed > tol:
+                mid = 0.5 * (passed + failed)
+                if at(mid)["survived"]:
+                    passed = mid
+                else:
+                    failed = mid
+        # the speeds below: every one must be survived for the claim "below which, at every speed"
+        if passed is not None:
+            v = passed - check_step
+            while v >= lo:
+                if not at(v)["survived"]:
+                    failed, passed = v, None          # a failure below: start again beneath it
+                    w = v
+                    while passed is None and w > lo:
+                        w = max(w - step, lo)
+                        if at(w)["survived"]:
+                            passed = w
+                    if passed is not None:
+                        while failed - passed > tol:
+                            mid = 0.5 * (passed + failed)
+                            if at(mid)["survived"]:
+                                passed = mid
+                            else:
+                                failed = mid
+                    break
+                v -= check_step
+    verdicts = [tried[k] for k in sorted(tried)]
+    setter = tried.get(round(failed, 6)) if failed is not None else None
+    return {"spec": spec, "qualified_critical_speed_mps": passed,
+            "failed_speed_mps": failed,
+            "set_by": setter["failed_case"] if setter else None,
+            "why": setter["why"] if setter else "",
+            "bracket_mps": [passed, failed], "tol_mps": tol, "scan_step_mps": step, "check_step_mps": check_step,
+            "cases": [c.name for c in cases], "runs": sum(len(v["cases"]) for v in verdicts),
+            "speeds": [{k: v[k] for k in ("speed_mps", "survived", "failed_case", "why")} for v in verdicts],
+            "_verdicts": verdicts}
