@@ -38,6 +38,7 @@ def _print_json(doc) -> None:
 def _cmd_flutter(args) -> int:
     from .core import flutter
     from .core.onset import DIVERGENCE, onset
+    from .study.processes import check_workers
 
     if args.model not in ("isolated", "coupled"):
         raise UserError(f"unknown model '{args.model}'; valid models: isolated, coupled")
@@ -45,8 +46,13 @@ def _cmd_flutter(args) -> int:
     cfg = _config(args, control=args.control, controller="in force" if args.model == "coupled" else "any")
     if args.model == "coupled":
         settings.for_coupled(args.match_speed)
+        check_workers(args.workers, "--workers")
     else:
         settings.for_isolated(cfg, args.control, args.tol)
+        for flag, value, unset in (("--qualify", args.qualify, None), ("--workers", args.workers, 1)):
+            if value != unset:
+                raise UserError(f"{flag} is not used by flutter --model isolated: it qualifies the coupled "
+                                f"aircraft with JSBSim runs; use --model coupled")
     iso = onset(cfg.nacelle)                     # whirl flutter, or static divergence
     if args.model == "coupled":
         return _flutter_coupled(args, cfg)
@@ -116,10 +122,25 @@ def _flutter_coupled(args, cfg) -> int:
     if args.guess == "linear":
         from .study.linear import predictions_for
         predictions = predictions_for(cfg)
+    if args.qualify is not None:
+        from .study.qualify import spec_cases
+        spec_cases(args.qualify)                        # a bad spec before any run
     doc = coupled_boundary(cfg, tol=tol, predictions=predictions)
+    if args.qualify is not None:
+        from .study.qualify import qualified_speed
+        q = qualified_speed(cfg, args.qualify, upper=doc["critical_speed_mps"], workers=args.workers)
+        q.pop("_verdicts")
+        doc.update(qualified_critical_speed_mps=q["qualified_critical_speed_mps"], qualified_by=q["set_by"],
+                   qualification=q)
     if args.json:
         _print_json(doc)
         return 0
+    if args.qualify is not None:
+        q = doc["qualification"]
+        v = q["qualified_critical_speed_mps"]
+        print(f"qualified critical speed ({q['spec']} spec: {len(q['cases'])} disturbances, {q['runs']} runs): "
+              + (f"{v:.2f} m/s" if v is not None else "none: fails at the bottom of the trim range")
+              + (f"; set by the {q['set_by']} at {q['failed_speed_mps']:.2f} m/s ({q['why']})" if q["set_by"] else ""))
     print(f"coupled aircraft, control {cfg.options.control}: whirl flutter at {doc['critical_speed_mps']:.3f} m/s "
           f"in the {doc['critical_mode']} mode, {doc['frequency_rad_s']:.2f} rad/s ({doc['simulations']} "
           f"simulations; isolated nacelle {doc['isolated_critical_speed_mps']:.3f} m/s)")
@@ -339,6 +360,62 @@ def _cmd_airframe(args) -> int:
     return 0
 
 
+#: the settings of each envelope family that ``--set`` may change (the amplitude is the command's own)
+ENVELOPE_OVERRIDES = {"gust": ("gust_direction", "gust_length_m", "gust_shape"),
+                      "turbulence": ("turbulence_seed", "turbulence_s"), "offset": (), "doublet": ()}
+
+
+def _cmd_envelope(args) -> int:
+    from .core.outputs import PNG, check_target
+    from .study import envelope as env
+    from .study.linear import predictions_for
+    from .study.processes import check_workers
+    from .study.sweep import parse_speeds
+
+    speeds = parse_speeds(args.speeds)
+    check_workers(args.workers, "--workers")
+    cfg = _config(args, control=args.control)
+    fam = env.family(args.disturbance)
+    allowed = ENVELOPE_OVERRIDES[args.disturbance]
+    overrides = {}
+    for name in cfg.given:
+        if name in allowed:
+            overrides[name] = getattr(cfg.options, name)
+        elif name == fam.option or name in dict(fam.settings) or name in ("excitation", "pilot"):
+            raise UserError(f"--set {name} is not used by envelope --disturbance {args.disturbance}: the command "
+                            f"sets it (the amplitude scanned is {fam.option})")
+    target = None
+    if args.plot:
+        target = Path(args.plot) / f"envelope_{args.disturbance}.png"
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UserError(f"cannot create {target.parent}: {exc.strerror}") from None
+        check_target(target, PNG)
+    pred = predictions_for(cfg) or {}
+    small = min([v for v in pred.values() if v is not None], default=None)
+    doc = env.envelope(cfg, speeds, args.disturbance, overrides, workers=args.workers, small_signal_mps=small)
+    for row in doc["speeds"]:
+        row.pop("_runs")
+    if target is not None:
+        from .study import plots
+        plots.envelope_figure({f"control {cfg.options.control}": doc}, target)
+    if args.json:
+        _print_json(doc)
+        return 0
+    print(f"envelope, {args.disturbance} ({fam.option}, {fam.unit}), control {cfg.options.control}"
+          + (f"; small-signal boundary (linear model) {small:.2f} m/s" if small else ""))
+    print(f"{'V m/s':>8} {'survived':>10} {'failed':>10} {'runs':>5}  limit cycles / why the failed run failed")
+    for r in doc["speeds"]:
+        ok = "-" if r["largest_survived"] is None else f"{r['largest_survived']:.4g}"
+        bad = "-" if r["smallest_failed"] is None else f"{r['smallest_failed']:.4g}"
+        lco = ", ".join(f"{c['lco_amplitude_deg']:.3f} deg at {c['amplitude']:.3g}" for c in r["limit_cycles"])
+        print(f"{r['speed_mps']:8.2f} {ok:>10} {bad:>10} {r['runs']:5d}  {lco or r['failed_why']}")
+    if target is not None:
+        print(f"figure: {target}")
+    return 0
+
+
 def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
     """A subcommand's parser (``help``, ``description``, ``epilog`` with its example), defaults shown
     in its ``--help``, dispatching to ``func``."""
@@ -426,7 +503,30 @@ def build_parser() -> argparse.ArgumentParser:
                          "search from the isolated nacelle's speed")
     fl.add_argument("--match-speed", type=float, metavar="V",
                     help="isolated: the single parameter changes that would put flutter at V m/s")
+    fl.add_argument("--qualify", metavar="SPEC", default=None,
+                    help="coupled: also the qualified critical speed, the highest speed below which every "
+                         "disturbance of SPEC is survived (moderate: 60 s of moderate turbulence at seeds 1-3, "
+                         "3 m/s 1-cosine gusts vertical and lateral at H = 10 and 30 m; or light)")
+    fl.add_argument("--workers", type=int, default=1, help="coupled --qualify: worker processes")
     common(fl)
+
+    ev = _command(sub, "envelope", _cmd_envelope,
+                  help="per speed, the largest disturbance survived (gust, turbulence, offset, doublet)",
+                  description="The amplitude-dependent boundary: at each speed the disturbance's amplitude is "
+                              "bracketed to 5 % between a survived run and a failed one (survived: no divergence, "
+                              "every nacelle angle within 3 deg of trim, no growth after the disturbance); "
+                              "limit cycles met are reported by amplitude.",
+                  epilog="example: pyjsb-whirl envelope --speeds 36:50:2 --disturbance gust --control on "
+                         "--plot out/envelope --workers 2")
+    ev.add_argument("--speeds", required=True, metavar="SPEC", help="START:STOP:STEP or a comma list, m/s")
+    ev.add_argument("--disturbance", default="gust", choices=("gust", "turbulence", "offset", "doublet"),
+                    help="the family whose amplitude is bracketed: gust_mps (1-cosine, vertical, H = 10 m; "
+                         "--set gust_direction/gust_length_m/gust_shape change it), turbulence W20 (kt, "
+                         "20 s at seed 1), offset_deg (antisymmetric), doublet_deg (elevator)")
+    ev.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
+    ev.add_argument("--workers", type=int, default=1, help="worker processes (one speed each)")
+    ev.add_argument("--plot", metavar="DIR", help="write DIR/envelope_<disturbance>.png")
+    common(ev)
 
     rn = _command(sub, "run", _cmd_run,
                         help="run a JSBSim script with the whirl dynamics",

@@ -148,6 +148,7 @@ def summarize(result, omega_hint: float) -> dict:
     settled = settle and not all(map(math.isnan, settle)) and not result.diverged
     out["settling_time_s"] = float(np.nanmax(settle)) if settled else math.nan      # a diverged run never settles
     out["modes"] = mode_summaries(result, t, after, omega_hint, t >= t_after)
+    out["outcome"] = run_outcome(result, omega_hint)
     ranked = [(m["zeta"], name) for name, m in out["modes"].items() if not math.isnan(m["zeta"])]
     if ranked:
         zeta, name = min(ranked)
@@ -155,6 +156,26 @@ def summarize(result, omega_hint: float) -> dict:
         out["frequency_rad_s"] = out["modes"][name]["frequency_rad_s"]
     else:
         out["zeta"], out["critical_mode"], out["frequency_rad_s"] = math.nan, None, math.nan
+    return out
+
+
+def run_outcome(result, omega_hint: float) -> dict:
+    """The run's outcome after its last disturbance (:func:`pyjsb_whirl.ident.outcome.classify`) as a dict,
+    with the fraction of the run each actuator spent on its rate limit (``rate_limited_fraction``)."""
+    from ..core.disturbance import disturbance_end_s
+    from .outcome import classify
+    t = result.column("time_s")
+    if len(t) < 2:
+        return {"outcome": None, "decided": False}
+    channels = {f"{s}_{a}": result.column(f"{s}_{a}_rad") for s in result.sites for a in ("theta", "psi")}
+    end = disturbance_end_s(result.options, result.speed_mps)
+    out = classify(t, channels, end, omega_hint, diverged=result.diverged, t_stop=float(t[-1]),
+                   bound_deg=result.options.amplitude_bound_deg).to_dict()
+    span = float(t[-1] - t[0])
+    out["rate_limited_fraction"] = {
+        surf: rate_saturated_time(t, actuator_rate_deg_s(t, result.column(f"{surf}_pos_deg")), float(t[0]),
+                                  result.rate_limit_deg_s) / span for surf in ("aileron", "rudder")}
+    out["disturbance_end_s"] = end
     return out
 
 

@@ -14,6 +14,14 @@ whirl controller):
 * airspeed hold on the throttle, PI on ``V_trim - V``,
 * wings leveller on the aileron: ``d aileron = K_phi phi + K_p p``.
 
+The elevator's and the aileron's increments pass through two first-order
+lags of :data:`LAG_S` (a pilot's neuromuscular lag): the body rates carry
+the whirl modes' motion, and a pilot loop that answered at 55 rad/s would
+be a second whirl controller (measured: unfiltered, this pilot made the
+default closed loop diverge at 47 m/s, below its 49.1 m/s boundary). At
+55 rad/s the lags take the loops down 30 times; at the 1-2 rad/s of the
+holds they cost about 15 deg of phase.
+
 Each command is the trimmed pilot command plus the loop's increment,
 written to the pilot's inputs (``fcs/elevator-cmd-norm``,
 ``fcs/throttle-cmd-norm[i]``, ``fcs/aileron-cmd-norm``) before every step;
@@ -36,6 +44,9 @@ GAINS = {
 }
 
 
+LAG_S = 0.1                           # each of the two lags on the elevator and aileron increments, s
+
+
 class Pilot:
     """The hold loops of the module docstring on a trimmed ``fdm`` (references: its state now)."""
 
@@ -53,16 +64,24 @@ class Pilot:
         self.elev0, self.ail0 = self.elev.get_double_value(), self.ail.get_double_value()
         self.thr0 = [n.get_double_value() for n in self.thr]
         self.integral = 0.0
+        self._lag = [[0.0, 0.0], [0.0, 0.0]]     # (elevator, aileron) x two first-order stages
+        self._k = min(dt / LAG_S, 1.0)
         self.aileron_extra = 0.0          # a surface pulse on the aileron adds here
+
+    def _lagged(self, i: int, u: float) -> float:
+        stage, k = self._lag[i], self._k
+        stage[0] += k * (u - stage[0])
+        stage[1] += k * (stage[0] - stage[1])
+        return stage[1]
 
     def before_step(self) -> None:
         g = GAINS
-        self.elev.set_double_value(self.elev0 + g["elevator_per_rad"] * (self._theta() - self.theta0)
-                                   + g["elevator_per_rad_s"] * self._q())
+        self.elev.set_double_value(self.elev0 + self._lagged(0, g["elevator_per_rad"] * (self._theta() - self.theta0)
+                                                             + g["elevator_per_rad_s"] * self._q()))
         err = self.v0 - self._vt() * M_PER_FT
         self.integral += err * self.dt
         d = g["throttle_per_mps"] * err + g["throttle_per_m"] * self.integral
         for n, t0 in zip(self.thr, self.thr0):
             n.set_double_value(min(max(t0 + d, 0.0), 1.0))
-        self.ail.set_double_value(self.ail0 + self.aileron_extra + g["aileron_per_rad"] * self._phi()
-                                  + g["aileron_per_rad_s"] * self._p())
+        self.ail.set_double_value(self.ail0 + self.aileron_extra
+                                  + self._lagged(1, g["aileron_per_rad"] * self._phi() + g["aileron_per_rad_s"] * self._p()))

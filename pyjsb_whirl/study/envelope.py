@@ -42,9 +42,11 @@ class Family:
 #: the families of ``pyjsb-whirl envelope --disturbance``
 FAMILIES = {
     "gust": Family("gust_mps", "m/s", (("gust_direction", "vertical"), ("gust_length_m", 10.0),
-                                      ("gust_shape", "1-cosine"), ("gust_start_s", 1.0)), 1.0, 0.02, 15.0),
+                                      ("gust_shape", "1-cosine"), ("gust_start_s", 1.0), ("pilot", "hold")),
+                   1.0, 0.02, 15.0),
     "turbulence": Family("turbulence_scale", "kt (W20)", (("turbulence", "moderate"), ("turbulence_seed", 1),
-                                                         ("turbulence_start_s", 1.0), ("turbulence_s", 20.0)),
+                                                         ("turbulence_start_s", 1.0), ("turbulence_s", 20.0),
+                                                         ("pilot", "hold")),
                          30.0, 0.3, 150.0, scale=30.0),
     "offset": Family("offset_deg", "deg", (("excitation", "antisymmetric"),), 0.5, 0.005, 10.0),
     "doublet": Family("doublet_deg", "deg", (("excitation", "elevator"),), 0.5, 0.01, 20.0),

@@ -341,3 +341,60 @@ def robustness_figure(rows: list[dict], path) -> Figure:
     fig.tight_layout()
     _save(fig, path)
     return fig
+
+
+def envelope_figure(docs: Mapping[str, dict], path, title: str | None = None) -> Figure:
+    """The amplitude-dependent boundary: speed across, disturbance amplitude up, one panel row per envelope.
+
+    ``docs``: label -> :func:`pyjsb_whirl.study.envelope.envelope` document
+    (e.g. open loop, the paper's PID, the default controller). The region
+    survived is shaded up to the largest amplitude survived at each speed;
+    a speed where even the family's smallest amplitude failed is marked at
+    the bottom edge with an "x" and labelled; the small-signal (linear)
+    boundary is a dashed line. The lower panel gives the amplitude of the
+    limit cycles met (deg of nacelle angle) against speed.
+    """
+    fig = _new_figure(9.0, 7.5)
+    ax, ax2 = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    colors = ["tab:red", "tab:orange", "tab:blue", "tab:green", "tab:purple"]
+    unit = ""
+    for (label, doc), color in zip(docs.items(), colors):
+        unit = doc["unit"]
+        rows = doc["speeds"]
+        v = np.array([r["speed_mps"] for r in rows])
+        top = np.array([r["largest_survived"] if r["largest_survived"] is not None else 0.0 for r in rows])
+        ax.fill_between(v, 0.0, top, step=None, color=color, alpha=0.15)
+        ax.plot(v, top, "o-", color=color, label=f"{label}: largest survived")
+        capped = [r for r in rows if r["capped"]]
+        if capped:
+            ax.plot([r["speed_mps"] for r in capped], [r["largest_survived"] for r in capped], "^", color=color,
+                    ms=9, label=f"{label}: survived the family's cap")
+        none = [r for r in rows if r["largest_survived"] is None]
+        if none:
+            ax.plot([r["speed_mps"] for r in none], [0.0] * len(none), "x", color=color, ms=9, clip_on=False,
+                    label=f"{label}: fails even the smallest amplitude tried")
+        ss = doc.get("small_signal_boundary_mps")
+        if ss is not None:
+            ax.axvline(ss, color=color, ls="--", lw=1.2, label=f"{label}: small-signal boundary {ss:.2f} m/s")
+            ax2.axvline(ss, color=color, ls="--", lw=1.2)
+        lv = [(r["speed_mps"], c["lco_amplitude_deg"]) for r in rows for c in r["limit_cycles"]]
+        if lv:
+            ax2.plot(*zip(*lv), "s", color=color, label=f"{label}: limit cycles")
+    first = next(iter(docs.values()))
+    ax.set_ylabel(f"{first['disturbance']} amplitude ({first['option']}), {unit}")
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, alpha=0.4)
+    ax.legend(fontsize=7, loc="upper right")
+    ax2.set_xlabel("true airspeed, m/s")
+    ax2.set_ylabel("limit-cycle amplitude, deg")
+    ax2.set_ylim(bottom=0.0)
+    ax2.grid(True, alpha=0.4)
+    if ax2.get_legend_handles_labels()[0]:
+        ax2.legend(fontsize=7)
+    else:
+        ax2.text(0.5, 0.5, "no limit cycle met", transform=ax2.transAxes, ha="center", va="center", color="0.4")
+    fig.suptitle(title or f"Survivable {first['disturbance']} amplitude against speed "
+                 f"(bracketed to {100 * (first['bracket_ratio'] - 1):.0f} %)", fontsize=11)
+    fig.tight_layout()
+    _save(fig, path)
+    return fig

@@ -25,7 +25,10 @@ bottom of the trim range in steps of ``check_step``.
 
 The default spec, ``moderate``: 60 s of ``turbulence=moderate`` (MIL-HDBK-1797,
 W20 = 30 kt) at seeds 1, 2 and 3, and 1-cosine gusts of 3 m/s, vertical and
-lateral, at gradient distances 10 and 30 m (:data:`SPECS`).
+lateral, at gradient distances 10 and 30 m (:data:`SPECS`). Every case is
+flown by the test pilot (``pilot=hold``: speed, attitude, wings level,
+:mod:`pyjsb_whirl.jsb.pilot`): a test point is a speed, and left alone in
+turbulence the aircraft wanders off it through its phugoid and spiral.
 """
 from __future__ import annotations
 
@@ -37,8 +40,7 @@ import numpy as np
 from ..core.disturbance import disturbance_end_s
 from ..core.errors import UserError
 from ..core.onset import whirl_hint
-from ..ident.analysis import actuator_rate_deg_s, rate_saturated_time
-from ..ident.outcome import classify
+from ..ident.analysis import run_outcome
 from ..jsb.simulation import TRIM_SPEED_RANGE_MPS, simulate_speed
 from .config import Config
 
@@ -62,13 +64,13 @@ class Case:
 def _gust(direction: str, length_m: float, peak_mps: float = 3.0) -> Case:
     return Case(f"1-cosine gust {peak_mps:g} m/s {direction}, H = {length_m:g} m",
                 (("gust_mps", peak_mps), ("gust_direction", direction), ("gust_length_m", length_m),
-                 ("gust_shape", "1-cosine"), ("gust_start_s", START_S)))
+                 ("gust_shape", "1-cosine"), ("gust_start_s", START_S), ("pilot", "hold")))
 
 
 def _turbulence(level: str, seed: int, duration_s: float = 60.0) -> Case:
     return Case(f"{duration_s:g} s of {level} turbulence, seed {seed}",
                 (("turbulence", level), ("turbulence_seed", seed), ("turbulence_start_s", START_S),
-                 ("turbulence_s", duration_s)))
+                 ("turbulence_s", duration_s), ("pilot", "hold")))
 
 
 #: disturbance specs by name; gusts first (short runs: a speed that fails one needs no turbulence run)
@@ -97,29 +99,24 @@ def run_case(cfg: Config, speed: float, settings: dict, observe_s: float = OBSER
         end = disturbance_end_s(o, speed)
         o = o.replace(t_end=end + watch)
         res = simulate_speed(speed, cfg.nacelle, o, cfg.gains, root=cfg.root)
-        verdict = judge(res, end, hint)
+        verdict = judge(res, hint)
         if verdict["outcome"]["decided"] or res.diverged or watch >= observe_max_s:
             verdict["observed_s"] = watch
             return verdict
         watch = min(2 * watch, observe_max_s)
 
 
-def judge(res, t_from: float, omega_hint: float) -> dict:
+def judge(res, omega_hint: float) -> dict:
     """The verdict on one disturbed run :class:`~pyjsb_whirl.jsb.simulation.RunResult`: its outcome
-    after ``t_from`` and whether the aircraft survived it."""
-    t = res.column("time_s")
-    channels = {f"{s}_{a}": res.column(f"{s}_{a}_rad") for s in res.sites for a in ("theta", "psi")}
-    stop = float(t[-1]) if len(t) else math.nan
-    out = classify(t, channels, t_from, omega_hint, diverged=res.diverged, t_stop=stop)
-    peak = max((float(np.degrees(np.max(np.abs(y - y[0])))) for y in channels.values() if len(y)), default=math.nan)
-    saturated = {}
-    for surf in ("aileron", "rudder"):
-        rate = actuator_rate_deg_s(t, res.column(f"{surf}_pos_deg"))
-        saturated[surf] = (rate_saturated_time(t, rate, 0.0, res.rate_limit_deg_s) / float(t[-1] - t[0])
-                           if len(t) > 1 else 0.0)
+    after its disturbances (:func:`pyjsb_whirl.ident.analysis.run_outcome`) and whether it was survived."""
+    out = run_outcome(res, omega_hint)
+    peak = max((float(np.degrees(np.max(np.abs(y - y[0])))) for y in
+                (res.column(f"{s}_{a}_rad") for s in res.sites for a in ("theta", "psi")) if len(y)),
+               default=math.nan)
     ok, why = survives(res.diverged, peak, out)
     return {"speed_mps": res.speed_mps, "survived": ok, "why": why, "peak_angle_deg": peak,
-            "rate_limited_fraction": saturated, "duration_s": stop, "outcome": out.to_dict()}
+            "rate_limited_fraction": out.pop("rate_limited_fraction", {}),
+            "duration_s": float(res.column("time_s")[-1]) if len(res.log) else 0.0, "outcome": out}
 
 
 def survives(diverged: bool, peak_deg: float, outcome) -> tuple[bool, str]:
@@ -128,9 +125,9 @@ def survives(diverged: bool, peak_deg: float, outcome) -> tuple[bool, str]:
         return False, "diverged: a nacelle angle reached the amplitude bound"
     if not peak_deg <= SMALL_ANGLE_DEG:
         return False, f"a nacelle angle left the {SMALL_ANGLE_DEG:g} deg small-angle range ({peak_deg:.2f} deg)"
-    if outcome.outcome == "diverges":
-        return False, f"the response grows after the disturbance ({outcome.growth_rate_1_s:+.3f} 1/s)"
-    if not outcome.decided:
+    if outcome["outcome"] == "diverges":
+        return False, f"the response grows after the disturbance ({outcome['growth_rate_1_s']:+.3f} 1/s)"
+    if not outcome["decided"]:
         return False, "the record could not tell growth from decay"
     return True, ""
 

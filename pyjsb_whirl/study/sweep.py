@@ -53,9 +53,11 @@ COLUMNS = [
     *MODE_COLUMNS,
     "peak_theta_deg", "peak_psi_deg", "peak_aileron_deg", "peak_rudder_deg",
     "peak_aileron_rate_deg_s", "peak_rudder_rate_deg_s", "settling_time_s",
+    "outcome", "growth_rate_1_s", "amplitude_deg", "outcome_frequency_rad_s",
+    "aileron_rate_limited_fraction", "rudder_rate_limited_fraction",
     "status", "config_hash",
 ]
-TEXT_COLUMNS = ("control", "diverged", "reason", "critical_mode", "status", "config_hash")
+TEXT_COLUMNS = ("control", "diverged", "reason", "critical_mode", "outcome", "status", "config_hash")
 DONE_STATUSES = ("ok", "diverged")     # rows a rerun keeps; "error: ..." and "lost: ..." are retried
 LOST_STATUS = "lost: worker died"
 FLOAT_FORMAT = "%.10g"
@@ -179,8 +181,26 @@ def summary_row(summary: dict) -> dict:
         "peak_rudder_deg": summary.get("peak_rudder_deg", nan),
         "peak_aileron_rate_deg_s": rates.get("aileron", nan), "peak_rudder_rate_deg_s": rates.get("rudder", nan),
         "settling_time_s": summary.get("settling_time_s", nan),
+        **outcome_cells(summary.get("outcome") or {}),
         "status": "diverged" if diverged else "ok",
     }
+
+
+def outcome_cells(o: dict) -> dict:
+    """The outcome columns of a row (:func:`pyjsb_whirl.ident.analysis.run_outcome`): the outcome
+    ("decays", "limit-cycle", "diverges"; with "?" appended when the record could not tell), its growth
+    rate (1/s), the largest nacelle amplitude at the end (deg; a limit cycle's amplitude), its
+    frequency and the share of the run each actuator spent on its rate limit."""
+    nan = math.nan
+    name = o.get("outcome") or ""
+    if name and not o.get("decided", True):
+        name += "?"
+    limited = o.get("rate_limited_fraction", {})
+    return {"outcome": name, "growth_rate_1_s": o.get("growth_rate_1_s", nan),
+            "amplitude_deg": max(o.get("amplitude_deg", {}).values(), default=nan),
+            "outcome_frequency_rad_s": o.get("frequency_rad_s", nan),
+            "aileron_rate_limited_fraction": limited.get("aileron", nan),
+            "rudder_rate_limited_fraction": limited.get("rudder", nan)}
 
 
 def failed_row(speed: float, control: str, status: str) -> dict:
