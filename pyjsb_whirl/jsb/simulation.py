@@ -117,16 +117,26 @@ class RunResult:
     def to_frame(self, index: bool = False):
         """The flight log as a DataFrame, the same columns as the CSV; ``index``: indexed by ``time_s``.
 
-        ``attrs`` holds the run's speed, outcome, trim, options and sites.
+        ``attrs`` holds the run's speed, whether it diverged and why, its
+        outcome after its disturbances (:func:`pyjsb_whirl.ident.analysis.run_outcome`:
+        "decays", "limit-cycle" or "diverges", growth rate, amplitudes,
+        time on the rate limit), trim, options, nacelle parameters,
+        controller settings, sites and metadata.
         """
         import dataclasses
         import pandas as pd
+        from ..core.onset import whirl_hint
+        from ..ident.analysis import run_outcome
         columns, data = self.table()
         df = pd.DataFrame(data, columns=columns)
         if index:
             df = df.set_index("time_s")
-        df.attrs.update(speed_mps=self.speed_mps, diverged=self.diverged, reason=self.reason, trim=dict(self.trim),
-                        options=dataclasses.asdict(self.options), sites=list(self.sites), meta=dict(self.meta))
+        params = NacelleParams(**self.config["nacelle"]) if self.config else NacelleParams()
+        df.attrs.update(speed_mps=self.speed_mps, diverged=self.diverged, reason=self.reason,
+                        outcome=run_outcome(self, whirl_hint(params, self.speed_mps)), trim=dict(self.trim),
+                        options=dataclasses.asdict(self.options), sites=list(self.sites),
+                        nacelle=dict(self.config.get("nacelle", {})), settings=dict(self.config.get("settings", {})),
+                        meta=dict(self.meta))
         return df
 
     def write_csv(self, path: str | Path, inputs=()) -> None:
