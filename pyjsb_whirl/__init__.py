@@ -13,15 +13,15 @@ Layers, each importing only from those before it (``tests/test_layers.py``):
 * :mod:`pyjsb_whirl.cli` - the command line, a leaf.
 
 The Python API (:mod:`pyjsb_whirl.study.api`): :func:`simulate`,
-:func:`boundary`, :func:`sweep`, :func:`linear`, settings by the names of
+:func:`boundary`, :func:`sweep`, :func:`linear`, :func:`envelope`, settings by the names of
 ``pyjsb-whirl --set``. Importing this package imports none of the layers
 (and sets no environment variable); each name is loaded on first use.
 """
 
 __version__ = "0.2.0"
-__all__ = ["simulate", "boundary", "sweep", "linear", "config", "NacelleParams", "RunOptions", "UserError",
-           "__version__"]
-_API = {"simulate", "boundary", "sweep", "linear", "config"}
+__all__ = ["simulate", "boundary", "sweep", "linear", "envelope", "config", "NacelleParams", "RunOptions",
+           "UserError", "__version__"]
+_API = {"simulate", "boundary", "sweep", "linear", "envelope", "config"}
 
 
 def __getattr__(name):
@@ -38,3 +38,7 @@ def __getattr__(name):
         from .core.errors import UserError
         return UserError
     raise AttributeError(f"module 'pyjsb_whirl' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -360,14 +360,10 @@ def _cmd_airframe(args) -> int:
     return 0
 
 
-#: the settings of each envelope family that ``--set`` may change (the amplitude is the command's own)
-ENVELOPE_OVERRIDES = {"gust": ("gust_direction", "gust_length_m", "gust_shape"),
-                      "turbulence": ("turbulence_seed", "turbulence_s"), "offset": (), "doublet": ()}
-
-
 def _cmd_envelope(args) -> int:
     from .core.outputs import PNG, check_target
     from .study import envelope as env
+    from .study.api import envelope_overrides
     from .study.linear import predictions_for
     from .study.processes import check_workers
     from .study.sweep import parse_speeds
@@ -376,14 +372,7 @@ def _cmd_envelope(args) -> int:
     check_workers(args.workers, "--workers")
     cfg = _config(args, control=args.control)
     fam = env.family(args.disturbance)
-    allowed = ENVELOPE_OVERRIDES[args.disturbance]
-    overrides = {}
-    for name in cfg.given:
-        if name in allowed:
-            overrides[name] = getattr(cfg.options, name)
-        elif name == fam.option or name in dict(fam.settings) or name in ("excitation", "pilot"):
-            raise UserError(f"--set {name} is not used by envelope --disturbance {args.disturbance}: the command "
-                            f"sets it (the amplitude scanned is {fam.option})")
+    overrides = envelope_overrides(cfg, args.disturbance)
     target = None
     if args.plot:
         target = Path(args.plot) / f"envelope_{args.disturbance}.png"

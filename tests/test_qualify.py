@@ -134,3 +134,24 @@ def test_cli_refusals(args, words):
     p = _cli(*args)
     assert p.returncode == 2 and words in p.stderr and "Traceback" not in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1 and p.stdout == ""
+
+
+@pytest.mark.parametrize("call, words", [
+    (lambda pw: pw.boundary(model="isolated", tol=float("nan")), "tol, qualify and workers are not used"),
+    (lambda pw: pw.boundary(model="isolated", qualify="moderate"), "not used by the isolated model"),
+    (lambda pw: pw.boundary(model="coupled", qualify="hard"), "unknown disturbance spec 'hard'"),
+    (lambda pw: pw.boundary(model="coupled", tol=float("nan")), "tol must be a finite bracket width"),
+    (lambda pw: pw.envelope("38"), "got the string '38'"),
+    (lambda pw: pw.envelope([]), "non-empty list"),
+    (lambda pw: pw.envelope([40], "hail"), "unknown disturbance 'hail'"),
+    (lambda pw: pw.envelope([40], settings={"gust_mps": 3}), "--set gust_mps is not used by envelope"),
+])
+def test_api_refusals(call, words):
+    import pyjsb_whirl as pw
+    with pytest.raises(pw.UserError, match=words.replace("(", r"\(").replace("'", "'")):
+        call(pw)
+
+
+def test_api_lists_its_functions():
+    import pyjsb_whirl as pw
+    assert {"simulate", "boundary", "sweep", "linear", "envelope"} <= set(dir(pw))

@@ -60,14 +60,39 @@ def simulate(speed_mps: float | None = None, script: str | Path | None = None, *
 
 
 def boundary(model: str = "coupled", *, settings: dict | None = None, params=None, root=None,
-             tol: float = 0.05, **kwargs) -> dict:
+             tol: float | None = None, qualify: str | None = None, workers: int = 1, **kwargs) -> dict:
     """The critical whirl-flutter speed: ``model`` "coupled" (JSBSim runs, every mode),
-    "isolated" (eigenvalues, aircraft fixed) or "linear" (the linear coupled model)."""
+    "isolated" (eigenvalues, aircraft fixed) or "linear" (the linear coupled model).
+
+    ``qualify`` (coupled only): a disturbance spec (:data:`pyjsb_whirl.study.qualify.SPECS`,
+    e.g. "moderate"); the document then also holds ``qualified_critical_speed_mps``, the
+    disturbance that sets it (``qualified_by``) and the ``qualification`` (as
+    ``pyjsb-whirl flutter --model coupled --qualify SPEC --json``), run in ``workers`` processes.
+    ``tol``: the coupled search's final bracket, m/s (default 0.05).
+    """
+    from ..ident.boundary import check_tol
+    from .processes import check_workers
     cfg = config(settings, params, root, **kwargs)
+    if model not in ("coupled", "isolated", "linear"):
+        raise UserError(f"unknown model '{model}'; valid models: coupled, isolated, linear")
+    if model != "coupled" and (qualify is not None or workers != 1 or tol is not None):
+        raise UserError(f"tol, qualify and workers are not used by the {model} model: they shape the coupled "
+                        f"aircraft's JSBSim search; use model='coupled'")
     if model == "coupled":
         from .experiment import coupled_boundary
         from .linear import predictions_for
-        return coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg))
+        tol = check_tol(0.05 if tol is None else tol)
+        check_workers(workers)
+        if qualify is not None:
+            from .qualify import qualified_speed, spec_cases
+            spec_cases(qualify)
+        doc = coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg))
+        if qualify is not None:
+            q = qualified_speed(cfg, qualify, upper=doc["critical_speed_mps"], workers=workers)
+            q.pop("_verdicts")
+            doc.update(qualified_critical_speed_mps=q["qualified_critical_speed_mps"], qualified_by=q["set_by"],
+                       qualification=q)
+        return doc
     if model == "isolated":
         from ..core.onset import DIVERGENCE, onset          # as the CLI: a slow precession is a divergence too
         r = onset(cfg.nacelle)
@@ -79,7 +104,56 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
         lo, hi = TRIM_SPEED_RANGE_MPS
         doc = analyse(cfg, [lo + i * (hi - lo) / 50 for i in range(51)])
         return {k: v for k, v in doc.items() if not k.startswith("_")}
-    raise UserError(f"unknown model '{model}'; valid models: coupled, isolated, linear")
+
+
+def envelope(speeds, disturbance: str = "gust", *, settings: dict | None = None, params=None, root=None,
+             workers: int = 1, **kwargs) -> dict:
+    """Per speed, the largest ``disturbance`` ("gust", "turbulence", "offset", "doublet") survived,
+    bracketed to 5 %, and the limit cycles met: the document of ``pyjsb-whirl envelope --json``."""
+    from .envelope import envelope as run_envelope
+    from .linear import predictions_for
+    from .processes import check_workers
+    from .sweep import parse_speeds
+    speeds = parse_speeds(",".join(f"{float(v):g}" for v in _speed_list(speeds)))
+    check_workers(workers)
+    cfg = config(settings, params, root, **kwargs)
+    overrides = envelope_overrides(cfg, disturbance)
+    pred = predictions_for(cfg) or {}
+    small = min([v for v in pred.values() if v is not None], default=None)
+    doc = run_envelope(cfg, speeds, disturbance, overrides, workers=workers, small_signal_mps=small)
+    for row in doc["speeds"]:
+        row.pop("_runs")
+    return doc
+
+
+def envelope_overrides(cfg: Config, disturbance: str) -> dict:
+    """The settings of ``disturbance``'s family the user changed (``cfg.given``), refused where the envelope
+    sets them itself (:data:`pyjsb_whirl.study.envelope.OVERRIDABLE`)."""
+    from .envelope import OVERRIDABLE, family
+    fam = family(disturbance)
+    overrides = {}
+    for name in cfg.given:
+        if name in OVERRIDABLE[disturbance]:
+            overrides[name] = getattr(cfg.options, name)
+        elif name == fam.option or name in dict(fam.settings) or name in ("excitation", "pilot"):
+            raise UserError(f"--set {name} is not used by envelope --disturbance {disturbance}: the command "
+                            f"sets it (the amplitude scanned is {fam.option})")
+    return overrides
+
+
+def _speed_list(speeds) -> list:
+    """Speeds as a list of numbers: one number, or an iterable of them (not a string)."""
+    if isinstance(speeds, (str, bytes)):
+        raise UserError(f"speeds must be numbers (a list, or one number), got the string {speeds!r}")
+    if isinstance(speeds, (int, float)) and not isinstance(speeds, bool):
+        return [speeds]
+    try:
+        out = list(speeds)
+    except TypeError:
+        raise UserError(f"speeds must be numbers (a list, or one number), got {speeds!r}") from None
+    if not out or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in out):
+        raise UserError(f"speeds must be a non-empty list of numbers, got {speeds!r}")
+    return out
 
 
 def sweep(speeds, control=("off", "on"), *, out: str | Path | None = None, workers: int = 1,

@@ -53,6 +53,11 @@ FAMILIES = {
 }
 
 
+#: the settings of each family that ``--set`` may change (the amplitude and the rest are the command's own)
+OVERRIDABLE = {"gust": ("gust_direction", "gust_length_m", "gust_shape"),
+               "turbulence": ("turbulence_seed", "turbulence_s"), "offset": (), "doublet": ()}
+
+
 def family(name: str, overrides: dict | None = None) -> Family:
     """The family ``name``, its fixed settings overridden by ``overrides`` (e.g. a lateral gust)."""
     if name not in FAMILIES:
