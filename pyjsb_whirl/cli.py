@@ -363,16 +363,31 @@ def _cmd_airframe(args) -> int:
 def _cmd_envelope(args) -> int:
     from .core.outputs import PNG, check_target
     from .study import envelope as env
-    from .study.api import envelope_overrides
-    from .study.linear import predictions_for
+    from .study.config import build_config
     from .study.processes import check_workers
     from .study.sweep import parse_speeds
 
     speeds = parse_speeds(args.speeds)
     check_workers(args.workers, "--workers")
-    cfg = _config(args, control=args.control)
+    if args.controllers is None:
+        configs = {f"control {args.control or 'off'}": _config(args, control=args.control)}
+    else:
+        if args.control is not None:
+            raise UserError("--control is not used with --controllers: each controller of the list sets it")
+        if any(item.split("=", 1)[0].strip() == "structure" for item in args.set or []):
+            raise UserError("--set structure is not used with --controllers: each controller of the list sets it")
+        names = [c.strip() for c in args.controllers.split(",") if c.strip()]
+        bad = [c for c in names if c not in env.CONTROLLERS] or ([] if names else [args.controllers])
+        if bad:
+            raise UserError(f"unknown controller '{bad[0]}' in --controllers; valid: {', '.join(env.CONTROLLERS)}")
+        configs = {}
+        for c in dict.fromkeys(names):
+            control, extra = env.CONTROLLERS[c]
+            configs[c] = build_config(args.params, (args.set or []) + extra, root=args.root, control=control,
+                                      controller="any" if control == "off" else "in force")
     fam = env.family(args.disturbance)
-    overrides = envelope_overrides(cfg, args.disturbance)
+    for cfg in configs.values():
+        env.family_overrides(cfg, args.disturbance)        # every refusal before any run
     target = None
     if args.plot:
         target = Path(args.plot) / f"envelope_{args.disturbance}.png"
@@ -381,25 +396,23 @@ def _cmd_envelope(args) -> int:
         except OSError as exc:
             raise UserError(f"cannot create {target.parent}: {exc.strerror}") from None
         check_target(target, PNG)
-    pred = predictions_for(cfg) or {}
-    small = min([v for v in pred.values() if v is not None], default=None)
-    doc = env.envelope(cfg, speeds, args.disturbance, overrides, workers=args.workers, small_signal_mps=small)
-    for row in doc["speeds"]:
-        row.pop("_runs")
+    docs = {label: env.envelope_for(cfg, speeds, args.disturbance, args.workers) for label, cfg in configs.items()}
     if target is not None:
         from .study import plots
-        plots.envelope_figure({f"control {cfg.options.control}": doc}, target)
+        plots.envelope_figure(docs, target)
     if args.json:
-        _print_json(doc)
+        _print_json(next(iter(docs.values())) if args.controllers is None else {"envelopes": docs})
         return 0
-    print(f"envelope, {args.disturbance} ({fam.option}, {fam.unit}), control {cfg.options.control}"
-          + (f"; small-signal boundary (linear model) {small:.2f} m/s" if small else ""))
-    print(f"{'V m/s':>8} {'survived':>10} {'failed':>10} {'runs':>5}  limit cycles / why the failed run failed")
-    for r in doc["speeds"]:
-        ok = "-" if r["largest_survived"] is None else f"{r['largest_survived']:.4g}"
-        bad = "-" if r["smallest_failed"] is None else f"{r['smallest_failed']:.4g}"
-        lco = ", ".join(f"{c['lco_amplitude_deg']:.3f} deg at {c['amplitude']:.3g}" for c in r["limit_cycles"])
-        print(f"{r['speed_mps']:8.2f} {ok:>10} {bad:>10} {r['runs']:5d}  {lco or r['failed_why']}")
+    for label, doc in docs.items():
+        small = doc["small_signal_boundary_mps"]
+        print(f"envelope, {args.disturbance} ({fam.option}, {fam.unit}), {label}"
+              + (f"; small-signal boundary (linear model) {small:.2f} m/s" if small else ""))
+        print(f"{'V m/s':>8} {'survived':>10} {'failed':>10} {'runs':>5}  limit cycles / why the failed run failed")
+        for r in doc["speeds"]:
+            ok = "-" if r["largest_survived"] is None else f"{r['largest_survived']:.4g}"
+            bad = "-" if r["smallest_failed"] is None else f"{r['smallest_failed']:.4g}"
+            lco = ", ".join(f"{c['lco_amplitude_deg']:.3f} deg at {c['amplitude']:.3g}" for c in r["limit_cycles"])
+            print(f"{r['speed_mps']:8.2f} {ok:>10} {bad:>10} {r['runs']:5d}  {lco or r['failed_why']}")
     if target is not None:
         print(f"figure: {target}")
     return 0
@@ -513,6 +526,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "--set gust_direction/gust_length_m/gust_shape change it), turbulence W20 (kt, "
                          "20 s at seed 1), offset_deg (antisymmetric), doublet_deg (elevator)")
     ev.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
+    ev.add_argument("--controllers", metavar="LIST", default=None,
+                    help="compare controllers, a comma list of off (open loop), paper (the paper's PID), "
+                         "per-side (the default controller): one envelope each, drawn in one figure")
     ev.add_argument("--workers", type=int, default=1, help="worker processes (one speed each)")
     ev.add_argument("--plot", metavar="DIR", help="write DIR/envelope_<disturbance>.png")
     common(ev)

@@ -145,6 +145,7 @@ def test_cli_refusals(args, words):
     (lambda pw: pw.envelope([]), "non-empty list"),
     (lambda pw: pw.envelope([40], "hail"), "unknown disturbance 'hail'"),
     (lambda pw: pw.envelope([40], settings={"gust_mps": 3}), "--set gust_mps is not used by envelope"),
+    (lambda pw: pw.envelope([40.5, True]), "non-empty list of numbers"),
 ])
 def test_api_refusals(call, words):
     import pyjsb_whirl as pw
@@ -155,3 +156,12 @@ def test_api_refusals(call, words):
 def test_api_lists_its_functions():
     import pyjsb_whirl as pw
     assert {"simulate", "boundary", "sweep", "linear", "envelope"} <= set(dir(pw))
+
+
+@pytest.mark.parametrize("args, words", [
+    (["envelope", "--speeds", "40", "--controllers", "off,best"], "unknown controller 'best'"),
+    (["envelope", "--speeds", "40", "--controllers", "off", "--control", "on"], "--control is not used with"),
+])
+def test_cli_controllers_refusals(args, words):
+    p = _cli(*args)
+    assert p.returncode == 2 and words in p.stderr and len(p.stderr.strip().splitlines()) == 1

@@ -110,35 +110,12 @@ def envelope(speeds, disturbance: str = "gust", *, settings: dict | None = None,
              workers: int = 1, **kwargs) -> dict:
     """Per speed, the largest ``disturbance`` ("gust", "turbulence", "offset", "doublet") survived,
     bracketed to 5 %, and the limit cycles met: the document of ``pyjsb-whirl envelope --json``."""
-    from .envelope import envelope as run_envelope
-    from .linear import predictions_for
+    from .envelope import envelope_for
     from .processes import check_workers
     from .sweep import parse_speeds
-    speeds = parse_speeds(",".join(f"{float(v):g}" for v in _speed_list(speeds)))
+    speeds = parse_speeds(",".join(repr(float(v)) for v in _speed_list(speeds)))
     check_workers(workers)
-    cfg = config(settings, params, root, **kwargs)
-    overrides = envelope_overrides(cfg, disturbance)
-    pred = predictions_for(cfg) or {}
-    small = min([v for v in pred.values() if v is not None], default=None)
-    doc = run_envelope(cfg, speeds, disturbance, overrides, workers=workers, small_signal_mps=small)
-    for row in doc["speeds"]:
-        row.pop("_runs")
-    return doc
-
-
-def envelope_overrides(cfg: Config, disturbance: str) -> dict:
-    """The settings of ``disturbance``'s family the user changed (``cfg.given``), refused where the envelope
-    sets them itself (:data:`pyjsb_whirl.study.envelope.OVERRIDABLE`)."""
-    from .envelope import OVERRIDABLE, family
-    fam = family(disturbance)
-    overrides = {}
-    for name in cfg.given:
-        if name in OVERRIDABLE[disturbance]:
-            overrides[name] = getattr(cfg.options, name)
-        elif name == fam.option or name in dict(fam.settings) or name in ("excitation", "pilot"):
-            raise UserError(f"--set {name} is not used by envelope --disturbance {disturbance}: the command "
-                            f"sets it (the amplitude scanned is {fam.option})")
-    return overrides
+    return envelope_for(config(settings, params, root, **kwargs), speeds, disturbance, workers)
 
 
 def _speed_list(speeds) -> list:

@@ -127,3 +127,35 @@ def envelope(cfg: Config, speeds, disturbance: str = "gust", overrides: dict | N
     return {"disturbance": disturbance, "option": fam.option, "unit": fam.unit,
             "settings": dict(fam.settings), "bracket_ratio": BRACKET_RATIO,
             "small_signal_boundary_mps": small_signal_mps, "control": cfg.options.control, "speeds": rows}
+
+
+#: the controllers ``envelope --controllers`` compares: label -> (control, extra settings)
+CONTROLLERS = {"off": ("off", []), "paper": ("on", ["structure=paper"]), "per-side": ("on", ["structure=per-side"])}
+
+
+def envelope_for(cfg: Config, speeds, disturbance: str, workers: int = 1) -> dict:
+    """:func:`envelope` of ``cfg`` as the command and the API give it: the family's settings the user
+    changed (``cfg.given``, :func:`family_overrides`), the small-signal boundary the linear model
+    predicts drawn beside it, the per-run records left out."""
+    from .linear import predictions_for
+    overrides = family_overrides(cfg, disturbance)
+    pred = predictions_for(cfg) or {}
+    small = min([v for v in pred.values() if v is not None], default=None)
+    doc = envelope(cfg, speeds, disturbance, overrides, workers=workers, small_signal_mps=small)
+    for row in doc["speeds"]:
+        row.pop("_runs")
+    return doc
+
+
+def family_overrides(cfg: Config, disturbance: str) -> dict:
+    """The settings of ``disturbance``'s family the user changed (``cfg.given``), refused where the envelope
+    sets them itself (:data:`OVERRIDABLE`)."""
+    fam = family(disturbance)
+    overrides = {}
+    for name in cfg.given:
+        if name in OVERRIDABLE[disturbance]:
+            overrides[name] = getattr(cfg.options, name)
+        elif name == fam.option or name in dict(fam.settings) or name in ("excitation", "pilot"):
+            raise UserError(f"--set {name} is not used by envelope --disturbance {disturbance}: the command "
+                            f"sets it (the amplitude scanned is {fam.option})")
+    return overrides
