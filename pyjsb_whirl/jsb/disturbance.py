@@ -18,7 +18,9 @@ its hubs see beyond the airframe.
   ``aero/alphadot-rad_sec`` is the body's kinematic rate, without the wind's).
 * **Turbulence.** JSBSim's Milspec (Dryden) model, ``atmosphere/turb-type``
   3, with the MIL-HDBK-1797 level's W20 and severity, switched on at
-  ``turbulence_start_s`` and off after ``turbulence_s``; its linear velocity
+  ``turbulence_start_s`` and off after ``turbulence_s`` (its intensity set
+  to zero: the filters' state then dies away with their own time
+  constants, no step in the wind); its linear velocity
   reaches the flow angles, its rotation ``p, q, r`` the aerodynamic body
   rates that the hubs' local flow is made of (measured: JSBSim's gust
   properties add no body rates; its turbulence does). Seeded through
@@ -147,7 +149,12 @@ class Disturbances:
         if on and not self._seeded:
             fdm[TURB_SEED] = int(self.options.turbulence_seed)
             self._seeded = True
+        # off: W20 to 0 only. The Dryden filters then get no new input and their state decays with
+        # their own time constants (L/2V, seconds), as the turbulence of a frozen field would end;
+        # turb-type 0 or severity 0 would zero the velocity at once, a step of the whole turbulent
+        # velocity that measured as a gust of its own (the nacelles' largest deflection of a 60 s run)
         fdm[TURB_PROPS[1]] = w20 * self.options.turbulence_scale if on else 0.0
-        fdm[TURB_PROPS[2]] = severity if on else 0
-        fdm[TURB_PROPS[0]] = TURB_TYPE_MILSPEC if on else 0
+        if on:
+            fdm[TURB_PROPS[2]] = severity
+            fdm[TURB_PROPS[0]] = TURB_TYPE_MILSPEC
         self._turb_on = on
