@@ -418,6 +418,62 @@ def _cmd_envelope(args) -> int:
     return 0
 
 
+def _number_list(text: str, flag: str) -> list[float]:
+    """A comma list of non-negative finite numbers (``--backlash 0.1,0.5``)."""
+    try:
+        out = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise UserError(f"{flag} must be a comma list of numbers, got {text!r}") from None
+    if not out or not all(math.isfinite(v) and v >= 0 for v in out):
+        raise UserError(f"{flag} must be a comma list of numbers >= 0, got {text!r}")
+    return out
+
+
+def _cmd_limit_cycles(args) -> int:
+    from .core.outputs import PNG, check_target
+    from .study.envelope import limit_cycles
+    from .study.processes import check_workers
+    from .study.sweep import parse_speeds
+
+    speeds = parse_speeds(args.speeds)
+    check_workers(args.workers, "--workers")
+    backlash = _number_list(args.backlash, "--backlash")
+    rates = _number_list(args.rate_limit, "--rate-limit")
+    if 0.0 in rates:
+        raise UserError("--rate-limit must be positive rates, deg/s")
+    cfg = _config(args, control="on")
+    for name in ("actuator.backlash_deg", "actuator.rate_limit_deg_s", "rate-limit-deg_s", "aileron.backlash-deg",
+                 "rudder.backlash-deg", "pilot"):
+        if name in cfg.given:
+            raise UserError(f"--set {name} is not used by limit-cycles: --backlash and --rate-limit give the grid, "
+                            f"and the test pilot flies every run")
+    target = None
+    if args.plot:
+        target = Path(args.plot) / "limit_cycles.png"
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise UserError(f"cannot create {target.parent}: {exc.strerror}") from None
+        check_target(target, PNG)
+    doc = limit_cycles(cfg, speeds, backlash, rates, workers=args.workers)
+    if target is not None:
+        from .study import plots
+        plots.limit_cycle_figure(doc, target)
+    if args.json:
+        _print_json(doc)
+        return 0
+    for c in doc["curves"]:
+        print(f"backlash {c['backlash_deg']:g} deg, rate limit {c['rate_limit_deg_s']:g} deg/s")
+        print(f"{'V m/s':>8} {'outcome':>12} {'amplitude deg':>14} {'w rad/s':>8} {'growth 1/s':>11}")
+        for r in c["speeds"]:
+            name = r["outcome"] + ("" if r["decided"] else "?")
+            print(f"{r['speed_mps']:8.2f} {name:>12} {r['amplitude_deg']:14.5f} {r['frequency_rad_s']:8.2f} "
+                  f"{r['growth_rate_1_s']:11.4f}")
+    if target is not None:
+        print(f"figure: {target}")
+    return 0
+
+
 def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
     """A subcommand's parser (``help``, ``description``, ``epilog`` with its example), defaults shown
     in its ``--help``, dispatching to ``func``."""
@@ -532,6 +588,20 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--workers", type=int, default=1, help="worker processes (one speed each)")
     ev.add_argument("--plot", metavar="DIR", help="write DIR/envelope_<disturbance>.png")
     common(ev)
+
+    lc = _command(sub, "limit-cycles", _cmd_limit_cycles,
+                  help="closed-loop limit cycles caused by actuator backlash and rate limits, against speed",
+                  description="Per backlash width and rate limit and per speed, one piloted closed-loop run with "
+                              "the small-signal excitation, watched until its outcome is told (decays, "
+                              "limit cycle, diverges); a limit cycle is reported by its amplitude and frequency.",
+                  epilog="example: pyjsb-whirl limit-cycles --speeds 36:50:1 --backlash 0.1,0.5 "
+                         "--rate-limit 460,200 --plot out/lco --workers 2")
+    lc.add_argument("--speeds", required=True, metavar="SPEC", help="START:STOP:STEP or a comma list, m/s")
+    lc.add_argument("--backlash", default="0.1,0.5", metavar="LIST", help="backlash widths, deg (full width)")
+    lc.add_argument("--rate-limit", default="460,200", metavar="LIST", help="actuator rate limits, deg/s")
+    lc.add_argument("--workers", type=int, default=1, help="worker processes")
+    lc.add_argument("--plot", metavar="DIR", help="write DIR/limit_cycles.png")
+    common(lc)
 
     rn = _command(sub, "run", _cmd_run,
                         help="run a JSBSim script with the whirl dynamics",

@@ -165,3 +165,23 @@ def test_api_lists_its_functions():
 def test_cli_controllers_refusals(args, words):
     p = _cli(*args)
     assert p.returncode == 2 and words in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("args, words", [
+    (["limit-cycles", "--speeds", "40", "--backlash", "a"], "--backlash must be a comma list of numbers"),
+    (["limit-cycles", "--speeds", "40", "--rate-limit", "0"], "--rate-limit must be positive"),
+    (["limit-cycles", "--speeds", "40", "--set", "actuator.backlash_deg=1"], "--set actuator.backlash_deg is not used"),
+])
+def test_limit_cycles_refusals(args, words):
+    p = _cli(*args)
+    assert p.returncode == 2 and words in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_backlash_makes_a_limit_cycle_between_the_open_and_closed_loop_boundaries():
+    """With free play the loop is open for motions inside it: above the open-loop boundary (38.15 m/s) the
+    nacelles grow until the surfaces move past the play, and settle there (a freeplay limit cycle)."""
+    doc = env.limit_cycles(config(control="on"), [36.0, 41.0], backlash_deg=(0.5,), rate_limit_deg_s=(460.0,))
+    below, above = doc["curves"][0]["speeds"]
+    assert below["outcome"] == "decays"
+    assert above["outcome"] == "limit-cycle" and 0.005 < above["amplitude_deg"] < 0.5
+    assert 40.0 < above["frequency_rad_s"] < 70.0

@@ -159,3 +159,34 @@ def family_overrides(cfg: Config, disturbance: str) -> dict:
             raise UserError(f"--set {name} is not used by envelope --disturbance {disturbance}: the command "
                             f"sets it (the amplitude scanned is {fam.option})")
     return overrides
+
+
+def limit_cycles(cfg: Config, speeds, backlash_deg=(0.1, 0.5), rate_limit_deg_s=(460.0, 200.0),
+                 workers: int = 1, observe_s: float = 16.0) -> dict:
+    """The limit cycles that actuator backlash and rate limits cause: per (backlash, rate limit) and speed,
+    the outcome of the small-signal excitation (the run's ``excitation``, default the 0.25 deg doublet and
+    the 0.02 deg offset), flown by the test pilot and watched ``observe_s`` (extended while the record cannot
+    tell); a limit cycle's amplitude (deg of nacelle angle) and frequency."""
+    from dataclasses import replace as dc_replace
+    from .processes import ordered_map, worker_pool
+    from .qualify import run_case
+    grid = [(b, r) for b in backlash_deg for r in rate_limit_deg_s]
+    tasks = []
+    for b, r in grid:
+        gains = {**cfg.gains, "aileron.backlash-deg": float(b), "rudder.backlash-deg": float(b),
+                 "rate-limit-deg_s": float(r)}
+        c = dc_replace(cfg, gains=gains)
+        tasks += [(c, float(v), {"pilot": "hold", "excitation": cfg.options.excitation}, observe_s) for v in speeds]
+    with worker_pool(workers) as pool:
+        results = ordered_map(pool, run_case, tasks)
+    curves = []
+    for i, (b, r) in enumerate(grid):
+        rows = results[i * len(speeds):(i + 1) * len(speeds)]
+        curves.append({"backlash_deg": b, "rate_limit_deg_s": r, "speeds": [
+            {"speed_mps": row["speed_mps"], "outcome": row["outcome"]["outcome"], "decided": row["outcome"]["decided"],
+             "amplitude_deg": max(row["outcome"]["amplitude_deg"].values(), default=math.nan),
+             "frequency_rad_s": row["outcome"]["frequency_rad_s"],
+             "growth_rate_1_s": row["outcome"]["growth_rate_1_s"], "survived": row["survived"], "why": row["why"],
+             "rate_limited_fraction": row["rate_limited_fraction"], "observed_s": row["observed_s"]}
+            for row in rows]})
+    return {"control": cfg.options.control, "excitation": cfg.options.excitation, "curves": curves}

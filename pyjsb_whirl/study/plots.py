@@ -398,3 +398,44 @@ def envelope_figure(docs: Mapping[str, dict], path, title: str | None = None) ->
     fig.tight_layout()
     _save(fig, path)
     return fig
+
+
+def limit_cycle_figure(doc: dict, path) -> Figure:
+    """Limit-cycle amplitude against speed per (backlash, rate limit) (:func:`pyjsb_whirl.study.envelope.limit_cycles`).
+
+    A speed whose run decays is drawn at zero amplitude (open marker), a limit
+    cycle by its amplitude (filled), a run that diverged by a cross at the top
+    edge, labelled; log amplitude axis, since backlash limit cycles scale with
+    the free play.
+    """
+    fig = _new_figure(9.0, 5.5)
+    ax = fig.subplots()
+    colors = ["tab:blue", "tab:cyan", "tab:red", "tab:orange", "tab:green", "tab:purple"]
+    floor = 1e-4
+    top = 1.0
+    for curve, color in zip(doc["curves"], colors):
+        label = f"backlash {curve['backlash_deg']:g} deg, rate limit {curve['rate_limit_deg_s']:g} deg/s"
+        rows = curve["speeds"]
+        lco = [(r["speed_mps"], r["amplitude_deg"]) for r in rows if r["outcome"] == "limit-cycle"]
+        dec = [r["speed_mps"] for r in rows if r["outcome"] == "decays"]
+        div = [r["speed_mps"] for r in rows if r["outcome"] == "diverges"]
+        if lco:
+            ax.plot(*zip(*lco), "o-", color=color, label=label)
+        else:
+            ax.plot([], [], "o-", color=color, label=label)
+        ax.plot(dec, [floor] * len(dec), "o", mfc="none", color=color, clip_on=False)
+        ax.plot(div, [top] * len(div), "x", color=color, ms=9, clip_on=False)
+    ax.set_yscale("log")
+    ax.set_ylim(floor, top)
+    ax.set_xlabel("true airspeed, m/s")
+    ax.set_ylabel("limit-cycle amplitude, deg of nacelle angle (zero-to-peak)")
+    ax.text(0.01, 0.02, "open circles at the bottom: the response decays", transform=ax.transAxes, fontsize=7,
+            color="0.3")
+    ax.text(0.01, 0.95, "crosses at the top: the run diverges", transform=ax.transAxes, fontsize=7, color="0.3")
+    ax.set_title(f"Limit cycles of the closed loop ({doc['excitation']} excitation, piloted, watched >= 16 s)",
+                 fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="center left")
+    fig.tight_layout()
+    _save(fig, path)
+    return fig
