@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from ..core.errors import UserError
 from .config import Config
-from .qualify import run_case
+from .qualify import TEST_ALTITUDE_M, run_case
 
 BRACKET_RATIO = 1.05
 
@@ -42,11 +42,12 @@ class Family:
 #: the families of ``pyjsb-whirl envelope --disturbance``
 FAMILIES = {
     "gust": Family("gust_mps", "m/s", (("gust_direction", "vertical"), ("gust_length_m", 10.0),
-                                      ("gust_shape", "1-cosine"), ("gust_start_s", 1.0), ("pilot", "hold")),
+                                      ("gust_shape", "1-cosine"), ("gust_start_s", 1.0), ("pilot", "hold"),
+                                      ("altitude_m", TEST_ALTITUDE_M)),
                    1.0, 0.02, 15.0),
     "turbulence": Family("turbulence_scale", "kt (W20)", (("turbulence", "moderate"), ("turbulence_seed", 1),
                                                          ("turbulence_start_s", 1.0), ("turbulence_s", 20.0),
-                                                         ("pilot", "hold")),
+                                                         ("pilot", "hold"), ("altitude_m", TEST_ALTITUDE_M)),
                          30.0, 0.3, 150.0, scale=30.0),
     "offset": Family("offset_deg", "deg", (("excitation", "antisymmetric"),), 0.5, 0.005, 10.0),
     "doublet": Family("doublet_deg", "deg", (("excitation", "elevator"),), 0.5, 0.01, 20.0),
@@ -169,14 +170,15 @@ def limit_cycles(cfg: Config, speeds, backlash_deg=(0.1, 0.5), rate_limit_deg_s=
     tell); a limit cycle's amplitude (deg of nacelle angle) and frequency."""
     from dataclasses import replace as dc_replace
     from .processes import ordered_map, worker_pool
-    from .qualify import run_case
+    from .qualify import TEST_ALTITUDE_M, run_case
     grid = [(b, r) for b in backlash_deg for r in rate_limit_deg_s]
     tasks = []
     for b, r in grid:
         gains = {**cfg.gains, "aileron.backlash-deg": float(b), "rudder.backlash-deg": float(b),
                  "rate-limit-deg_s": float(r)}
         c = dc_replace(cfg, gains=gains)
-        tasks += [(c, float(v), {"pilot": "hold", "excitation": cfg.options.excitation}, observe_s) for v in speeds]
+        tasks += [(c, float(v), {"pilot": "hold", "excitation": cfg.options.excitation,
+                                 "altitude_m": TEST_ALTITUDE_M}, observe_s) for v in speeds]
     with worker_pool(workers) as pool:
         results = ordered_map(pool, run_case, tasks)
     curves = []

@@ -28,7 +28,8 @@ W20 = 30 kt) at seeds 1, 2 and 3, and 1-cosine gusts of 3 m/s, vertical and
 lateral, at gradient distances 10 and 30 m (:data:`SPECS`). Every case is
 flown by the test pilot (``pilot=hold``: speed, attitude, wings level,
 :mod:`pyjsb_whirl.jsb.pilot`): a test point is a speed, and left alone in
-turbulence the aircraft wanders off it through its phugoid and spiral.
+turbulence the aircraft wanders off it through its phugoid and spiral; and
+at :data:`TEST_ALTITUDE_M` (200 m).
 """
 from __future__ import annotations
 
@@ -48,6 +49,12 @@ SMALL_ANGLE_DEG = 3.0          # eqs 5-18 are linear in the nacelle angles: thei
 OBSERVE_S = 8.0                # watched after the disturbance has passed, s
 OBSERVE_MAX_S = 32.0           # the longest the watch is extended to when the record cannot tell
 START_S = 1.0                  # disturbances start 1 s into the run (trimmed flight before)
+#: the test altitude, m: inside MIL-F-8785C's low-altitude turbulence model (below 1000 ft), where W20 alone
+#: sets the intensity and W20 = 0 ends it. At the runs' default 300 m (984 ft) an aircraft that climbs 5 m
+#: in the turbulence enters the 1000-2000 ft blend, whose intensity the severity keeps after W20 is zeroed
+#: (measured: the whirl kept 0.1-0.2 deg of forced motion for 30 s after "the end" of the turbulence).
+#: The density is Table 1's at either altitude (option match_density).
+TEST_ALTITUDE_M = 200.0
 
 
 @dataclass(frozen=True)
@@ -64,13 +71,14 @@ class Case:
 def _gust(direction: str, length_m: float, peak_mps: float = 3.0) -> Case:
     return Case(f"1-cosine gust {peak_mps:g} m/s {direction}, H = {length_m:g} m",
                 (("gust_mps", peak_mps), ("gust_direction", direction), ("gust_length_m", length_m),
-                 ("gust_shape", "1-cosine"), ("gust_start_s", START_S), ("pilot", "hold")))
+                 ("gust_shape", "1-cosine"), ("gust_start_s", START_S), ("pilot", "hold"),
+                 ("altitude_m", TEST_ALTITUDE_M)))
 
 
 def _turbulence(level: str, seed: int, duration_s: float = 60.0) -> Case:
     return Case(f"{duration_s:g} s of {level} turbulence, seed {seed}",
                 (("turbulence", level), ("turbulence_seed", seed), ("turbulence_start_s", START_S),
-                 ("turbulence_s", duration_s), ("pilot", "hold")))
+                 ("turbulence_s", duration_s), ("pilot", "hold"), ("altitude_m", TEST_ALTITUDE_M)))
 
 
 #: disturbance specs by name; gusts first (short runs: a speed that fails one needs no turbulence run)
