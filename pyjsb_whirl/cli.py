@@ -49,7 +49,8 @@ def _cmd_flutter(args) -> int:
         check_workers(args.workers, "--workers")
     else:
         settings.for_isolated(cfg, args.control, args.tol)
-        for flag, value, unset in (("--qualify", args.qualify, None), ("--workers", args.workers, 1)):
+        for flag, value, unset in (("--qualify", args.qualify, None), ("--workers", args.workers, 1),
+                                   ("--dask", args.dask, None)):
             if value != unset:
                 raise UserError(f"{flag} is not used by flutter --model isolated: it qualifies the coupled "
                                 f"aircraft with JSBSim runs; use --model coupled")
@@ -128,7 +129,8 @@ def _flutter_coupled(args, cfg) -> int:
     doc = coupled_boundary(cfg, tol=tol, predictions=predictions)
     if args.qualify is not None:
         from .study.qualify import qualified_speed
-        q = qualified_speed(cfg, args.qualify, upper=doc["critical_speed_mps"], workers=args.workers)
+        q = qualified_speed(cfg, args.qualify, upper=doc["critical_speed_mps"], workers=args.workers,
+                            dask_address=args.dask)
         q.pop("_verdicts")
         doc.update(qualified_critical_speed_mps=q["qualified_critical_speed_mps"], qualified_by=q["set_by"],
                    qualification=q)
@@ -396,7 +398,8 @@ def _cmd_envelope(args) -> int:
         except OSError as exc:
             raise UserError(f"cannot create {target.parent}: {exc.strerror}") from None
         check_target(target, PNG)
-    docs = {label: env.envelope_for(cfg, speeds, args.disturbance, args.workers) for label, cfg in configs.items()}
+    docs = {label: env.envelope_for(cfg, speeds, args.disturbance, args.workers, args.dask)
+            for label, cfg in configs.items()}
     if target is not None:
         from .study import plots
         plots.envelope_figure(docs, target)
@@ -455,7 +458,7 @@ def _cmd_limit_cycles(args) -> int:
         except OSError as exc:
             raise UserError(f"cannot create {target.parent}: {exc.strerror}") from None
         check_target(target, PNG)
-    doc = limit_cycles(cfg, speeds, backlash, rates, workers=args.workers)
+    doc = limit_cycles(cfg, speeds, backlash, rates, workers=args.workers, dask_address=args.dask)
     if target is not None:
         from .study import plots
         plots.limit_cycle_figure(doc, target)
@@ -566,6 +569,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "disturbance of SPEC is survived (moderate: 60 s of moderate turbulence at seeds 1-3, "
                          "3 m/s 1-cosine gusts vertical and lateral at H = 10 and 30 m; or light)")
     fl.add_argument("--workers", type=int, default=1, help="coupled --qualify: worker processes")
+    fl.add_argument("--dask", metavar="ADDRESS", help="coupled --qualify: run the cases on this Dask scheduler")
     common(fl)
 
     ev = _command(sub, "envelope", _cmd_envelope,
@@ -586,6 +590,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="compare controllers, a comma list of off (open loop), paper (the paper's PID), "
                          "per-side (the default controller): one envelope each, drawn in one figure")
     ev.add_argument("--workers", type=int, default=1, help="worker processes (one speed each)")
+    ev.add_argument("--dask", metavar="ADDRESS", help="run the speeds on this Dask scheduler (pip install .[dask])")
     ev.add_argument("--plot", metavar="DIR", help="write DIR/envelope_<disturbance>.png")
     common(ev)
 
@@ -600,6 +605,7 @@ def build_parser() -> argparse.ArgumentParser:
     lc.add_argument("--backlash", default="0.1,0.5", metavar="LIST", help="backlash widths, deg (full width)")
     lc.add_argument("--rate-limit", default="460,200", metavar="LIST", help="actuator rate limits, deg/s")
     lc.add_argument("--workers", type=int, default=1, help="worker processes")
+    lc.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
     lc.add_argument("--plot", metavar="DIR", help="write DIR/limit_cycles.png")
     common(lc)
 

@@ -185,3 +185,19 @@ def test_backlash_makes_a_limit_cycle_between_the_open_and_closed_loop_boundarie
     assert below["outcome"] == "decays"
     assert above["outcome"] == "limit-cycle" and 0.005 < above["amplitude_deg"] < 0.5
     assert 40.0 < above["frequency_rad_s"] < 70.0
+
+
+def test_envelope_on_a_dask_cluster_equals_the_local_one():
+    distributed = pytest.importorskip("distributed")
+    cfg = config()
+    fam = env.family("gust", {"gust_length_m": 30.0})
+    local = env.envelope(cfg, [34.0], "gust", {"gust_length_m": 30.0})
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as c:
+        there = env.envelope(cfg, [34.0], "gust", {"gust_length_m": 30.0}, dask_address=c.scheduler_address)
+    strip = lambda d: [{k: v for k, v in r.items() if k != "_runs"} for r in d["speeds"]]
+    assert strip(local) == strip(there) and fam.option == "gust_mps"
+
+
+def test_unreachable_dask_scheduler_is_one_line():
+    p = _cli("envelope", "--speeds", "40", "--dask", "tcp://127.0.0.1:9")
+    assert p.returncode == 2 and "cannot reach Dask scheduler" in p.stderr and len(p.stderr.strip().splitlines()) == 1

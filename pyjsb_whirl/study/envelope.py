@@ -115,11 +115,11 @@ def speed_envelope(cfg: Config, speed: float, fam: Family, ratio: float = BRACKE
 
 
 def envelope(cfg: Config, speeds, disturbance: str = "gust", overrides: dict | None = None,
-             workers: int = 1, small_signal_mps: float | None = None) -> dict:
-    """:func:`speed_envelope` at every speed (one speed a task, in ``workers`` processes)."""
-    from .processes import ordered_map, worker_pool
+             workers: int = 1, small_signal_mps: float | None = None, dask_address: str | None = None) -> dict:
+    """:func:`speed_envelope` at every speed (one speed a task, in ``workers`` processes or on Dask)."""
+    from .processes import ordered_map, task_pool
     fam = family(disturbance, overrides)
-    with worker_pool(workers) as pool:
+    with task_pool(workers, dask_address) as pool:
         rows = ordered_map(pool, speed_envelope, [(cfg, float(v), fam) for v in speeds])
     for row in rows:
         for lco in row["limit_cycles"]:
@@ -134,7 +134,7 @@ def envelope(cfg: Config, speeds, disturbance: str = "gust", overrides: dict | N
 CONTROLLERS = {"off": ("off", []), "paper": ("on", ["structure=paper"]), "per-side": ("on", ["structure=per-side"])}
 
 
-def envelope_for(cfg: Config, speeds, disturbance: str, workers: int = 1) -> dict:
+def envelope_for(cfg: Config, speeds, disturbance: str, workers: int = 1, dask_address: str | None = None) -> dict:
     """:func:`envelope` of ``cfg`` as the command and the API give it: the family's settings the user
     changed (``cfg.given``, :func:`family_overrides`), the small-signal boundary the linear model
     predicts drawn beside it, the per-run records left out."""
@@ -142,7 +142,8 @@ def envelope_for(cfg: Config, speeds, disturbance: str, workers: int = 1) -> dic
     overrides = family_overrides(cfg, disturbance)
     pred = predictions_for(cfg) or {}
     small = min([v for v in pred.values() if v is not None], default=None)
-    doc = envelope(cfg, speeds, disturbance, overrides, workers=workers, small_signal_mps=small)
+    doc = envelope(cfg, speeds, disturbance, overrides, workers=workers, small_signal_mps=small,
+                   dask_address=dask_address)
     for row in doc["speeds"]:
         row.pop("_runs")
     return doc
@@ -163,13 +164,13 @@ def family_overrides(cfg: Config, disturbance: str) -> dict:
 
 
 def limit_cycles(cfg: Config, speeds, backlash_deg=(0.1, 0.5), rate_limit_deg_s=(460.0, 200.0),
-                 workers: int = 1, observe_s: float = 16.0) -> dict:
+                 workers: int = 1, observe_s: float = 16.0, dask_address: str | None = None) -> dict:
     """The limit cycles that actuator backlash and rate limits cause: per (backlash, rate limit) and speed,
     the outcome of the small-signal excitation (the run's ``excitation``, default the 0.25 deg doublet and
     the 0.02 deg offset), flown by the test pilot and watched ``observe_s`` (extended while the record cannot
     tell); a limit cycle's amplitude (deg of nacelle angle) and frequency."""
     from dataclasses import replace as dc_replace
-    from .processes import ordered_map, worker_pool
+    from .processes import ordered_map, task_pool
     from .qualify import TEST_ALTITUDE_M, run_case
     grid = [(b, r) for b in backlash_deg for r in rate_limit_deg_s]
     tasks = []
@@ -179,7 +180,7 @@ def limit_cycles(cfg: Config, speeds, backlash_deg=(0.1, 0.5), rate_limit_deg_s=
         c = dc_replace(cfg, gains=gains)
         tasks += [(c, float(v), {"pilot": "hold", "excitation": cfg.options.excitation,
                                  "altitude_m": TEST_ALTITUDE_M}, observe_s) for v in speeds]
-    with worker_pool(workers) as pool:
+    with task_pool(workers, dask_address) as pool:
         results = ordered_map(pool, run_case, tasks)
     curves = []
     for i, (b, r) in enumerate(grid):

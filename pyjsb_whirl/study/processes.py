@@ -266,6 +266,32 @@ def worker_pool(workers: int, start_method: str = "auto"):
         pool.shutdown(wait=True)
 
 
+DASK_TIMEOUT_S = 5.0
+
+
+@contextlib.contextmanager
+def task_pool(workers: int = 1, dask_address: str | None = None, start_method: str = "auto"):
+    """Where independent tasks run: a Dask cluster at ``dask_address`` (its :class:`distributed.Client`,
+    whose ``submit`` :func:`ordered_map` uses alike), else :func:`worker_pool` of ``workers``."""
+    if not dask_address:
+        with worker_pool(workers, start_method) as pool:
+            yield pool
+        return
+    from ..core.errors import UserError
+    try:
+        import distributed
+    except ImportError:
+        raise UserError("Dask is not installed; install the optional extra with: pip install .[dask]") from None
+    try:
+        client = distributed.Client(dask_address, timeout=DASK_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise UserError(f"cannot reach Dask scheduler at {dask_address} ({type(exc).__name__})") from None
+    try:
+        yield client
+    finally:
+        client.close()
+
+
 def ordered_map(pool, fn, tasks) -> list:
     """``[fn(*t) for t in tasks]``, in ``pool`` (:func:`worker_pool`) or, when it is None, here; in order.
 

@@ -151,13 +151,15 @@ def speed_verdict(cfg: Config, speed: float, cases, pool=None) -> dict:
 
 
 def qualified_speed(cfg: Config, spec: str = "moderate", upper: float | None = None, step: float = 1.0,
-                    tol: float = 0.1, check_step: float = 2.0, workers: int = 1) -> dict:
+                    tol: float = 0.1, check_step: float = 2.0, workers: int = 1,
+                    dask_address: str | None = None) -> dict:
     """The qualified critical speed of ``cfg`` for disturbance ``spec`` (module docstring).
 
     ``upper``: where the downward scan starts (default: the small-signal boundary the linear
-    model predicts, :func:`pyjsb_whirl.study.linear.predictions_for`).
+    model predicts, :func:`pyjsb_whirl.study.linear.predictions_for`). The cases of a speed run in
+    ``workers`` processes, or on the Dask scheduler at ``dask_address``.
     """
-    from .processes import worker_pool
+    from .processes import task_pool
     cases = spec_cases(spec)
     lo, hi = TRIM_SPEED_RANGE_MPS
     if upper is None:
@@ -166,7 +168,7 @@ def qualified_speed(cfg: Config, spec: str = "moderate", upper: float | None = N
         upper = min([v for v in pred.values() if v is not None] or [hi])
     upper = min(max(upper, lo), hi)
     tried: dict = {}
-    with worker_pool(workers) as pool:
+    with task_pool(workers, dask_address) as pool:
         def at(v: float) -> dict:
             v = round(v, 6)
             if v not in tried:
