@@ -124,7 +124,7 @@ def test_each_hub_sees_the_gust_at_its_own_time():
     arms = [(0.45, -0.6, 0.0), (0.30, 0.6, 0.0)]
     rec = _Recorder(arms)
     o = RunOptions(excitation="none", gust_mps=2.0, gust_length_m=10.0, gust_start_s=1.0)
-    d = Disturbances(fdm, rec, o, 40.0, 0.0)
+    d = Disturbances(fdm, rec, o, 40.0)
     g = Gust(2.0, 10.0)
     for t in (0.995, 1.1, 1.3):
         d.before_step(t)
@@ -160,7 +160,7 @@ def _turb_history(seed, level="moderate", seconds=60.0, dt=0.01):
     fdm = level_flight(40.0, 290.0, dt)
     full_trim(fdm)
     o = RunOptions(excitation="none", turbulence=level, turbulence_seed=seed, turbulence_start_s=0.0, dt=dt)
-    d = Disturbances(fdm, None, o, 40.0, 0.0)
+    d = Disturbances(fdm, None, o, 40.0)
     w = []
     for k in range(int(seconds / dt)):
         d.before_step((k + 1) * dt)

@@ -48,7 +48,7 @@ def _fake_verdicts(monkeypatch, fails_from, also_fails=()):
         calls.append(speed)
         bad = speed >= fails_from or any(lo <= speed <= hi for lo, hi in also_fails)
         return {"speed_mps": speed, "survived": not bad, "failed_case": cases[0].name if bad else None,
-                "why": "test" if bad else "", "cases": [{}] * len(cases)}
+                "why": "test" if bad else "", "cases": [{"survived": not bad}] * len(cases)}
     monkeypatch.setattr(qualify, "speed_verdict", verdict)
     return calls
 
@@ -69,6 +69,24 @@ def test_a_failure_below_a_passed_speed_sets_the_qualified_speed(monkeypatch):
     _fake_verdicts(monkeypatch, fails_from=45.0, also_fails=((38.0, 39.5),))
     q = qualify.qualified_speed(config(), upper=46.0, tol=0.1, check_step=2.0)
     assert q["qualified_critical_speed_mps"] < 38.0 <= q["failed_speed_mps"] <= 38.1
+
+
+def test_a_failed_gust_spares_the_turbulence_runs(monkeypatch):
+    ran = []
+
+    def fake_run(cfg, speed, settings, **kw):
+        ran.append(settings)
+        bad = settings.get("gust_direction") == "lateral"
+        return {"survived": not bad, "why": "test" if bad else ""}
+    monkeypatch.setattr(qualify, "run_case", fake_run)
+    v = qualify.speed_verdict(config(), 40.0, qualify.SPECS["moderate"])
+    assert not v["survived"] and v["failed_case"].startswith("1-cosine gust 3 m/s lateral")
+    assert len(ran) == 4 and not any("turbulence" in r for r in ran)
+    assert [c["survived"] for c in v["cases"]][4:] == [None, None, None]
+    ran.clear()
+    monkeypatch.setattr(qualify, "run_case", lambda cfg, speed, settings, **kw: ran.append(settings) or
+                        {"survived": True, "why": ""})
+    assert qualify.speed_verdict(config(), 40.0, qualify.SPECS["moderate"])["survived"] and len(ran) == 7
 
 
 def test_unknown_spec_refused():

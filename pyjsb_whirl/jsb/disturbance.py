@@ -11,7 +11,7 @@ its hubs see beyond the airframe.
   set, so ``aero/alpha-rad`` after the step carries it). The airframe
   (JSBSim) sees the gust at its CG; each hub, ``x`` ahead of the CG, sees it
   ``x / V`` earlier: the difference goes into the hub's local-flow
-  correction (:attr:`pyjsb_whirl.jsb.coupling.WhirlCoupling.flow_offsets`),
+  correction (:meth:`pyjsb_whirl.jsb.coupling.WhirlCoupling.set_flow_offsets`),
   which reaches the angle terms of eqs 11-14 (``flow=local``; with
   ``flow=aircraft`` both hubs see the CG's flow, as eqs 7-8 write it). The
   gust's rate is added to the flow-angle rates the nacelles read (JSBSim's
@@ -72,16 +72,13 @@ class Disturbances:
     options : RunOptions
     speed_mps : float
         The trimmed airspeed: the gust travels past the aircraft at it.
-    t0 : float
-        JSBSim's clock at the start of the run, s (times in ``options`` count from it).
     pilot : pyjsb_whirl.jsb.pilot.Pilot, optional
         When the pilot flies the aileron, an aileron pulse adds to its command.
     """
 
-    def __init__(self, fdm, coupling, options: RunOptions, speed_mps: float, t0: float, pilot=None):
+    def __init__(self, fdm, coupling, options: RunOptions, speed_mps: float, pilot=None):
         self.fdm, self.coupling, self.options, self.pilot = fdm, coupling, options, pilot
         self.speed = speed_mps
-        self.t0 = t0
         self.gust = gust_of(options)
         pm = fdm.get_property_manager()
         node = lambda name: pm.get_node(name, True)
@@ -103,7 +100,7 @@ class Disturbances:
         if options.pulse_surface != "none":
             prop, per_unit = PULSE_COMMANDS[options.pulse_surface]
             n = node(prop)
-            self.pulse = (n, n.get_double_value(), options.pulse_deg / per_unit,
+            self.pulse = (options.pulse_surface, n, n.get_double_value(), options.pulse_deg / per_unit,
                           options.doublet_start_s, options.doublet_start_s + options.pulse_s)
 
     @property
@@ -133,12 +130,12 @@ class Disturbances:
             if on != self._turb_on:
                 self._switch_turbulence(on)
         if self.pulse is not None:
-            node, base, amount, start, end = self.pulse
+            surface, node, base, amount, start, end = self.pulse
             value = amount if start <= t < end else 0.0
-            if node.get_name() == "elevator-doublet-deg":
+            if surface == "elevator":                  # the doublet's property: the run loop writes it
                 elevator_deg += value
-            elif self.pilot is not None and node.get_name() == "aileron-cmd-norm":
-                self.pilot.aileron_extra = value
+            elif surface == "aileron" and self.pilot is not None:
+                self.pilot.aileron_extra = value       # the pilot writes the aileron command
             else:
                 node.set_double_value(base + value)
         return elevator_deg

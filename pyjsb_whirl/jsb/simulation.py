@@ -327,7 +327,7 @@ class Simulation:
                       options.doublet_start_s + 2 * options.doublet_step_s)
         doublet_node = fdm.get_property_manager().get_node("fcs/elevator-doublet-deg", True)
         pilot = Pilot(fdm, options.dt, len(coupling.sites)) if options.pilot == "hold" else None
-        disturbances = Disturbances(fdm, coupling, options, self.speed_mps, t0, pilot)
+        disturbances = Disturbances(fdm, coupling, options, self.speed_mps, pilot)
         disturbed = disturbances.active
         write_elevator = doublet or options.pulse_surface == "elevator"
         n = 0

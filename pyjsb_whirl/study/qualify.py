@@ -121,16 +121,16 @@ def judge(res, omega_hint: float) -> dict:
     peak = max((float(np.degrees(np.max(np.abs(y - y[0])))) for y in
                 (res.column(f"{s}_{a}_rad") for s in res.sites for a in ("theta", "psi")) if len(y)),
                default=math.nan)
-    ok, why = survives(res.diverged, peak, out)
+    ok, why = survives(res.diverged, peak, out, res.reason)
     return {"speed_mps": res.speed_mps, "survived": ok, "why": why, "peak_angle_deg": peak,
             "rate_limited_fraction": out.pop("rate_limited_fraction", {}),
             "duration_s": float(res.column("time_s")[-1]) if len(res.log) else 0.0, "outcome": out}
 
 
-def survives(diverged: bool, peak_deg: float, outcome) -> tuple[bool, str]:
+def survives(diverged: bool, peak_deg: float, outcome, reason: str = "the amplitude bound") -> tuple[bool, str]:
     """(survived, why not) by the rule of the module docstring."""
     if diverged:
-        return False, "diverged: a nacelle angle reached the amplitude bound"
+        return False, f"diverged ({reason})"
     if not peak_deg <= SMALL_ANGLE_DEG:
         return False, f"a nacelle angle left the {SMALL_ANGLE_DEG:g} deg small-angle range ({peak_deg:.2f} deg)"
     if outcome["outcome"] == "diverges":
@@ -141,13 +141,26 @@ def survives(diverged: bool, peak_deg: float, outcome) -> tuple[bool, str]:
 
 
 def speed_verdict(cfg: Config, speed: float, cases, pool=None) -> dict:
-    """Every case of a spec at ``speed`` (in ``pool`` if given); the first failed case names the failure."""
+    """The cases of a spec at ``speed`` (in ``pool`` if given); the first failed case names the failure.
+
+    The short runs (no turbulence) go first, all at once; when one of them fails the speed has failed
+    and the long turbulence runs are not made (their entries say so).
+    """
     from .processes import ordered_map
-    results = ordered_map(pool, run_case, [(cfg, speed, c.settings()) for c in cases])
-    failed = [(c.name, r) for c, r in zip(cases, results) if not r["survived"]]
+    short = [c for c in cases if "turbulence" not in c.settings()]
+    long_ = [c for c in cases if c not in short]
+    done = {}
+    for phase in (short, long_):
+        for c, r in zip(phase, ordered_map(pool, run_case, [(cfg, speed, c.settings()) for c in phase])):
+            done[c.name] = r
+        if any(not r["survived"] for r in done.values()):
+            break
+    failed = [(c.name, done[c.name]) for c in cases if c.name in done and not done[c.name]["survived"]]
     return {"speed_mps": speed, "survived": not failed,
             "failed_case": failed[0][0] if failed else None, "why": failed[0][1]["why"] if failed else "",
-            "cases": [{"case": c.name, **r} for c, r in zip(cases, results)]}
+            "cases": [{"case": c.name, **done[c.name]} if c.name in done else
+                      {"case": c.name, "survived": None, "why": "not run: a shorter case failed first"}
+                      for c in cases]}
 
 
 def qualified_speed(cfg: Config, spec: str = "moderate", upper: float | None = None, step: float = 1.0,
@@ -226,6 +239,7 @@ def qualified_speed(cfg: Config, spec: str = "moderate", upper: float | None = N
             "set_by": setter["failed_case"] if setter else None,
             "why": setter["why"] if setter else "",
             "bracket_mps": [passed, failed], "tol_mps": tol, "scan_step_mps": step, "check_step_mps": check_step,
-            "cases": [c.name for c in cases], "runs": sum(len(v["cases"]) for v in verdicts),
+            "cases": [c.name for c in cases],
+            "runs": sum(1 for v in verdicts for c in v["cases"] if c["survived"] is not None),
             "speeds": [{k: v[k] for k in ("speed_mps", "survived", "failed_case", "why")} for v in verdicts],
             "_verdicts": verdicts}
