@@ -403,28 +403,31 @@ def envelope_figure(docs: Mapping[str, dict], path, title: str | None = None) ->
 def limit_cycle_figure(doc: dict, path) -> Figure:
     """Limit-cycle amplitude against speed per (backlash, rate limit) (:func:`pyjsb_whirl.study.envelope.limit_cycles`).
 
-    A speed whose run decays is drawn at zero amplitude (open marker), a limit
-    cycle by its amplitude (filled), a run that diverged by a cross at the top
-    edge, labelled; log amplitude axis, since backlash limit cycles scale with
-    the free play.
+    A speed whose run decays is drawn at the bottom edge (open marker), a
+    limit cycle by its amplitude (filled), a run that diverged by a cross at
+    the top edge; colour by backlash, line style and marker by rate limit (so
+    that curves that coincide both show); log amplitude axis, since backlash
+    limit cycles scale with the free play.
     """
     fig = _new_figure(9.0, 5.5)
     ax = fig.subplots()
-    colors = ["tab:blue", "tab:cyan", "tab:red", "tab:orange", "tab:green", "tab:purple"]
     floor = 1e-4
     top = 1.0
-    for curve, color in zip(doc["curves"], colors):
+    backlashes = sorted({c["backlash_deg"] for c in doc["curves"]})
+    rates = sorted({c["rate_limit_deg_s"] for c in doc["curves"]}, reverse=True)
+    colors = ["tab:blue", "tab:red", "tab:green", "tab:purple", "tab:brown"]
+    styles = [("-", "o", 7), ("--", "s", 4), (":", "^", 4), ("-.", "v", 4)]
+    for curve in doc["curves"]:
+        color = colors[backlashes.index(curve["backlash_deg"]) % len(colors)]
+        ls, marker, size = styles[rates.index(curve["rate_limit_deg_s"]) % len(styles)]
         label = f"backlash {curve['backlash_deg']:g} deg, rate limit {curve['rate_limit_deg_s']:g} deg/s"
         rows = curve["speeds"]
         lco = [(r["speed_mps"], r["amplitude_deg"]) for r in rows if r["outcome"] == "limit-cycle"]
         dec = [r["speed_mps"] for r in rows if r["outcome"] == "decays"]
         div = [r["speed_mps"] for r in rows if r["outcome"] == "diverges"]
-        if lco:
-            ax.plot(*zip(*lco), "o-", color=color, label=label)
-        else:
-            ax.plot([], [], "o-", color=color, label=label)
-        ax.plot(dec, [floor] * len(dec), "o", mfc="none", color=color, clip_on=False)
-        ax.plot(div, [top] * len(div), "x", color=color, ms=9, clip_on=False)
+        ax.plot(*(zip(*lco) if lco else ([], [])), ls=ls, marker=marker, ms=size, color=color, label=label)
+        ax.plot(dec, [floor] * len(dec), marker, mfc="none", ms=size + 2, color=color, clip_on=False)
+        ax.plot(div, [top] * len(div), "x", color=color, ms=size + 4, clip_on=False)
     ax.set_yscale("log")
     ax.set_ylim(floor, top)
     ax.set_xlabel("true airspeed, m/s")
@@ -435,7 +438,7 @@ def limit_cycle_figure(doc: dict, path) -> Figure:
     ax.set_title(f"Limit cycles of the closed loop ({doc['excitation']} excitation, piloted, watched >= 16 s)",
                  fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, loc="center left")
+    ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
     _save(fig, path)
     return fig
