@@ -362,9 +362,9 @@ def envelope_figure(docs: Mapping[str, dict], path, title: str | None = None) ->
         unit = doc["unit"]
         rows = doc["speeds"]
         v = np.array([r["speed_mps"] for r in rows])
-        top = np.array([r["largest_survived"] if r["largest_survived"] is not None else 0.0 for r in rows])
-        ax.fill_between(v, 0.0, top, step=None, color=color, alpha=0.15)
-        ax.plot(v, top, "o-", color=color, label=f"{label}: largest survived")
+        top = np.array([r["largest_survived"] if r["largest_survived"] is not None else np.nan for r in rows])
+        ax.fill_between(v, 0.0, np.nan_to_num(top), where=~np.isnan(top), color=color, alpha=0.15)
+        ax.plot(v, top, "o-", color=color, label=f"{label}: largest survived")    # broken where none was
         capped = [r for r in rows if r["capped"]]
         if capped:
             ax.plot([r["speed_mps"] for r in capped], [r["largest_survived"] for r in capped], "^", color=color,
@@ -393,8 +393,10 @@ def envelope_figure(docs: Mapping[str, dict], path, title: str | None = None) ->
         ax2.legend(fontsize=7)
     else:
         ax2.text(0.5, 0.5, "no limit cycle met", transform=ax2.transAxes, ha="center", va="center", color="0.4")
-    fig.suptitle(title or f"Survivable {first['disturbance']} amplitude against speed "
-                 f"(bracketed to {100 * (first['bracket_ratio'] - 1):.0f} %)", fontsize=11)
+    import textwrap
+    shape = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in first["settings"].items())
+    fig.suptitle(title or textwrap.fill(f"Survivable {first['disturbance']} amplitude against speed, bracketed to "
+                                        f"{100 * (first['bracket_ratio'] - 1):.0f} % ({shape})", 110), fontsize=9)
     fig.tight_layout()
     _save(fig, path)
     return fig
