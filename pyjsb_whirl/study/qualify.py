@@ -163,6 +163,32 @@ def speed_verdict(cfg: Config, speed: float, cases, pool=None) -> dict:
                       for c in cases]}
 
 
+def _scan(at, v: float, step: float, end: float) -> tuple:
+    """From ``v`` in steps of ``step`` (up if positive, down if negative) to ``end``: the last speed survived
+    and the first failed as (passed, failed); from a survived ``v`` up until one fails, from a failed ``v``
+    down until one survives (None where the end came first)."""
+    ok = at(v)["survived"]
+    passed, failed = (v, None) if ok else (None, v)
+    while (failed is None if ok else passed is None) and (v < end if step > 0 else v > end):
+        v = min(v + step, end) if step > 0 else max(v + step, end)
+        if at(v)["survived"]:
+            passed = v
+        else:
+            failed = v
+    return passed, failed
+
+
+def _bisect(at, passed: float, failed: float, tol: float) -> tuple:
+    """Halve the bracket (passed, failed) until it is ``tol`` wide."""
+    while abs(failed - passed) > tol:
+        mid = 0.5 * (passed + failed)
+        if at(mid)["survived"]:
+            passed = mid
+        else:
+            failed = mid
+    return passed, failed
+
+
 def qualified_speed(cfg: Config, spec: str = "moderate", upper: float | None = None, step: float = 1.0,
                     tol: float = 0.1, check_step: float = 2.0, workers: int = 1,
                     dask_address: str | None = None) -> dict:
@@ -188,50 +214,22 @@ def qualified_speed(cfg: Config, spec: str = "moderate", upper: float | None = N
                 tried[v] = speed_verdict(cfg, v, cases, pool)
             return tried[v]
 
-        v = upper
-        if at(v)["survived"]:
-            passed, failed = v, None
-            while failed is None and v < hi:
-                v = min(v + step, hi)
-                if at(v)["survived"]:
-                    passed = v
-                else:
-                    failed = v
+        if at(upper)["survived"]:
+            passed, failed = _scan(at, upper, step, hi)
         else:
-            failed, passed = v, None
-            while passed is None and v > lo:
-                v = max(v - step, lo)
-                if at(v)["survived"]:
-                    passed = v
-                else:
-                    failed = v
+            passed, failed = _scan(at, upper, -step, lo)
         if passed is not None and failed is not None:
-            while failed - passed > tol:
-                mid = 0.5 * (passed + failed)
-                if at(mid)["survived"]:
-                    passed = mid
-                else:
-                    failed = mid
-        # the speeds below: every one must be survived for the claim "below which, at every speed"
-        if passed is not None:
-            v = passed - check_step
-            while v >= lo:
-                if not at(v)["survived"]:
-                    failed, passed = v, None          # a failure below: start again beneath it
-                    w = v
-                    while passed is None and w > lo:
-                        w = max(w - step, lo)
-                        if at(w)["survived"]:
-                            passed = w
-                    if passed is not None:
-                        while failed - passed > tol:
-                            mid = 0.5 * (passed + failed)
-                            if at(mid)["survived"]:
-                                passed = mid
-                            else:
-                                failed = mid
-                    break
-                v -= check_step
+            passed, failed = _bisect(at, passed, failed, tol)
+        # the speeds below: every one must be survived for the claim "below which, at every speed";
+        # a failure there starts the search again beneath it
+        while passed is not None:
+            grid = [passed - k * check_step for k in range(1, int((passed - lo) / check_step) + 1)]
+            bad = next((v for v in grid if not at(v)["survived"]), None)
+            if bad is None:
+                break
+            passed, failed = _scan(at, bad, -step, lo)
+            if passed is not None:
+                passed, failed = _bisect(at, passed, failed, tol)
     verdicts = [tried[k] for k in sorted(tried)]
     setter = tried.get(round(failed, 6)) if failed is not None else None
     return {"spec": spec, "qualified_critical_speed_mps": passed,
