@@ -80,6 +80,8 @@ class NacelleParams:
         return dataclasses.asdict(self)
 
 
+#: blades of one rotor: a whole number in this range (eqs 11-18 scale with N_b; 10^23 blades gave divergence at 0 m/s)
+N_BLADES_RANGE = (1, 12)
 _POSITIVE = ("omega", "n_blades", "radius", "i_x", "i_n", "blade_chord", "cl_alpha", "rho")
 _NON_NEGATIVE = ("pivot_ratio", "c_theta", "c_psi", "k_theta", "k_psi")
 
@@ -107,27 +109,37 @@ def validate(p: NacelleParams) -> None:
     for name in _NON_NEGATIVE:
         if getattr(p, name) < 0:
             raise UserError(f"parameter '{name}' must not be negative, got {getattr(p, name)}")
-    if p.n_blades != int(p.n_blades):
-        raise UserError(f"parameter 'n_blades' must be a whole number, got {p.n_blades}")
+    lo, hi = N_BLADES_RANGE
+    if p.n_blades != int(p.n_blades) or not lo <= p.n_blades <= hi:
+        raise UserError(f"parameter 'n_blades' must be a whole number from {lo} to {hi}, got {p.n_blades:g}")
     if p.sense not in (1, -1):
         raise UserError(f"parameter 'sense' must be 1 or -1, got {p.sense}")
 
 
+def _short(value) -> str:
+    """``value`` for a message; an integer past the float range by its size (its repr may not even be made)."""
+    if isinstance(value, int) and abs(value) > 2 ** 64:
+        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
+    return repr(value)
+
+
 def _coerce(name: str, value) -> float | int:
+    if isinstance(value, bool):                 # TOML true/false: not a number (true was taken for 1)
+        raise UserError(f"parameter '{name}' must be a number, got {value!r}")
     if name in ("n_blades", "sense"):
         try:
             f = float(value)
-        except (TypeError, ValueError):
-            raise UserError(f"parameter '{name}' must be a whole number, got {value!r}") from None
+        except (TypeError, ValueError, OverflowError):
+            raise UserError(f"parameter '{name}' must be a whole number, got {_short(value)}") from None
         if not math.isfinite(f) or f != int(f):
             raise UserError(f"parameter '{name}' must be a whole number, got {value!r}")
         return int(f)
-    if isinstance(value, bool):
-        raise UserError(f"parameter '{name}' must be a number, got {value!r}")
     try:
         return float(value)
     except (TypeError, ValueError):
         raise UserError(f"parameter '{name}' must be a number, got {value!r}") from None
+    except OverflowError:                       # a TOML integer past the float range
+        raise UserError(f"parameter '{name}' must be finite, got {_short(value)}") from None
 
 
 def parse_set_options(items: list[str] | None) -> dict[str, str]:
@@ -168,6 +180,11 @@ def load_toml(path: str | Path) -> dict:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"malformed TOML in {path}: {exc}") from None
+    except RecursionError:              # arrays or inline tables nested thousands deep
+        raise UserError(f"parameter file {path} nests arrays or tables too deep to read; "
+                        f"not a parameter file") from None
+    except ValueError as exc:           # an integer past Python's digit limit (4300), ...
+        raise UserError(f"parameter file {path}: a value cannot be read: {str(exc).split(';')[0]}") from None
 
 
 def nacelle_params(overrides: Mapping[str, object] | None = None,
