@@ -46,6 +46,7 @@ def _cmd_flutter(args) -> int:
     cfg = _config(args, control=args.control, controller="in force" if args.model == "coupled" else "any")
     if args.model == "coupled":
         settings.for_coupled(args.match_speed)
+        settings.for_control_off(cfg)
         check_workers(args.workers, "--workers")
     else:
         settings.for_isolated(cfg, args.control, args.tol)
@@ -233,7 +234,7 @@ def _cmd_run(args) -> int:
     from .jsb.simulation import FLIGHT_LOG, simulate_script
 
     cfg = _config(args, control=args.control, script=args.script)     # the FCS runs at the script's step
-    settings.for_script_run(cfg)
+    settings.for_control_off(cfg)
     inputs = [args.script, getattr(args, "params", None)]
     if args.csv:
         check_aircraft(cfg.root, script_dt_and_end(Path(args.script).resolve())[2])   # inputs' errors first,
@@ -288,14 +289,12 @@ def _cmd_linear(args) -> int:
     linear.AIRFRAME_METHOD["method"] = args.airframe
     if len(speeds) < 2:
         raise UserError("--speeds needs at least two speeds to follow the modes")
+    settings.for_linear(cfg, plot=bool(args.plot))
+    if args.plot:
+        folder = _plot_folder(args.plot, LINEAR_FIGURES)       # every target before any figure, or any analysis
     doc = linear.analyse(cfg, speeds)
     out = linear.public(doc)
     if args.plot:
-        folder = Path(args.plot)
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise UserError(f"cannot create {folder}: {exc.strerror}") from None
         figures = []
         plots.vg_vf_figure(doc, folder / "vg_vf.png", whirl_only=False)
         figures.append("vg_vf.png")
@@ -308,8 +307,8 @@ def _cmd_linear(args) -> int:
         v_ol = v_ol or speeds[len(speeds) // 2]
         model = linear.linearize(cfg, v_ol)
         from .jsb import fcs
-        settings = {**fcs.declared_defaults(cfg.root), **cfg.gains}
-        ctrl = linear.controller(model.sites, settings, cfg.options.dt)
+        merged = {**fcs.declared_defaults(cfg.root), **cfg.gains}
+        ctrl = linear.controller(model.sites, merged, cfg.options.dt)
         omega = np.logspace(-1, 3.5, 1500)
         m = linear.margins(model, ctrl, omega)
         resp = {s_: linear.loop_gain(model, ctrl, s_, omega) for s_ in ctrl.outputs}
@@ -338,11 +337,28 @@ def _cmd_linear(args) -> int:
     return 0
 
 
+LINEAR_FIGURES = ("vg_vf.png", "loops.png", "root_locus.png")
+
+
+def _plot_folder(path: str, names) -> Path:
+    """The folder of ``--plot`` (made), once each of its figures ``names`` may be written there."""
+    from .core.outputs import PNG, check_target
+    folder = Path(path)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"cannot create {folder}: {exc.strerror}") from None
+    for name in names:
+        check_target(folder / name, PNG)
+    return folder
+
+
 def _cmd_airframe(args) -> int:
     from .jsb.airframe import airframe_modes
     from .study.sweep import parse_speeds
 
     cfg = _config(args)
+    settings.for_airframe(cfg)
     rows = [airframe_modes(v, cfg.options.altitude_m, cfg.options.dt, cfg.root) for v in parse_speeds(args.speeds)]
     if args.json:
         _print_json(rows)
@@ -386,6 +402,8 @@ def _cmd_envelope(args) -> int:
             configs[c] = build_config(args.params, (args.set or []) + extra, root=args.root, control=control,
                                       controller="any" if control == "off" else "in force")
     fam = env.family(args.disturbance)
+    if all(cfg.options.control == "off" for cfg in configs.values()):
+        settings.for_control_off(next(iter(configs.values())))
     for cfg in configs.values():
         env.family_overrides(cfg, args.disturbance)        # every refusal before any run
     target = None
@@ -453,6 +471,8 @@ def _cmd_sweep(args) -> int:
     speeds = parse_speeds(args.speeds)
     cfg = _config(args)
     controls = parse_controls(settings.sweep_controls(cfg, args.control))
+    if controls == ["off"]:
+        settings.for_control_off(cfg)
     check_workers(args.workers, "--workers")
     df = sweep(cfg, speeds, controls, args.out, workers=args.workers, dask_address=args.dask, progress=True,
                start_method=args.start_method)

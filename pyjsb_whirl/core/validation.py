@@ -11,6 +11,8 @@ makes of them:
 * :func:`check_options` - the run options fit the run they shape (a
   doublet step of at least one time step, an altitude JSBSim's atmosphere
   can hold: far below ground it crashed the process);
+* :func:`check_excitation_window` - the user's excitation ends before the
+  run does (a doublet after the end gave every damping NaN);
 * :func:`check_run_size` - the step count a run's log needs is bounded by
   the memory there is (``dt=1e-9`` asked for 1.7 TiB);
 * :func:`typed_option` - a TOML value has the option's type
@@ -111,6 +113,22 @@ def check_options(o) -> None:
                         f"got {o.amplitude_bound_deg:g}")
 
 
+def check_excitation_window(o) -> None:
+    """Refuse an excitation that ends at or after ``t_end``: the run would show nothing of its response
+    (a doublet at 10 s of a 6 s run gave status "ok" with every damping NaN)."""
+    ends = []
+    if o.excitation in ("all", "elevator"):
+        ends.append(("the doublet", "doublet_start_s + 2 doublet_step_s", o.doublet_start_s + 2 * o.doublet_step_s))
+    elif o.excitation != "none":
+        ends.append(("the nacelle offset", "doublet_start_s", o.doublet_start_s))
+    if o.pulse_surface != "none":
+        ends.append(("the surface pulse", "doublet_start_s + pulse_s", o.doublet_start_s + o.pulse_s))
+    for what, formula, end in ends:
+        if end >= o.t_end:
+            raise UserError(f"{what} ends at {formula} = {end:g} s, not before the run's end t_end = {o.t_end:g} s: "
+                            f"nothing of its response would be seen; start it earlier or run longer")
+
+
 #: options that shape a disturbance, and the option without which they do nothing
 DEPENDENT_OPTIONS = {
     "gust_length_m": ("gust_mps", "a gust: --set gust_mps=..."),
@@ -198,7 +216,11 @@ def typed_option(name: str, value, booleans, choices) -> object:
         return value
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise UserError(f"option '{name}' must be a number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:                       # a TOML integer past the float range
+        raise UserError(f"option '{name}' must be a finite number, got an integer of "
+                        f"about {int(value.bit_length() * math.log10(2)) + 1} digits") from None
 
 
 #: documented ranges of the FCS system's settings (systems/whirl-suppression.xml): (low, high, whole number)

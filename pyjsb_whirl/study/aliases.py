@@ -16,7 +16,11 @@ name (``--set``, TOML, API)   FCS settings it writes (:mod:`pyjsb_whirl.jsb.fcs`
 
 A delay in seconds becomes whole FCS frames of the run's dt (the system's
 delay line), so it is resolved once the run options are known
-(:func:`resolve`). The servo is discretised by the FCS (Tustin), which
+(:func:`resolve`); one that is not a whole number of frames is refused with
+the nearest that are. An alias and a setting it writes, both given
+(``sensor.delay_s`` beside ``sensor.delay-frames``, ``sensor.noise`` beside
+``sensor-model=0``), are refused as a pair (:func:`check_pairs`): one of them
+would be dropped. The servo is discretised by the FCS (Tustin), which
 resolves a bandwidth up to 1/(pi dt) (127 Hz at dt = 1/400 s; above, the
 discrete lag rings at the frame rate): a higher one is refused, 0 is the
 ideal servo.
@@ -35,12 +39,43 @@ NAMES = ("sensor.lag_s", "sensor.delay_s", "sensor.noise", "actuator.rate_limit_
 
 def _number(name: str, value) -> float:
     try:
+        if isinstance(value, bool):             # TOML true/false: not a number
+            raise TypeError
         v = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise UserError(f"setting '{name}' must be a number, got {value!r}") from None
     if not math.isfinite(v) or v < 0:
         raise UserError(f"setting '{name}' must be a finite number >= 0, got {value!r}")
     return v
+
+
+#: the FCS settings each alias writes (``sensor.delay_s`` through :func:`resolve`)
+TARGETS = {"sensor.lag_s": ("sensor.lag-s", "sensor-model"), "sensor.delay_s": ("sensor.delay-frames", "sensor-model"),
+           "sensor.noise": ("sensor.noise-rad_sec", "sensor-model"), "actuator.rate_limit_deg_s": ("rate-limit-deg_s",),
+           "actuator.backlash_deg": ("aileron.backlash-deg", "rudder.backlash-deg"),
+           "actuator.bandwidth_hz": ("servo.bandwidth-hz",), "surfaces": ("use-elevator",), "structure": ("structure",)}
+
+
+def check_pairs(given_aliases, direct: dict, given: dict) -> None:
+    """Refuse an alias given beside a setting it writes (``direct``: the FCS settings given by their own
+    names); ``given``: where each name came from. The sensor aliases' ``sensor-model`` = 1 may be given too."""
+    for alias in given_aliases:
+        for target in TARGETS[alias]:
+            if target not in direct:
+                continue
+            if target == "sensor-model":
+                if _is_one(direct[target]):
+                    continue
+                raise UserError(f"{given[alias]} needs the sensor model on (sensor-model=1), and "
+                                f"{given[target]} sets it to {direct[target]!r}: one would be dropped; give one")
+            raise UserError(f"{given[alias]} and {given[target]} both set {target}: one would be dropped; give one")
+
+
+def _is_one(value) -> bool:
+    try:
+        return float(value) == 1.0 and not isinstance(value, bool)
+    except (TypeError, ValueError, OverflowError):
+        return False
 
 
 def expand(name: str, value) -> dict:
@@ -85,15 +120,29 @@ def _choice(key: str, numeric: dict, table: dict, message: str) -> float:
     return table[key]
 
 
+MAX_DELAY_FRAMES = 20          # the FCS system's delay line
+FRAME_TOLERANCE = 1e-9         # relative: a delay this close to whole frames is taken as whole
+
+
+def delay_frames(delay: float, dt: float) -> int:
+    """The whole number of frames of step ``dt`` that ``delay`` s is (0.001 s at 2.5 ms was rounded to 0)."""
+    frames = delay / dt
+    n = round(frames)
+    if n > MAX_DELAY_FRAMES:
+        raise UserError(f"sensor.delay_s={delay:g} s is {n} frames of dt={dt:g} s; the delay line holds "
+                        f"{MAX_DELAY_FRAMES} (at most {MAX_DELAY_FRAMES * dt:g} s)")
+    if abs(frames - n) > FRAME_TOLERANCE * max(frames, 1.0):
+        near = sorted({math.floor(frames), min(math.ceil(frames), MAX_DELAY_FRAMES)})
+        raise UserError(f"sensor.delay_s={delay:g} s is {frames:.4g} frames of dt={dt:g} s; the delay line "
+                        f"delays by whole frames: use " + " or ".join(f"{k * dt:g} s ({k} frame{'' if k == 1 else 's'})" for k in near))
+    return n
+
+
 def resolve(settings: dict, dt: float) -> dict:
     """``sensor.delay_s`` -> ``sensor.delay-frames`` of step ``dt`` (the delay line holds 0..20 frames)."""
     out = dict(settings)
     if "sensor.delay_s" in out:
-        delay = out.pop("sensor.delay_s")
-        frames = round(delay / dt)
-        if frames > 20:
-            raise UserError(f"sensor.delay_s={delay:g} s is {frames} frames of dt={dt:g} s; the delay line holds 20")
-        out["sensor.delay-frames"] = float(frames)
+        out["sensor.delay-frames"] = float(delay_frames(out.pop("sensor.delay_s"), dt))
     f = out.get("servo.bandwidth-hz", 0.0)
     if isinstance(f, (int, float)) and f > 1.0 / (math.pi * dt):
         raise UserError(f"actuator.bandwidth_hz={f:g} Hz is above 1/(pi dt) = {1.0 / (math.pi * dt):.0f} Hz, "

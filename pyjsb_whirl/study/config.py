@@ -16,7 +16,8 @@ from pathlib import Path
 
 from ..core.errors import UserError
 from ..core.options import BOOLEANS, CHOICES, PAPER_FORMULATION, RunOptions, coerce_option, option_names
-from ..core.validation import check_control_setting, check_given, check_model, check_options, typed_option
+from ..core.validation import (check_control_setting, check_excitation_window, check_given, check_model,
+                               check_options, typed_option)
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
 from ..jsb.fdm import script_dt_and_end
@@ -55,13 +56,17 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     its ``<run dt>``, not the ``dt`` option, and the delay in frames and the
     servo's highest bandwidth follow that step.
     """
+    for what, value in (("parameter file", params_file), ("JSBSim root", root), ("script", script)):
+        if value is not None and not str(value).strip():
+            raise UserError(f"the {what} is an empty path; give a file or folder name (or leave it out)")
     root = Path(root).resolve() if root else ROOT
     if not (root / "aircraft").is_dir():
         raise UserError(f"not a JSBSim root directory (no aircraft/ folder): {root}")
     control_names = fcs.setting_names(root)
     nac: dict = {}
     run: dict = {}
-    ctl: dict = {}
+    ctl: dict = {}                  # controller settings by their FCS names
+    named: dict = {}                # controller settings by alias (aliases.NAMES), expanded below
     given: dict = {}
     if params_file:
         doc = load_toml(params_file)
@@ -79,11 +84,11 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
         for table, names in (("nacelle", nac), ("run", run), ("control", ctl)):
             given.update({n: f"[{table}] {n} in {params_file}" for n in names})
         for name in [n for n in ctl if n in aliases.NAMES]:
-            ctl.update(aliases.expand(name, ctl.pop(name)))
+            named[name] = ctl.pop(name)
     for name, value in parse_set_options(sets).items():
         given[name] = f"--set {name}"
         if name in aliases.NAMES:
-            ctl.update(aliases.expand(name, value))
+            named[name] = value
         elif name in field_names():
             nac[name] = value
         elif name in option_names() or name == "formulation":
@@ -92,6 +97,11 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
             ctl[name] = value
         else:
             raise UserError(f"unknown parameter '{name}'; valid names: {', '.join(valid_names(root))}")
+    if script is not None:
+        settings.for_script_run(given)      # the script owns its step, end and events: before checking them
+    aliases.check_pairs(named, ctl, given)
+    for name, value in named.items():
+        ctl.update(aliases.expand(name, value))
     for name in nac:
         if name not in field_names():
             raise UserError(f"unknown parameter '{name}' in [nacelle]; valid names: {', '.join(field_names())}")
@@ -114,23 +124,15 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
         run[name] = value
     options = RunOptions(**{k: coerce_option(k, v) if isinstance(v, str) else v for k, v in run.items()})
     check_options(options)
+    check_excitation_window(options)
     check_given(options, given)
-    gains = {}
     fcs_dt = script_dt_and_end(Path(script).resolve())[0] if script else options.dt
-    ctl = aliases.resolve(ctl, fcs_dt)
-    for name, value in ctl.items():
-        if name not in control_names:
-            raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(control_names)}")
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise UserError(f"control setting '{name}' must be a number, got {value!r}") from None
-        if not math.isfinite(v):
-            raise UserError(f"control setting '{name}' must be finite, got {value!r}")
+    gains = aliases.resolve({name: _control_number(name, value, control_names) for name, value in ctl.items()},
+                            fcs_dt)
+    for name, v in gains.items():
         if name == "source" and v not in (0.0, 1.0, 2.0):
-            raise UserError(f"control setting 'source' must be 0 (left), 1 (right) or 2 (mean), got {value!r}")
+            raise UserError(f"control setting 'source' must be 0 (left), 1 (right) or 2 (mean), got {v:g}")
         check_control_setting(name, v)
-        gains[name] = v
     nacelle = nacelle_params(nac)
     check_model(nacelle)                # each value valid alone; now the coefficients they give are finite
     cfg = Config(nacelle, options, gains, root, given)
@@ -140,6 +142,21 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     elif controller != "any":
         settings.for_structure(cfg, controller)
     return cfg
+
+
+def _control_number(name: str, value, control_names) -> float:
+    """A controller setting's value as a finite float (``sensor.delay_s`` is resolved to frames after)."""
+    if name not in control_names and name != "sensor.delay_s":
+        raise UserError(f"unknown control setting '{name}'; valid names: {', '.join(control_names)}")
+    try:
+        if isinstance(value, bool):          # TOML true/false: not a number
+            raise TypeError
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise UserError(f"control setting '{name}' must be a number, got {value!r}") from None
+    if not math.isfinite(v):
+        raise UserError(f"control setting '{name}' must be finite, got {value!r}")
+    return v
 
 
 def _flatten_control(ctl: dict) -> None:

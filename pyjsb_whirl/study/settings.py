@@ -30,7 +30,9 @@ limit act in both.
 from __future__ import annotations
 
 from ..core.errors import UserError
-from ..core.options import option_names
+from ..core.options import DISTURBANCE_OPTIONS, option_names
+from ..jsb import fcs
+from . import aliases
 
 SCRIPT_OWNED = ("dt", "t_end", "altitude_m", "doublet_deg", "doublet_start_s", "doublet_step_s")
 
@@ -67,23 +69,78 @@ def for_structure(cfg, structure: str, default: bool = False) -> None:
                                 f"its two PIDs drive the aileron and the rudder only; add --set structure=per-side")
 
 
-def refuse(cfg, names, command: str, why: str) -> None:
-    """:class:`UserError` for the first of ``names`` the user gave."""
+def refuse(given: dict, names, command: str, why: str) -> None:
+    """:class:`UserError` for the first of ``names`` the user gave (``given``: :attr:`Config.given`)."""
     for name in names:
-        if name in cfg.given:
-            raise UserError(f"{cfg.given[name]} is not used by {command}: {why}")
+        if name in given:
+            raise UserError(f"{given[name]} is not used by {command}: {why}")
 
 
-def for_script_run(cfg) -> None:
-    refuse(cfg, SCRIPT_OWNED, "a script run",
+def for_script_run(given: dict) -> None:
+    """Called by :func:`pyjsb_whirl.study.config.build_config` for a script's configuration (CLI and API)."""
+    refuse(given, SCRIPT_OWNED, "a script run",
            "the script sets the step and end time (<run dt end>), the initial condition and the doublet; "
            "edit the script, or use sweep or flutter --model coupled")
 
 
+def controller_settings(cfg) -> list[str]:
+    """The controller settings the user gave (FCS names and aliases), in the order given."""
+    names = set(fcs.setting_names(cfg.root)) | set(aliases.NAMES)
+    return [n for n in cfg.given if n in names]
+
+
+#: the actuators' settings: the pilot's commands and the surface pulses pass the actuators too
+ACTUATOR_SETTINGS = ("rate-limit-deg_s", "aileron.backlash-deg", "rudder.backlash-deg",
+                     "actuator.rate_limit_deg_s", "actuator.backlash_deg")
+
+
+def for_control_off(cfg) -> None:
+    """Refuse a controller setting when the loop stays open (``control`` off): it would change nothing.
+
+    The actuators' settings are honoured while the aileron or the rudder moves open loop (``pilot=hold``,
+    ``pulse_surface=aileron|rudder``).
+    """
+    if cfg.options.control != "off":
+        return
+    o = cfg.options
+    moved = o.pilot != "none" or o.pulse_surface in ("aileron", "rudder")
+    for name in controller_settings(cfg):
+        if not (moved and name in ACTUATOR_SETTINGS):
+            raise UserError(f"{cfg.given[name]} has no effect with control off: the whirl-suppression "
+                            f"controller is not running; add --control on (or leave the setting out)")
+
+
+#: run options the linear model does not read: it is linearised about the trim, not stepped or disturbed
+LINEAR_UNUSED = ("dt", "t_end", "doublet_deg", "doublet_start_s", "doublet_step_s", "amplitude_bound_deg",
+                 *DISTURBANCE_OPTIONS)
+
+
+def for_linear(cfg, plot: bool = False) -> None:
+    """Refuse the options the linear model does not read (``dt`` only matters through a sensor delay in
+    frames, when the controller is in the model: ``control`` on or ``plot``)."""
+    unused = list(LINEAR_UNUSED)
+    frames = {**fcs.declared_defaults(cfg.root), **cfg.gains}
+    if (cfg.options.control == "on" or plot) and frames.get("sensor-model", 0.0) >= 0.5 \
+            and frames.get("sensor.delay-frames", 0.0) > 0:
+        unused.remove("dt")                 # the delay line's frames of dt, in the linear model a delay of frames x dt
+    refuse(cfg.given, unused, "linear", "the linear model is linearised about the trim at each speed; it is not "
+           "stepped in time nor disturbed (use sweep or run for time responses)")
+    if not plot:
+        for_control_off(cfg)
+
+
+def for_airframe(cfg) -> None:
+    """Refuse every setting but the altitude: the bare airframe has no nacelles and no controller."""
+    names = [n for n in cfg.given if n != "altitude_m"]
+    if names:
+        raise UserError(f"{cfg.given[names[0]]} is not used by airframe: the bare airframe (no nacelles, no "
+                        f"controller) is trimmed and linearised at each speed; only altitude_m shapes it")
+
+
 def for_isolated(cfg, control_flag, tol_flag) -> None:
     why = "the isolated model holds the aircraft fixed and runs no simulation; use --model coupled"
-    refuse(cfg, option_names(), "flutter --model isolated", why)
-    refuse(cfg, sorted(cfg.gains), "flutter --model isolated", why)
+    refuse(cfg.given, option_names(), "flutter --model isolated", why)
+    refuse(cfg.given, controller_settings(cfg), "flutter --model isolated", why)
     for flag, value in (("--control", control_flag), ("--tol", tol_flag)):
         if value is not None:
             raise UserError(f"{flag} is not used by flutter --model isolated: {why}")
@@ -97,12 +154,12 @@ def for_coupled(match_speed) -> None:
 
 def for_tune(cfg, searched) -> None:
     if cfg.options.control != "on":
-        refuse(cfg, ["control"], "tune", "it searches closed-loop gains (control on)")
-    refuse(cfg, searched, "tune", "it is one of the gains tune searches")
+        refuse(cfg.given, ["control"], "tune", "it searches closed-loop gains (control on)")
+    refuse(cfg.given, searched, "tune", "it is one of the gains tune searches")
 
 
 def for_reproduce(cfg) -> None:
-    refuse(cfg, ["control"], "reproduce", "the experiment runs open and closed loop both")
+    refuse(cfg.given, ["control"], "reproduce", "the experiment runs open and closed loop both")
 
 
 def sweep_controls(cfg, control_flag: str | None) -> str:
