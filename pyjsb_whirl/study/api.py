@@ -14,10 +14,13 @@ name raises :class:`pyjsb_whirl.UserError` (a ``ValueError``).
 """
 from __future__ import annotations
 
+import math
+import numbers
 import tempfile
 from pathlib import Path
 
 from ..core.errors import UserError
+from . import settings as honoured
 from .config import Config, build_config
 
 
@@ -33,7 +36,7 @@ def config(settings: dict | None = None, params: str | Path | None = None, root:
         if isinstance(value, bool):
             value = "true" if value else "false"
         sets.append(f"{name}={value}")
-    return build_config(str(params) if params else None, sets, root=root, script=script)
+    return build_config(None if params is None else str(params), sets, root=root, script=script)
 
 
 def simulate(speed_mps: float | None = None, script: str | Path | None = None, *, settings: dict | None = None,
@@ -45,13 +48,28 @@ def simulate(speed_mps: float | None = None, script: str | Path | None = None, *
     pandas.DataFrame
         Indexed by ``time_s``; the columns of the CSV flight log (every
         nacelle site, the surfaces, the actuator rates). ``attrs`` holds the
-        run: ``speed_mps``, ``diverged``, ``reason``, ``trim``, ``options``,
-        ``nacelle``, ``settings`` and ``sites``.
+        run (:meth:`pyjsb_whirl.jsb.simulation.RunResult.to_frame`):
+
+        * ``speed_mps`` - the commanded (speed) or trimmed (script) airspeed, m/s;
+        * ``diverged``, ``reason`` - whether the run stopped at the amplitude bound, and why;
+        * ``outcome`` - what the response did after its disturbances
+          (:func:`pyjsb_whirl.ident.analysis.run_outcome`: "decays", "limit-cycle" or
+          "diverges", its growth rate, amplitudes, time on the rate limit);
+        * ``trim`` - the trimmed state;
+        * ``options`` - the run options (:class:`~pyjsb_whirl.core.options.RunOptions`, as a dict);
+        * ``nacelle`` - the nacelle parameters;
+        * ``settings`` - the controller settings given;
+        * ``sites`` - the nacelle sites, left to right;
+        * ``meta`` - the log's metadata (what ``write_csv`` puts beside the CSV).
+
+        A script run takes its step, end time and doublet from the script:
+        ``dt``, ``t_end``, ``altitude_m`` and ``doublet_*`` are refused with it.
     """
     from ..jsb.simulation import simulate_script, simulate_speed
     if (speed_mps is None) == (script is None):
         raise UserError("give a speed or a script (one of them)")
     cfg = config(settings, params, root, script=script, **kwargs)
+    honoured.for_control_off(cfg)
     if script is not None:
         res = simulate_script(script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
     else:
@@ -83,6 +101,7 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
         from .linear import predictions_for
         tol = check_tol(0.05 if tol is None else tol)
         check_workers(workers)
+        honoured.for_control_off(cfg)
         if qualify is not None:
             from .qualify import qualified_speed, spec_cases
             spec_cases(qualify)
@@ -94,6 +113,7 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
                        qualification=q)
         return doc
     if model == "isolated":
+        honoured.for_isolated(cfg, None, None)
         from ..core.onset import DIVERGENCE, onset          # as the CLI: a slow precession is a divergence too
         r = onset(cfg.nacelle)
         return {"model": "isolated", "critical_speed_mps": r.critical_speed_mps, "frequency_rad_s": r.frequency_rad_s,
@@ -101,6 +121,7 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
     if model == "linear":
         from .linear import analyse
         from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
+        honoured.for_linear(cfg)
         lo, hi = TRIM_SPEED_RANGE_MPS
         doc = analyse(cfg, [lo + i * (hi - lo) / 50 for i in range(51)])
         return {k: v for k, v in doc.items() if not k.startswith("_")}
@@ -112,24 +133,41 @@ def envelope(speeds, disturbance: str = "gust", *, settings: dict | None = None,
     bracketed to 5 %, and the limit cycles met: the document of ``pyjsb-whirl envelope --json``."""
     from .envelope import envelope_for
     from .processes import check_workers
-    from .sweep import parse_speeds
-    speeds = parse_speeds(",".join(repr(float(v)) for v in _speed_list(speeds)))
+    speeds = _speed_list(speeds)
     check_workers(workers)
-    return envelope_for(config(settings, params, root, **kwargs), speeds, disturbance, workers)
+    cfg = config(settings, params, root, **kwargs)
+    honoured.for_control_off(cfg)
+    return envelope_for(cfg, speeds, disturbance, workers)
 
 
-def _speed_list(speeds) -> list:
-    """Speeds as a list of numbers: one number, or an iterable of them (not a string)."""
+def _is_number(v) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+
+def _speed_list(speeds, least: int = 1) -> list[float]:
+    """Speeds, m/s: one number, or a non-empty iterable of finite numbers (not a string: "38,39" was taken
+    character by character), at least ``least`` distinct, each in the trim range; sorted."""
+    from .sweep import check_speeds
     if isinstance(speeds, (str, bytes)):
         raise UserError(f"speeds must be numbers (a list, or one number), got the string {speeds!r}")
-    if isinstance(speeds, (int, float)) and not isinstance(speeds, bool):
-        return [speeds]
+    if _is_number(speeds):
+        speeds = [speeds]
     try:
         out = list(speeds)
     except TypeError:
         raise UserError(f"speeds must be numbers (a list, or one number), got {speeds!r}") from None
-    if not out or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in out):
-        raise UserError(f"speeds must be a non-empty list of numbers, got {speeds!r}")
+    if not out or not all(_is_number(v) and math.isfinite(v) for v in out):
+        raise UserError(f"speeds must be a non-empty list of finite numbers, m/s, got {speeds!r}")
+    out = check_speeds(out)
+    if len(out) < least:
+        raise UserError(f"speeds must hold at least {least} different speeds to follow the modes, got {speeds!r}")
+    return out
+
+
+def _out_folder(out):
+    """``out``, refused when it is an empty path (it would be the current folder)."""
+    if out is not None and not str(out).strip():
+        raise UserError("out is an empty path; give a folder (or leave it out to keep the rows in memory)")
     return out
 
 
@@ -140,8 +178,13 @@ def sweep(speeds, control=("off", "on"), *, out: str | Path | None = None, worke
     With ``out`` the rows are kept in ``out/sweep.csv`` (resumable, as the
     CLI's); without, in a temporary folder that is removed afterwards.
     """
-    from .sweep import sweep as run_sweep
+    from .sweep import parse_controls, sweep as run_sweep
+    speeds = _speed_list(speeds)
+    out = _out_folder(out)
     cfg = config(settings, params, root, **kwargs)
+    control = parse_controls(control)
+    if control == ["off"]:
+        honoured.for_control_off(cfg)
     if out is not None:
         return run_sweep(cfg, speeds, control, out, workers=workers, progress=progress)
     with tempfile.TemporaryDirectory() as d:
@@ -157,7 +200,9 @@ def linear(speeds, *, settings: dict | None = None, params=None, root=None, **kw
     the open-loop :class:`~pyjsb_whirl.core.descriptor.Descriptor` at each speed.
     """
     from .linear import analyse
+    speeds = _speed_list(speeds, least=2)
     cfg = config(settings, params, root, **kwargs)
+    honoured.for_linear(cfg)
     doc = analyse(cfg, speeds)
     doc["models"] = [m.plant for m in doc.pop("_models")]
     doc.pop("_tables")

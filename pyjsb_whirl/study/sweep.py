@@ -97,7 +97,13 @@ def parse_speeds(text: str) -> list[float]:
             raise UserError(f"speed range '{s}' has {n + 1} speeds; use a coarser step")
         values = [round(start + i * step, 6) for i in range(n + 1)]
     else:
-        values = [round(_number(p, s), 6) for p in s.split(",")]
+        values = [_number(p, s) for p in s.split(",")]
+    return check_speeds(values)
+
+
+def check_speeds(values) -> list[float]:
+    """Speeds (numbers, m/s) rounded to 1e-6, sorted and deduplicated, each in the trim range."""
+    values = [round(float(v), 6) for v in values]
     lo, hi = TRIM_SPEED_RANGE_MPS
     for v in values:
         if not lo <= v <= hi:
