@@ -19,10 +19,22 @@ TOL_DEFAULT = 0.05
 
 
 class _Parser(argparse.ArgumentParser):
-    """ArgumentParser whose errors are one line and exit status 2."""
+    """ArgumentParser whose errors are one line and exit status 2, and whose values are never empty
+    (``--out ""`` was the current folder)."""
 
     def error(self, message: str) -> None:  # noqa: D401 - argparse API
         raise UserError(message)
+
+    def add_argument(self, *names, **kwargs):
+        if kwargs.get("action", "store") in ("store", "append") and "type" not in kwargs:
+            kwargs["type"] = _not_empty
+        return super().add_argument(*names, **kwargs)
+
+
+def _not_empty(value: str) -> str:
+    if not value.strip():
+        raise argparse.ArgumentTypeError("empty value; give a value")
+    return value
 
 
 def _config(args, **overrides):
@@ -625,20 +637,25 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .study.console import open_std_streams
     from .study.processes import handle_termination, limit_blas_threads, restore_termination
+    stdout_open = open_std_streams()     # before any file is opened: none may take a closed std descriptor
     limit_blas_threads()          # before numpy loads: one BLAS thread here and in forked workers
     previous = handle_termination()     # SIGTERM cleans up as Ctrl-C does
     try:
-        return _main(argv)
+        return _main(argv, stdout_open)
     finally:
         restore_termination(previous)
 
 
-def _main(argv) -> int:
+def _main(argv, stdout_open: bool = True) -> int:
     from .study.console import command_streams, report_warnings
     from .study.processes import Terminated
     parser = build_parser()
     try:
+        if not stdout_open:
+            raise UserError("standard output is closed: the command's output would be lost; "
+                            "redirect it (> FILE, or > /dev/null to discard it)")
         args = parser.parse_args(argv)
         if not getattr(args, "func", None):
             raise UserError("missing command; try 'pyjsb-whirl flutter --model isolated'")

@@ -10,7 +10,16 @@
 * Python warnings (numpy's floating-point ``RuntimeWarning`` among them)
   are held back: after a failure they are dropped, so an error stays one
   line; after a success :func:`report_warnings` prints each once, one line
-  each.
+  each;
+* the output is written with ``backslashreplace`` (a script name that the
+  terminal's encoding cannot show, e.g. under ``PYTHONIOENCODING=ascii``, is
+  escaped, not a traceback), and a failed write (``> /dev/full``: no space
+  left) is a :class:`~pyjsb_whirl.core.errors.UserError`.
+
+:func:`open_std_streams`, first thing in the CLI: a standard descriptor the
+process was started without (``2>&-``, ``>&-``) is filled with ``/dev/null``,
+so that no file opened later takes its number (JSBSim's output would land in
+it), and an error line never falls back onto stdout.
 """
 from __future__ import annotations
 
@@ -20,6 +29,8 @@ import io
 import os
 import sys
 import warnings
+
+from ..core.errors import UserError
 
 
 def _flush_c() -> None:
@@ -36,6 +47,42 @@ def _real_stdout() -> bool:
         return False
 
 
+def _is_closed(fd: int) -> bool:
+    try:
+        os.fstat(fd)
+        return False
+    except OSError:
+        return True
+
+
+def open_std_streams() -> bool:
+    """Fill closed descriptors 0-2 with ``/dev/null`` and a missing ``sys.stderr``; whether stdout is open."""
+    closed = [fd for fd in (0, 1, 2) if _is_closed(fd)]
+    if closed:
+        null = os.open(os.devnull, os.O_RDWR)       # takes the lowest closed number itself
+        for fd in closed:
+            if fd != null:
+                os.dup2(null, fd)
+        if null not in closed:
+            os.close(null)
+    if sys.stderr is None:                          # print(file=None) would write to stdout
+        sys.stderr = open(os.devnull, "w")
+    return 1 not in closed and sys.stdout is not None
+
+
+class _Output(io.FileIO):
+    """The real stdout: a failed write is the user's (no space left, a closed terminal), not a traceback;
+    a broken pipe (``| head``) stays a :class:`BrokenPipeError` for the CLI to end quietly."""
+
+    def write(self, data):
+        try:
+            return super().write(data)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise UserError(f"cannot write the output to standard output: {exc.strerror}") from None
+
+
 @contextlib.contextmanager
 def _stdout_for_output_only():
     if not _real_stdout():
@@ -46,8 +93,8 @@ def _stdout_for_output_only():
     _flush_c()
     keep = os.dup(1)
     os.dup2(2, 1)
-    new = io.TextIOWrapper(io.FileIO(keep, "w", closefd=True), encoding=old.encoding,
-                           errors=old.errors, line_buffering=old.line_buffering, write_through=False)
+    new = io.TextIOWrapper(_Output(keep, "w", closefd=True), encoding=old.encoding,
+                           errors="backslashreplace", line_buffering=old.line_buffering, write_through=False)
     sys.stdout = new
     try:
         yield
@@ -60,7 +107,7 @@ def _stdout_for_output_only():
         finally:
             try:
                 new.close()
-            except OSError:         # a broken pipe: reported by the flush above
+            except (OSError, UserError):    # a broken pipe or a failed write: reported by the flush above
                 pass
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from ..core import outputs
 from ..core.errors import UserError
-from ..core.flutter import critical_speed
+from ..core.flutter import check_step, critical_speed
 from ..jsb.simulation import simulate_speed
 from ..core.options import PAPER_FORMULATION
 from . import store
@@ -71,8 +71,20 @@ def _response_entry(res, omega_hint: float) -> dict:
             "peak_actuator_rate_deg_s": s["peak_actuator_rate_deg_s"]}
 
 
+SWEEP_SPEEDS = tuple(30.0 + i for i in range(41))
+
+
+def check_steps(cfg: Config, speeds) -> None:
+    """Before anything is written or printed: the step ``dt`` is stable (RK4) at every speed the experiment
+    runs for sure, the sweep's and the paper's (``reproduce --set dt=0.1`` printed a boundary first)."""
+    for v in sorted({*speeds, *PAPER_SPEEDS}):
+        check_step(cfg.nacelle, v, cfg.options.dt)
+
+
 def reproduce(cfg: Config, out_dir: str | Path, speeds=None, workers: int = 2, log=print) -> dict:
     """Run the whole experiment; returns the summary (also written to ``out_dir``)."""
+    speeds = list(speeds) if speeds is not None else list(SWEEP_SPEEDS)
+    check_steps(cfg, speeds)
     out = Path(out_dir)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -111,7 +123,6 @@ def _reproduce(cfg: Config, out: Path, speeds, workers: int, log) -> dict:
                            title=f"V-g and V-f, linear model, control {control} (consistent formulation)")
         vg[control] = {m["name"]: m["critical_speed_mps"] for m in doc["modes"] if m["name"].startswith("whirl")}
         log(f"linear model, control {control}: " + ", ".join(f"{k} {_fmt(v, 2)}" for k, v in vg[control].items()))
-    speeds = list(speeds) if speeds is not None else [30.0 + i for i in range(41)]
     df = sweep(cfg, speeds, ("off", "on"), out, workers=workers, progress=False)
     log(f"sweep: {len(df)} cases -> {out / 'sweep.csv'}")
     plots.figure11(df, out / "figure11.png", ol["critical_speed_mps"], cl["critical_speed_mps"])
