@@ -52,9 +52,15 @@ def files(tmp_path_factory):
     # ---- inputs
     toml = {"bad": "[nacelle\nk_theta = 1\n", "table": "[wing]\nspan = 2\n", "neg": "[nacelle]\nk_psi = -3.0\n",
             "scalar": "nacelle = 5\n", "array": "[[nacelle]]\nk_theta = 5\n", "gyro": "[run]\nrotor_gyro = 5\n",
-            "booldt": "[run]\nt_end = true\n", "ctlscalar": "[control]\naileron = 5\n",
+            "booldt": "[run]\nt_end = true\n", "ctlfile": "[control]\nsensor.lag-s = 0.01\n", "ctlscalar": "[control]\naileron = 5\n",
             "ctldeep": "[control.aileron.kp]\nx = 1\n", "runtable": "[run]\ndt = 0.002\n"}
     for name, text in toml.items():
+        (d / f"{name}.toml").write_text(text)
+    toml2 = {"blades_true": "[nacelle]\nn_blades = true\n", "sense_true": "[nacelle]\nsense = true\n",
+             "ctlbool": "[control]\nsensor-model = true\n",
+             "deep": "[nacelle]\nk_theta = " + "[" * 100_000 + "]" * 100_000 + "\n",
+             "bigint": "[nacelle]\nk_theta = " + "7" * 5000 + "\n"}
+    for name, text in toml2.items():
         (d / f"{name}.toml").write_text(text)
     (d / "latin1.toml").write_bytes(b"[nacelle]\nk_theta = 6 # \xe9t\xe9\n")
     (d / "toml_dir.toml").mkdir()
@@ -76,6 +82,19 @@ def files(tmp_path_factory):
         shutil.copytree(ROOT / sub, root / sub)
     ac = root / "aircraft" / "whirl12" / "whirl12.xml"
     ac.write_text(ac.read_text().replace("</metrics>", "</metrix>", 1))
+    for name, cut in (("one_site_root", ("hub-right", "pivot-right")), ("no_hub_root", ("hub-right",))):
+        r = d / name                       # the right nacelle's reactions taken out (force and moment, or the force)
+        for sub in ("aircraft", "engine", "systems"):
+            shutil.copytree(ROOT / sub, r / sub)
+        ac = r / "aircraft" / "whirl12" / "whirl12.xml"
+        text = ac.read_text()
+        for reaction in cut:
+            kind = "force" if reaction.startswith("hub") else "moment"
+            start = text.index(f'<{kind} name="{reaction}"')
+            text = text[:start] + text[text.index(f"</{kind}>", start) + len(f"</{kind}>"):]
+        ac.write_text(text)
+    (d / "plot_taken").mkdir()
+    (d / "plot_taken" / "loops.png").write_text("my loop notes\n")           # one of linear --plot's figures
     linked = d / "linked_root"
     for sub in ("aircraft", "engine"):
         shutil.copytree(ROOT / sub, linked / sub)
@@ -125,6 +144,9 @@ CASES = [
     ("negative stiffness", ["flutter", "--set", "k_theta=-6"], "'k_theta' must not be negative"),
     ("zero radius", ["flutter", "--set", "radius=0"], "'radius' must be positive"),
     ("zero blades", ["flutter", "--set", "n_blades=0"], "'n_blades' must be positive"),
+    ("10^23 blades", ["flutter", "--set", "n_blades=99999999999999999999999"],
+     "'n_blades' must be a whole number from 1 to 12, got 1e+23"),
+    ("13 blades", ["flutter", "--set", "n_blades=13"], "'n_blades' must be a whole number from 1 to 12"),
     ("negative inertia", ["flutter", "--set", "i_n=-1e-4"], "'i_n' must be positive"),
     ("NaN density", ["flutter", "--set", "rho=nan"], "'rho' must be finite"),
     ("inf rotor speed", ["flutter", "--set", "omega=inf"], "'omega' must be finite"),
@@ -170,10 +192,22 @@ CASES = [
      "'t_end' must be a number, got True"),
     ("TOML control scalar", ["flutter", "--model", "coupled", "--params", "{d}/ctlscalar.toml"],
      "unknown control setting 'aileron'"),
+    ("TOML blades as true", ["flutter", "--params", "{d}/blades_true.toml"], "'n_blades' must be a number, got True"),
+    ("TOML sense as true", ["flutter", "--params", "{d}/sense_true.toml"], "'sense' must be a number, got True"),
+    ("TOML control setting as true", ["flutter", "--model", "coupled", "--control", "on", "--params",
+                                      "{d}/ctlbool.toml"], "control setting 'sensor-model' must be a number, got True"),
+    ("TOML nested 100000 deep", ["flutter", "--params", "{d}/deep.toml"], "nests arrays or tables too deep"),
+    ("TOML integer of 5000 digits", ["flutter", "--params", "{d}/bigint.toml"],
+     "a value cannot be read: Exceeds the limit (4300 digits)"),
     ("TOML control too deep", ["flutter", "--model", "coupled", "--params", "{d}/ctldeep.toml"],
      "control setting 'aileron.kp' must be a number, got {{'x': 1}}"),
     # ---- flutter --model coupled: options and numbers
     ("malformed aircraft XML", ["flutter", "--model", "coupled", "--root", "{d}/root"], "malformed XML"),
+    ("aircraft with one nacelle site", ["run", S, "--root", "{d}/one_site_root"],
+     "nacelle site 'left' at y = -14.1732 in has no mirror site: no force 'hub-NAME' with its moment 'pivot-NAME' "
+     "at y = 14.1732 in (engine 1's thruster is there)"),
+    ("aircraft moment without its force", ["linear", "--speeds", "38,39", "--root", "{d}/no_hub_root"],
+     "aircraft: moment 'pivot-right' has no force 'hub-right'"),
     ("dt too coarse", ["flutter", "--model", "coupled", "--set", "dt=0.1"], "RK4 is stable up to"),
     ("dt 1e-9", ["flutter", "--model", "coupled", "--set", "dt=1e-9"], "a log of 2.79 TiB; more than the"),
     ("endless run", ["flutter", "--model", "coupled", "--set", "t_end=1e300"], "steps, a log of"),
@@ -184,6 +218,10 @@ CASES = [
     ("huge doublet", ["flutter", "--model", "coupled", "--set", "doublet_deg=1e300"], "'doublet_deg' must be within"),
     ("doublet shorter than a step", ["flutter", "--model", "coupled", "--set", "doublet_step_s=1e-9"],
      "shorter than one step"),
+    ("doublet after the run's end", ["flutter", "--model", "coupled", "--set", "doublet_start_s=10"],
+     "the doublet ends at doublet_start_s + 2 doublet_step_s = 10.2 s, not before the run's end t_end = 6 s"),
+    ("offset at the run's end", [*SW, "--speeds", "40", "--set", "excitation=antisymmetric", "--set", "t_end=2",
+                                 "--set", "doublet_start_s=2"], "the nacelle offset ends at doublet_start_s = 2 s"),
     ("amplitude bound past 90 deg", ["flutter", "--model", "coupled", "--set", "amplitude_bound_deg=1e300"],
      "'amplitude_bound_deg' must be at most 90"),
     ("static divergence, coupled", ["flutter", "--model", "coupled", "--set", "k_theta=100"],
@@ -199,6 +237,31 @@ CASES = [
      "'derivative-filter-rad_s' must be"),
     ("bad control source", ["run", S, "--set", "source=5"], "'source' must be 0 (left)"),
     ("unknown option value", ["run", S, "--set", "flow=sideways"], "'flow' must be one of"),
+    # ---- controller settings with the loop open, sensor delays, aliases beside what they set
+    ("matrix gain with control off", ["run", S, "--control", "off", "--set", "k.aileron.left-theta=5"],
+     "--set k.aileron.left-theta has no effect with control off"),
+    ("rate limit with control off", ["run", S, "--set", "actuator.rate_limit_deg_s=300"],
+     "--set actuator.rate_limit_deg_s has no effect with control off"),
+    ("sensor noise with control off", ["flutter", "--model", "coupled", "--set", "sensor.noise=0.01"],
+     "--set sensor.noise has no effect with control off"),
+    ("backlash with control off", ["run", S, "--control", "off", "--set", "actuator.backlash_deg=2"],
+     "--set actuator.backlash_deg has no effect with control off"),
+    ("controller setting to an open-loop sweep", [*SW, "--speeds", "40", "--set", "sensor.lag_s=0.01"],
+     "--set sensor.lag_s has no effect with control off"),
+    ("controller setting to the open-loop linear model", ["linear", "--speeds", "38,39", "--set",
+                                                          "rate-limit-deg_s=300"],
+     "--set rate-limit-deg_s has no effect with control off"),
+    ("controller file setting with control off", ["run", S, "--params", "{d}/ctlfile.toml"],
+     "[control] sensor.lag-s in {d}/ctlfile.toml has no effect with control off"),
+    ("delay of 0.4 frames", ["run", S, "--control", "on", "--set", "sensor.delay_s=0.001"],
+     "sensor.delay_s=0.001 s is 0.4 frames of dt=0.0025 s; the delay line delays by whole frames: "
+     "use 0 s (0 frames) or 0.0025 s (1 frame)"),
+    ("delay in seconds and in frames", ["flutter", "--model", "coupled", "--control", "on", "--set",
+                                        "sensor.delay_s=0.01", "--set", "sensor.delay-frames=1"],
+     "--set sensor.delay_s and --set sensor.delay-frames both set sensor.delay-frames"),
+    ("noise with the sensor model off", ["flutter", "--model", "coupled", "--control", "on", "--set",
+                                         "sensor-model=0", "--set", "sensor.noise=0.01"],
+     "--set sensor.noise needs the sensor model on (sensor-model=1), and --set sensor-model sets it to '0'"),
     # ---- run: scripts
     ("missing script", ["run", "{d}/none.xml"], "script not found"),
     ("malformed script", ["run", "{d}/bad_script.xml"], "malformed XML in script"),
@@ -221,6 +284,8 @@ CASES = [
     ("dt on a script run", ["run", S, "--set", "dt=0.001"], "--set dt is not used by a script run"),
     ("altitude on a script run", ["run", S, "--set", "altitude_m=500"], "--set altitude_m is not used by a script"),
     ("doublet on a script run", ["run", S, "--set", "doublet_deg=1"], "--set doublet_deg is not used by a script"),
+    ("doublet start on a script run", ["run", S, "--set", "doublet_start_s=10"],
+     "--set doublet_start_s is not used by a script"),
     ("--control contradicts --set", ["run", S, "--control", "off", "--set", "control=on"],
      "--control off contradicts --set control (on)"),
     # ---- run: outputs
@@ -233,7 +298,7 @@ CASES = [
     ("unwritable CSV", ["run", S, "--csv", "{d}/a_file/log.csv"], "cannot write"),
     # ---- sweep
     ("reversed speed range", [*SW, "--speeds", "50:40:1"], "reversed"),
-    ("empty speed list", [*SW, "--speeds", ""], "empty speed list"),
+    ("empty speed list", [*SW, "--speeds", ""], "argument --speeds: empty value"),
     ("zero speed step", [*SW, "--speeds", "40:50:0"], "step must be positive"),
     ("untrimmable speed", [*SW, "--speeds", "90:95:1"], "outside the trim range 30-80"),
     ("unknown control", ["sweep", "--out", "{d}/done", "--speeds", "40", "--control", "both"], "unknown control"),
@@ -252,6 +317,26 @@ CASES = [
      "--control off contradicts --set control (on)"),
     ("sweep dt 1e-9", [*SW, "--speeds", "40", "--set", "dt=1e-9"], "more than the"),
     ("sweep diverging nacelle parameters", [*SW, "--speeds", "40", "--set", "pivot_ratio=1e308"], "not finite"),
+    # ---- linear and airframe: settings they do not read
+    ("dt to the linear model", ["linear", "--speeds", "38,39", "--set", "dt=0.001"], "--set dt is not used by linear"),
+    ("run length to the linear model", ["linear", "--speeds", "38,39", "--control", "on", "--set", "t_end=20"],
+     "--set t_end is not used by linear"),
+    ("turbulence to the linear model", ["linear", "--set", "turbulence=light"], "--set turbulence is not used by linear"),
+    ("doublet to the linear model", ["linear", "--set", "doublet_deg=1"], "--set doublet_deg is not used by linear"),
+    ("pilot to the linear model", ["linear", "--set", "pilot=hold"], "--set pilot is not used by linear"),
+    ("stiffness to the airframe", ["airframe", "--speeds", "40", "--set", "k_theta=3"],
+     "--set k_theta is not used by airframe"),
+    ("gain to the airframe", ["airframe", "--speeds", "40", "--set", "k.aileron.left-theta=1"],
+     "--set k.aileron.left-theta is not used by airframe"),
+    ("dt to the airframe", ["airframe", "--speeds", "40", "--set", "dt=0.001"], "--set dt is not used by airframe"),
+    ("linear --plot onto a taken figure", ["linear", "--speeds", "38,39", "--plot", "{d}/plot_taken"],
+     "plot_taken/loops.png exists and is not a PNG figure"),
+    # ---- empty values
+    ("reproduce into an empty path", ["reproduce", "--out", ""], "argument --out: empty value"),
+    ("an empty script path", ["run", ""], "argument script: empty value"),
+    ("an empty parameter file", ["flutter", "--params", ""], "argument --params: empty value"),
+    ("an empty root", ["flutter", "--root", " "], "argument --root: empty value"),
+    ("an empty CSV path", ["run", S, "--csv", ""], "argument --csv: empty value"),
     # ---- tune
     ("tune without evaluations", ["tune", "--evaluations", "0"], "--evaluations must be a whole number from 8"),
     ("tune open loop", ["tune", "--set", "control=off"], "--set control is not used by tune"),
@@ -265,10 +350,12 @@ CASES = [
     ("reproduce one loop", ["reproduce", "--out", "{d}/rep", "--set", "control=on"],
      "--set control is not used by reproduce"),
     ("reproduce into a file", ["reproduce", "--out", "{d}/a_file"], "cannot create output folder"),
+    ("reproduce a step RK4 cannot take", ["reproduce", "--out", "{d}/rep_dt", "--set", "dt=0.1"],
+     "RK4 is stable up to"),
     ("reproduce over my notes", ["reproduce", "--out", "{d}/rep_out"], "summary.md exists and is not a reproduce"),
     # ---- airframe and the parser
     ("airframe outside the trim range", ["airframe", "--speeds", "90"], "outside the trim range"),
-    ("airframe no speeds", ["airframe", "--speeds", ""], "empty speed list"),
+    ("airframe no speeds", ["airframe", "--speeds", ""], "argument --speeds: empty value"),
     ("airframe speed not a number", ["airframe", "--speeds", "40,abc"], "'abc' is not a number"),
     ("unknown command", ["fly"], "invalid choice"),
     ("missing command", [], "missing command"),
@@ -276,7 +363,8 @@ CASES = [
 ]
 
 # cases that also run as the real console entry point (fresh process, real stdout and stderr)
-SUBPROCESS = ["pivot ratio 1e308", "TOML not UTF-8", "dt 1e-9", "--tol 0", "static divergence, coupled",
+SUBPROCESS = ["TOML nested 100000 deep", "TOML integer of 5000 digits", "reproduce a step RK4 cannot take",
+              "pivot ratio 1e308", "TOML not UTF-8", "dt 1e-9", "--tol 0", "static divergence, coupled",
               "altitude far below ground", "script event on no property", "script with a broken test",
               "--csv onto a FIFO", "10^20 workers", "tune through a linked systems/", "unknown command"]
 
@@ -304,8 +392,10 @@ def test_bad_input(files, capfd, argv, message):
     assert tree(files) == before
 
 
-@pytest.mark.parametrize("argv, message", [c[1:] for c in CASES if c[0] in SUBPROCESS], ids=SUBPROCESS)
+@pytest.mark.parametrize("argv, message", [c[1:] for c in CASES if c[0] in SUBPROCESS],
+                         ids=[c[0] for c in CASES if c[0] in SUBPROCESS])     # in the table's order
 def test_bad_input_console(files, argv, message):
+    assert set(SUBPROCESS) <= {c[0] for c in CASES}
     port = free_port()
     before = tree(files)
     proc = subprocess.run([sys.executable, "-m", "pyjsb_whirl", *fill(argv, files, port)],
@@ -324,3 +414,42 @@ def test_sweep_whose_every_case_fails_is_an_error(files, tmp_path, capfd):
     last = err.strip().splitlines()[-1]
     assert last.startswith("pyjsb-whirl: error: all 2 cases failed, the first with \"error: cannot match the air")
     assert tree(files) == before
+
+
+# ---- the standard streams: full, closed, or unable to show a name
+
+def _shell(command, **env):
+    """``command`` (a shell line, the CLI as ``$CLI``) in a fresh process: exit status, stdout, stderr."""
+    cli = f"{sys.executable} -m pyjsb_whirl"
+    proc = subprocess.run(["sh", "-c", command.replace("$CLI", cli)], capture_output=True, text=True, timeout=120,
+                          env={**os.environ, **env})
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full")
+def test_output_onto_a_full_disk_is_one_line_and_exit_2():
+    code, out, err = _shell("$CLI flutter --json > /dev/full")
+    assert code == 2 and "Traceback" not in err
+    assert err.strip() == "pyjsb-whirl: error: cannot write the output to standard output: No space left on device"
+
+
+def test_error_with_stderr_closed_stays_off_stdout():
+    code, out, err = _shell("$CLI flutter --set k_theta=-6 2>&-")
+    assert code == 2 and out == ""
+
+
+@pytest.mark.parametrize("command", ["$CLI run {s} >&-", "$CLI flutter --json >&-"])
+def test_output_with_stdout_closed_is_an_error(tmp_path, command):
+    """stdout closed: nothing runs (the output would be lost), exit 2, one line on stderr."""
+    code, out, err = _shell(command.format(s=SCRIPT))
+    assert code == 2 and "Traceback" not in err
+    assert err.strip().splitlines() == ["pyjsb-whirl: error: standard output is closed: the command's output "
+                                        "would be lost; redirect it (> FILE, or > /dev/null to discard it)"]
+
+
+def test_script_name_the_output_encoding_cannot_show(tmp_path):
+    script = tmp_path / "whirl_\u00e9t\u00e9.xml"
+    shutil.copy(SCRIPT, script)
+    code, out, err = _shell(f"cd {tmp_path} && $CLI run {script.name}", PYTHONIOENCODING="ascii")
+    assert code == 0, err
+    assert out.startswith("whirl_\\xe9t\\xe9.xml: 38.00 m/s, control off, completed")
