@@ -138,7 +138,7 @@ def test_root_option_still_selects_another_root(installed, tmp_path):
     assert anchor in text
     system.write_text(text.replace(anchor, anchor + '\n  <property value="0">whirl/control/test-only</property>'))
     script = str(target / "pyjsb_whirl" / "_root" / "scripts" / "whirl12_v35.xml")
-    args = ["-m", "pyjsb_whirl", "run", script, "--set", "test-only=1", "--json"]
+    args = ["-m", "pyjsb_whirl", "run", script, "--control", "on", "--set", "test-only=1", "--json"]
 
     refused = run_installed(installed, *args, check=False)
     assert refused.returncode == 2 and "unknown parameter 'test-only'" in refused.stderr
