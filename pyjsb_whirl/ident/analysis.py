@@ -9,51 +9,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from . import damping
+from .outcome import run_outcome
+from .signals import BAND_EDGE_S, actuator_rate_deg_s, rate_saturated_time, whirl_band
+
+__all__ = ["BAND_EDGE_S", "actuator_rate_deg_s", "rate_saturated_time", "whirl_band", "run_outcome", "identify",
+           "settling_time", "summarize", "mode_signals", "mode_summaries"]
 
 SETTLE_FRACTION = 0.05
-BAND_EDGE_S = 0.3      # end of a record left out of the identification (filter edge)
 ID_GAP_S = 0.1         # identification starts this long after the doublet ends
-
-
-def actuator_rate_deg_s(t: np.ndarray, pos_deg: np.ndarray) -> np.ndarray:
-    """Surface rate, deg/s, by backward differences of the logged position (first sample 0)."""
-    rate = np.zeros_like(pos_deg)
-    if len(t) > 1:
-        rate[1:] = np.diff(pos_deg) / np.diff(t)
-    return rate
-
-
-def rate_saturated_time(t: np.ndarray, rate_deg_s: np.ndarray, t_from: float, limit: float) -> float:
-    """Time (s) after ``t_from`` during which the surface moves at its rate limit (within 2 %).
-
-    A brief touch of the limit (a kick at a doublet edge) lasts milliseconds; a
-    loop that sustains it is in a rate-limited limit cycle. Unlike the peak
-    commanded rate, this does not grow as dt shrinks.
-    """
-    if len(t) < 2:
-        return 0.0
-    hit = (np.abs(rate_deg_s) >= 0.98 * limit) & (t >= t_from)
-    return float(np.sum(np.diff(t, prepend=t[0])[hit]))
-
-
-def whirl_band(t: np.ndarray, y: np.ndarray, omega_hint: float) -> np.ndarray:
-    """Zero-phase high-pass of ``y`` at 0.3 ``omega_hint`` (2nd-order Butterworth, filtfilt).
-
-    Removes the trim offset and most of the airframe's own motion (short
-    period, Dutch roll: 7-20 rad/s) from the nacelle angles, keeping the whirl
-    modes (40-60 rad/s open and closed loop). A low order on purpose: the
-    filter's poles are well damped (zeta 0.71), so it adds no ringing of its
-    own near the band edge, which sharper band-passes did (measured: an
-    8th-order band-pass rang at its 33 rad/s edge and biased the peaks).
-    """
-    fs = 1.0 / float(np.median(np.diff(t)))
-    sos = signal.butter(2, 0.3 * omega_hint / (2 * math.pi), btype="highpass", fs=fs, output="sos")
-    if len(y) <= 3 * (2 * len(sos) + 1):
-        return y - np.mean(y)
-    return signal.sosfiltfilt(sos, y - y[0])
 
 
 def settling_time(t: np.ndarray, y_band: np.ndarray, t_from: float, fraction: float = SETTLE_FRACTION) -> float:
@@ -156,26 +121,6 @@ def summarize(result, omega_hint: float) -> dict:
         out["frequency_rad_s"] = out["modes"][name]["frequency_rad_s"]
     else:
         out["zeta"], out["critical_mode"], out["frequency_rad_s"] = math.nan, None, math.nan
-    return out
-
-
-def run_outcome(result, omega_hint: float) -> dict:
-    """The run's outcome after its last disturbance (:func:`pyjsb_whirl.ident.outcome.classify`) as a dict,
-    with the fraction of the run each actuator spent on its rate limit (``rate_limited_fraction``)."""
-    from ..core.disturbance import disturbance_end_s
-    from .outcome import classify
-    t = result.column("time_s")
-    if len(t) < 2:
-        return {"outcome": None, "decided": False}
-    channels = {f"{s}_{a}": result.column(f"{s}_{a}_rad") for s in result.sites for a in ("theta", "psi")}
-    end = disturbance_end_s(result.options, result.speed_mps)
-    out = classify(t, channels, end, omega_hint, diverged=result.diverged, t_stop=float(t[-1]),
-                   bound_deg=result.options.amplitude_bound_deg).to_dict()
-    span = float(t[-1] - t[0])
-    out["rate_limited_fraction"] = {
-        surf: rate_saturated_time(t, actuator_rate_deg_s(t, result.column(f"{surf}_pos_deg")), float(t[0]),
-                                  result.rate_limit_deg_s) / span for surf in ("aileron", "rudder")}
-    out["disturbance_end_s"] = end
     return out
 
 

@@ -12,7 +12,7 @@ the peak deviation per channel and, for a divergence, its time.
 Method
 ------
 1. **Envelope** (:func:`envelope`). Each channel is high-passed by
-   :func:`pyjsb_whirl.ident.analysis.whirl_band` (removes trim and most of
+   :func:`pyjsb_whirl.ident.signals.whirl_band` (removes trim and most of
    the airframe motion) and its envelope is the modulus of the analytic
    signal, ``|hilbert(band)|``: the instantaneous zero-to-peak amplitude of a
    narrow-band oscillation, unbiased, without the half-period lag of a
@@ -108,7 +108,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import fft, signal, special
 
-from .analysis import BAND_EDGE_S, whirl_band
+from .signals import BAND_EDGE_S, actuator_rate_deg_s, rate_saturated_time, whirl_band
 
 OUTCOMES = ("decays", "limit-cycle", "diverges")
 
@@ -466,3 +466,22 @@ def classify(t, channels: dict, t_from: float, omega_hint: float, *, diverged: b
 def needs_more(outcome: Outcome) -> bool:
     """True when the record could not tell the outcome (``decided`` False): extend the record and classify again."""
     return not outcome.decided
+
+
+def run_outcome(result, omega_hint: float) -> dict:
+    """The run's outcome after its last disturbance (:func:`pyjsb_whirl.ident.outcome.classify`) as a dict,
+    with the fraction of the run each actuator spent on its rate limit (``rate_limited_fraction``)."""
+    from ..core.disturbance import disturbance_end_s
+    t = result.column("time_s")
+    if len(t) < 2:
+        return {"outcome": None, "decided": False}
+    channels = {f"{s}_{a}": result.column(f"{s}_{a}_rad") for s in result.sites for a in ("theta", "psi")}
+    end = disturbance_end_s(result.options, result.speed_mps)
+    out = classify(t, channels, end, omega_hint, diverged=result.diverged, t_stop=float(t[-1]),
+                   bound_deg=result.options.amplitude_bound_deg).to_dict()
+    span = float(t[-1] - t[0])
+    out["rate_limited_fraction"] = {
+        surf: rate_saturated_time(t, actuator_rate_deg_s(t, result.column(f"{surf}_pos_deg")), float(t[0]),
+                                  result.rate_limit_deg_s) / span for surf in ("aileron", "rudder")}
+    out["disturbance_end_s"] = end
+    return out

@@ -118,7 +118,7 @@ class RunResult:
         """The flight log as a DataFrame, the same columns as the CSV; ``index``: indexed by ``time_s``.
 
         ``attrs`` holds the run's speed, whether it diverged and why, its
-        outcome after its disturbances (:func:`pyjsb_whirl.ident.analysis.run_outcome`:
+        outcome after its disturbances (:func:`pyjsb_whirl.ident.outcome.run_outcome`:
         "decays", "limit-cycle" or "diverges", growth rate, amplitudes,
         time on the rate limit), trim, options, nacelle parameters,
         controller settings, sites and metadata.
@@ -126,7 +126,7 @@ class RunResult:
         import dataclasses
         import pandas as pd
         from ..core.onset import whirl_hint
-        from ..ident.analysis import run_outcome
+        from ..ident.outcome import run_outcome
         columns, data = self.table()
         df = pd.DataFrame(data, columns=columns)
         if index:

@@ -41,7 +41,7 @@ import numpy as np
 from ..core.disturbance import disturbance_end_s
 from ..core.errors import UserError
 from ..core.onset import whirl_hint
-from ..ident.analysis import run_outcome
+from ..ident.outcome import run_outcome
 from ..jsb.simulation import TRIM_SPEED_RANGE_MPS, simulate_speed
 from .config import Config
 
@@ -116,7 +116,7 @@ def run_case(cfg: Config, speed: float, settings: dict, observe_s: float = OBSER
 
 def judge(res, omega_hint: float) -> dict:
     """The verdict on one disturbed run :class:`~pyjsb_whirl.jsb.simulation.RunResult`: its outcome
-    after its disturbances (:func:`pyjsb_whirl.ident.analysis.run_outcome`) and whether it was survived."""
+    after its disturbances (:func:`pyjsb_whirl.ident.outcome.run_outcome`) and whether it was survived."""
     out = run_outcome(res, omega_hint)
     peak = max((float(np.degrees(np.max(np.abs(y - y[0])))) for y in
                 (res.column(f"{s}_{a}_rad") for s in res.sites for a in ("theta", "psi")) if len(y)),

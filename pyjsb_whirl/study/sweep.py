@@ -187,7 +187,7 @@ def summary_row(summary: dict) -> dict:
 
 
 def outcome_cells(o: dict) -> dict:
-    """The outcome columns of a row (:func:`pyjsb_whirl.ident.analysis.run_outcome`): the outcome
+    """The outcome columns of a row (:func:`pyjsb_whirl.ident.outcome.run_outcome`): the outcome
     ("decays", "limit-cycle", "diverges"; with "?" appended when the record could not tell), its growth
     rate (1/s), the largest nacelle amplitude at the end (deg; a limit cycle's amplitude), its
     frequency and the share of the run each actuator spent on its rate limit."""

@@ -1,0 +1,52 @@
+"""Signals of a coupled run's log, shared by the identification and the outcome (numpy/scipy; no JSBSim).
+
+Actuator rates from logged positions (JSBSim's ``<actuator>`` has no rate
+output), the time spent on the rate limit, and the whirl band of a nacelle
+signal.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import signal
+
+BAND_EDGE_S = 0.3      # end of a record left out of the identification (filter edge)
+
+
+def actuator_rate_deg_s(t: np.ndarray, pos_deg: np.ndarray) -> np.ndarray:
+    """Surface rate, deg/s, by backward differences of the logged position (first sample 0)."""
+    rate = np.zeros_like(pos_deg)
+    if len(t) > 1:
+        rate[1:] = np.diff(pos_deg) / np.diff(t)
+    return rate
+
+
+def rate_saturated_time(t: np.ndarray, rate_deg_s: np.ndarray, t_from: float, limit: float) -> float:
+    """Time (s) after ``t_from`` during which the surface moves at its rate limit (within 2 %).
+
+    A brief touch of the limit (a kick at a doublet edge) lasts milliseconds; a
+    loop that sustains it is in a rate-limited limit cycle. Unlike the peak
+    commanded rate, this does not grow as dt shrinks.
+    """
+    if len(t) < 2:
+        return 0.0
+    hit = (np.abs(rate_deg_s) >= 0.98 * limit) & (t >= t_from)
+    return float(np.sum(np.diff(t, prepend=t[0])[hit]))
+
+
+def whirl_band(t: np.ndarray, y: np.ndarray, omega_hint: float) -> np.ndarray:
+    """Zero-phase high-pass of ``y`` at 0.3 ``omega_hint`` (2nd-order Butterworth, filtfilt).
+
+    Removes the trim offset and most of the airframe's own motion (short
+    period, Dutch roll: 7-20 rad/s) from the nacelle angles, keeping the whirl
+    modes (40-60 rad/s open and closed loop). A low order on purpose: the
+    filter's poles are well damped (zeta 0.71), so it adds no ringing of its
+    own near the band edge, which sharper band-passes did (measured: an
+    8th-order band-pass rang at its 33 rad/s edge and biased the peaks).
+    """
+    fs = 1.0 / float(np.median(np.diff(t)))
+    sos = signal.butter(2, 0.3 * omega_hint / (2 * math.pi), btype="highpass", fs=fs, output="sos")
+    if len(y) <= 3 * (2 * len(sos) + 1):
+        return y - np.mean(y)
+    return signal.sosfiltfilt(sos, y - y[0])
