@@ -15,9 +15,9 @@
     <note>
       dt = 0.0025 s is the coupled rate (400 Hz). The jsbsim command of the
       jsbsim wheel (1.3.3) overrides it with its own step, 1/120 s, unless
-      given --simulation-rate=400; scripts/whirl12_output.xml logs a run:
+      given --simulation-rate=400; data_output/whirl12_output.xml logs a run:
       jsbsim --root=. --script=scripts/whirl12_v45.xml --simulation-rate=400
-             --logdirectivefile=scripts/whirl12_output.xml --outputpath="$PWD"
+             --logdirectivefile=data_output/whirl12_output.xml --outputpath="$PWD"
     </note>
   </fileheader>
   <description>
@@ -29,7 +29,7 @@
   <use aircraft="whirl12" initialize="reset_v45"/>
   <run start="0.0" end="6.0" dt="0.0025">
     <!-- The nacelle angles pyjsb-whirl writes each step, declared here so that
-         stock JSBSim can log them (scripts/whirl12_output.xml); the rates are
+         stock JSBSim can log them (data_output/whirl12_output.xml); the rates are
          declared by systems/whirl-suppression.xml. -->
     <property value="0"> whirl/left/theta-rad </property>
     <property value="0"> whirl/left/psi-rad </property>

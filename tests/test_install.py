@@ -25,7 +25,7 @@ import pyjsb_whirl
 from pyjsb_whirl.cli import PROG, main
 
 REPO = Path(__file__).resolve().parents[1]
-JSBSIM_DIRS = ("aircraft", "engine", "systems", "scripts")
+JSBSIM_DIRS = ("aircraft", "engine", "systems", "scripts", "data_output")
 #: what the tree may hold besides the sources (never part of a build)
 NOT_SOURCE = shutil.ignore_patterns(".git", ".venv", "build", "dist", "*.egg-info", "__pycache__",
                                     ".pytest_cache", "out")

@@ -5,11 +5,13 @@
   aircraft files do.
 * The stock ``jsbsim`` command (jsbsim wheel) runs every script at its
   ``<run dt>`` when given the rate the script's note names, and
-  ``scripts/whirl12_output.xml`` logs the whirl properties (the scripts
+  ``data_output/whirl12_output.xml`` logs the whirl properties (the scripts
   declare the nacelle angles). The command needs that option: it hands
   JSBSim its own step (1/120 s) whenever it loads a script, which overrides
   ``<run dt>``; JSBSim itself honours ``<run dt>``.
 * The declarations are inert for ``pyjsb-whirl run``: the same log without them.
+* ``scripts/`` holds scripts only (a loop over ``scripts/*.xml`` runs each); the
+  output directive lives in ``data_output/``, where JSBSim keeps its own.
 """
 import csv
 import datetime
@@ -28,18 +30,31 @@ from pyjsb_whirl.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
 SCRIPTS = sorted((REPO / "scripts").glob("whirl12_v*.xml"))
-OUTPUT_DIRECTIVE = REPO / "scripts" / "whirl12_output.xml"
+OUTPUT_DIRECTIVE = REPO / "data_output" / "whirl12_output.xml"
 #: what pyjsb-whirl writes each step, per nacelle (jsb/coupling.py SIGNAL_PROPERTIES), that the log must carry
 WHIRL_PROPERTIES = [f"whirl/{side}/{q}" for side in ("left", "right")
                     for q in ("theta-rad", "psi-rad", "theta-dot-rad_sec", "psi-dot-rad_sec")]
 #: engine, system and script files, and every aircraft folder's files (definition, resets)
 HEADED = sorted([*(REPO / "engine").glob("*.xml"), *(REPO / "systems").glob("*.xml"),
-                 *(REPO / "scripts").glob("*.xml"), *(REPO / "aircraft").glob("*/*.xml")])
+                 *(REPO / "scripts").glob("*.xml"), *(REPO / "data_output").glob("*.xml"),
+                 *(REPO / "aircraft").glob("*/*.xml")])
 
 
 def test_the_file_list_is_not_empty():
     names = {p.name for p in HEADED}
-    assert {"whirl12_motor.xml", "whirl-suppression.xml", "reset00.xml", "whirl12_v50.xml"} <= names
+    assert {"whirl12_motor.xml", "whirl-suppression.xml", "reset00.xml", "whirl12_v50.xml",
+            "whirl12_output.xml"} <= names
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "scripts").glob("*.xml")), ids=lambda p: p.name)
+def test_every_file_in_scripts_is_a_script(path):
+    """A loop over ``scripts/*.xml`` meets scripts only; the output directive is an ``<output>`` file."""
+    assert ET.parse(path).getroot().tag == "runscript", f"{path.name} is not a JSBSim script"
+
+
+def test_the_output_directive_is_in_data_output():
+    assert ET.parse(OUTPUT_DIRECTIVE).getroot().tag == "output"
+    assert SCRIPTS and set(SCRIPTS) == set((REPO / "scripts").glob("*.xml"))
 
 
 @pytest.mark.parametrize("path", HEADED, ids=lambda p: str(p.relative_to(REPO)))

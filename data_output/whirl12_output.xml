@@ -8,11 +8,12 @@
     <description>
       whirl12 flight log for the stock jsbsim command: the step, the airframe
       state, the whirl properties, the controller's commands and the surfaces.
-      It is not part of the scripts: give it to the jsbsim command.
+      An output directive, not a script: it is kept in data_output/, where
+      JSBSim keeps its own; give it to the jsbsim command.
     </description>
     <note>
       jsbsim --root=. --script=scripts/whirl12_v50.xml --simulation-rate=400
-             --logdirectivefile=scripts/whirl12_output.xml --outputpath="$PWD"
+             --logdirectivefile=data_output/whirl12_output.xml --outputpath="$PWD"
       writes whirl12.csv to the current folder (without --outputpath, to the root).
 
       --simulation-rate=400 is needed: the jsbsim command of the jsbsim wheel
