@@ -18,6 +18,20 @@ PROG = "pyjsb-whirl"
 TOL_DEFAULT = 0.05
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Each option's default once: " (default: X)" is added unless the help states it (``default:``),
+    the default is None (the option is off, or its effective default is in its help) or the option is
+    a flag."""
+
+    def _get_help_string(self, action) -> str:
+        text = action.help or ""
+        default = action.default
+        if ("default:" in text or default is None or default is False or default is argparse.SUPPRESS
+                or not action.option_strings or action.nargs == 0):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class _Parser(argparse.ArgumentParser):
     """ArgumentParser whose errors are one line and exit status 2."""
 
@@ -421,7 +435,7 @@ def _cmd_envelope(args) -> int:
 def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
     """A subcommand's parser (``help``, ``description``, ``epilog`` with its example), defaults shown
     in its ``--help``, dispatching to ``func``."""
-    sp = sub.add_parser(name, formatter_class=argparse.ArgumentDefaultsHelpFormatter, **kwargs)
+    sp = sub.add_parser(name, formatter_class=_HelpFormatter, **kwargs)
     sp.set_defaults(func=func)
     return sp
 
@@ -437,10 +451,10 @@ def _register_sweep(sub, common) -> None:
                         epilog="example: pyjsb-whirl sweep --speeds 30:50:1 --control off,on --out out/sweep --workers 2")
     sw.add_argument("--speeds", required=True, metavar="SPEC",
                     help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
-    sw.add_argument("--control", default=None, metavar="LIST", help="off, on or off,on (default off,on)")
-    sw.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    sw.add_argument("--control", default=None, metavar="LIST", help="off, on or off,on (default: off,on)")
+    sw.add_argument("--workers", type=int, default=1, help="worker processes")
     sw.add_argument("--start-method", choices=START_METHODS, default="auto",
-                    help="how worker processes start (default auto: fork on Linux when safe, else spawn)")
+                    help="how worker processes start (auto: fork on Linux when safe, else spawn)")
     sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
     sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
     common(sw)
@@ -496,10 +510,10 @@ def build_parser() -> argparse.ArgumentParser:
                                     "bracket started at the linear model's prediction).",
                         epilog="examples: pyjsb-whirl flutter --model isolated; "
                                "pyjsb-whirl flutter --model coupled --control on --set formulation=paper --json")
-    fl.add_argument("--model", default="isolated",
+    fl.add_argument("--model", default="isolated", metavar="{isolated,coupled}",
                     help="isolated (aircraft held fixed, eigenvalues) or coupled (JSBSim runs)")
-    fl.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (coupled; default off)")
-    fl.add_argument("--tol", type=float, default=None, help=f"final bracket width, m/s (coupled; default {TOL_DEFAULT})")
+    fl.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (coupled; default: off)")
+    fl.add_argument("--tol", type=float, default=None, help=f"final bracket width, m/s (coupled; default: {TOL_DEFAULT})")
     fl.add_argument("--guess", choices=("linear", "isolated"), default="linear",
                     help="coupled: start each mode's bracket at the linear model's prediction, or "
                          "search from the isolated nacelle's speed")
@@ -525,7 +539,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the family whose amplitude is bracketed: gust_mps (1-cosine, vertical, H = 10 m; "
                          "--set gust_direction/gust_length_m/gust_shape change it), turbulence W20 (kt, "
                          "20 s at seed 1), offset_deg (antisymmetric), doublet_deg (elevator)")
-    ev.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
+    ev.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default: off)")
     ev.add_argument("--controllers", metavar="LIST", default=None,
                     help="compare controllers, a comma list of off (open loop), paper (the paper's PID), "
                          "per-side (the default controller): one envelope each, drawn in one figure")
@@ -540,7 +554,7 @@ def build_parser() -> argparse.ArgumentParser:
                         epilog="example: pyjsb-whirl run scripts/whirl12_v38.xml --control on --csv log.csv")
     rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml")
     rn.add_argument("--csv", metavar="PATH", help="write the flight log")
-    rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
+    rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default: off)")
     common(rn)
 
     tu = _command(sub, "tune", _cmd_tune,
@@ -559,7 +573,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     "aircraft's critical speed on the linear model (every whirl mode, margins, "
                                     "sensor lag), then checked in JSBSim at dt, dt/2 and dt/4.",
                         epilog="example: pyjsb-whirl design --structure per-side --out out/design")
-    de.add_argument("--structure", choices=("paper", "per-side"), default="per-side")
+    de.add_argument("--structure", choices=("paper", "per-side"), default="per-side",
+                    help="the controller designed: the paper's PID (eqs 25-26) or the per-side gain matrix")
     de.add_argument("--out", metavar="DIR", help="folder for gains.json and design.json")
     de.add_argument("--write", action="store_true", help="write the gains as the defaults in systems/")
     de.add_argument("--no-check", action="store_true", help="skip the JSBSim check")

@@ -1,0 +1,59 @@
+"""``--help``: every option has a help text and shows its default once; ``--model`` shows its choices."""
+import argparse
+import re
+
+import pytest
+
+from pyjsb_whirl.cli import build_parser, main
+
+
+def subcommands():
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return sub.choices
+
+
+COMMANDS = sorted(subcommands())
+
+
+def options(name):
+    return [a for a in subcommands()[name]._actions if a.option_strings and a.dest != "help"]
+
+
+def expanded_help(parser, action) -> str:
+    """The option's help as ``--help`` prints it (the formatter's text, defaults filled in)."""
+    return parser._get_formatter()._expand_help(action)
+
+
+def test_the_commands_are_listed():
+    assert {"flutter", "run", "sweep", "linear", "design", "reproduce", "envelope", "airframe", "tune"} <= set(COMMANDS)
+
+
+@pytest.mark.parametrize("name", COMMANDS)
+def test_every_option_has_help_and_its_default_once(name):
+    parser = subcommands()[name]
+    for action in options(name):
+        text = expanded_help(parser, action)
+        assert action.help and action.help.strip(), f"{name} {action.option_strings[0]}: no help"
+        assert len(re.findall(r"\bdefault\b(?!s)", text)) <= 1, f"{name} {action.option_strings[0]}: {text!r}"
+        assert "(default: None)" not in text and "(default: False)" not in text, text
+        if action.default not in (None, False) and action.nargs != 0:
+            assert "default:" in text, f"{name} {action.option_strings[0]} does not show its default: {text!r}"
+
+
+@pytest.mark.parametrize("name", COMMANDS)
+def test_help_prints_no_default_twice(name, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main([name, "--help"])
+    assert stop.value.code == 0
+    out = capsys.readouterr().out
+    flat = " ".join(out.split())
+    assert "(default: None)" not in flat and "(default: False)" not in flat
+    assert not re.search(r"\(default:? [^)]*\) \(default:", flat), flat
+
+
+def test_model_shows_its_choices(capsys):
+    with pytest.raises(SystemExit):
+        main(["flutter", "--help"])
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--model {isolated,coupled}" in out
