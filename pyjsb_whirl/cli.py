@@ -621,7 +621,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     from .study.processes import handle_termination, limit_blas_threads, restore_termination
-    limit_blas_threads()          # before numpy loads: one BLAS thread here and in forked workers
+    limit_blas_threads()          # one BLAS thread here and in the workers (numpy not loaded yet: by the environment)
     previous = handle_termination()     # SIGTERM cleans up as Ctrl-C does
     try:
         return _main(argv)

@@ -313,7 +313,9 @@ def test_auto_start_method_avoids_fork_with_threads_running():
     ("from pyjsb_whirl.study.processes import limit_blas_threads; limit_blas_threads(); "
      "import pyjsb_whirl.study.sweep as s", {}, "fork"),          # what the CLI does first
     ("import numpy; from pyjsb_whirl.study.processes import limit_blas_threads; limit_blas_threads(); "
-     "import pyjsb_whirl.study.sweep as s", {}, "spawn"),         # too late: numpy's BLAS already started
+     "import pyjsb_whirl.study.sweep as s", {}, "fork"),          # at run time: threadpoolctl limits numpy's BLAS
+    ("import numpy; from pyjsb_whirl.study.processes import limit_blas_threads; limit_blas_threads(); "
+     "import pyjsb_whirl.study.sweep as s", {"OPENBLAS_NUM_THREADS": "2"}, "spawn"),   # the user's setting wins
     ("import numpy; import pyjsb_whirl.study.sweep as s", {}, "spawn"),      # BLAS started unlimited
     ("import numpy; import pyjsb_whirl.study.sweep as s", {v: "1" for v in sw.BLAS_THREAD_VARS}, "fork"),
 ])

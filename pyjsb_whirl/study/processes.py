@@ -2,10 +2,16 @@
 
 The damping identification does many small SVDs; BLAS threads only fight
 over the cores there (measured: 7x slower with OpenBLAS threads on 2 cores).
-:func:`limit_blas_threads` asks for one thread per process through the
-environment (a user's own setting wins); it takes effect in the calling
-process only if numpy is not loaded yet (the CLI calls it first thing), and
-in every worker started afterwards by spawn (:func:`single_threaded_blas`).
+:func:`limit_blas_threads` gives this process one BLAS thread at run time,
+whenever it is called: through threadpoolctl (it sets the thread count of
+every BLAS and OpenMP library loaded now, numpy's and scipy's OpenBLAS among
+them), and through the environment (``OPENBLAS_NUM_THREADS`` ...) for the
+libraries loaded later and for every worker spawned afterwards
+(:func:`single_threaded_blas`). Each worker calls it again first thing
+(:func:`worker_init`). A user's own setting of those variables wins: then
+nothing is limited. Without threadpoolctl the environment is the only route
+and takes effect only if numpy is not loaded yet (the CLI calls it first
+thing).
 """
 from __future__ import annotations
 
@@ -37,23 +43,57 @@ def _env_limited() -> bool:
     return all(os.environ.get(v) == "1" for v in BLAS_THREAD_VARS)
 
 
-# numpy loaded after this module with the variables at 1 runs one BLAS thread
+# without threadpoolctl: numpy loaded after this module with the variables at 1 runs one BLAS thread
 _state = {"limited": _env_limited()}
 
 
+def _threadpoolctl():
+    """The threadpoolctl module, or None where it is not installed (the environment route alone)."""
+    try:
+        import threadpoolctl
+    except ImportError:                    # pragma: no cover - a declared dependency
+        return None
+    return threadpoolctl
+
+
+def blas_threads() -> dict[str, int]:
+    """Threads of each BLAS/OpenMP library loaded in this process (threadpoolctl), by its file;
+    empty without threadpoolctl or before numpy loads."""
+    tpc = _threadpoolctl()
+    if tpc is None:
+        return {}
+    return {i["filepath"]: int(i["num_threads"]) for i in tpc.threadpool_info()}
+
+
 def limit_blas_threads() -> bool:
-    """Ask for one BLAS thread in this process; True if numpy's BLAS honours it here."""
+    """One BLAS thread in this process, now and for libraries loaded later; True if that holds here.
+
+    Sets the variables of :data:`BLAS_THREAD_VARS` to 1 unless the user set
+    them, then, if the user did not set any to another count, limits every
+    library loaded now through threadpoolctl.
+    """
     if "numpy" not in sys.modules or _env_limited():
         _state["limited"] = True
     for var in BLAS_THREAD_VARS:
         os.environ.setdefault(var, "1")
-    _state["limited"] = _state["limited"] and _env_limited()
-    return _state["limited"]
+    if not _env_limited():                 # the user asked for threads: their setting wins
+        _state["limited"] = False
+        return False
+    tpc = _threadpoolctl()
+    if tpc is not None and "numpy" in sys.modules:
+        tpc.threadpool_limits(limits=1)     # kept after the call: not used as a context manager
+        _state["limited"] = True
+    return blas_limited()
 
 
 def blas_limited() -> bool:
-    """True when this process's BLAS runs one thread, so that a forked worker inherits no thread pool."""
-    return _state["limited"]
+    """True when this process's BLAS runs one thread (every library loaded now, by threadpoolctl, and
+    the environment for those loaded later), so that a forked worker inherits no thread pool."""
+    if not _env_limited():
+        return False
+    if _threadpoolctl() is None:
+        return _state["limited"]
+    return all(n == 1 for n in blas_threads().values())
 
 
 @contextlib.contextmanager
@@ -79,10 +119,11 @@ def resolve_start_method(method: str = "auto") -> str:
     """The multiprocessing start method for worker processes.
 
     "auto" is "fork" on Linux when this process runs a single thread (fork
-    copies no lock another thread might hold) and its BLAS was limited to one
-    thread (a forked worker keeps its parent's BLAS threads: two workers with
-    two BLAS threads each on two cores ran 7x slower); otherwise "spawn",
-    whose fresh workers read the one-thread limit from the environment.
+    copies no lock another thread might hold) and its BLAS runs one thread
+    (:func:`blas_limited`; a forked worker keeps its parent's BLAS threads:
+    two workers with two BLAS threads each on two cores ran 7x slower);
+    otherwise "spawn", whose fresh workers read the one-thread limit from
+    the environment.
     """
     import multiprocessing
     import threading
@@ -152,7 +193,9 @@ def worker_init(parent_pid: int | None = None) -> None:
       is undone);
     * on Linux a worker dies with its parent (``PR_SET_PDEATHSIG``), even
       when the parent is killed outright, so no worker is ever orphaned;
-    * a forked worker closes its copy of the parent's sweep-folder lock.
+    * a forked worker closes its copy of the parent's sweep-folder lock;
+    * its BLAS runs one thread (:func:`limit_blas_threads`, at run time: a forked worker has its
+      parent's libraries loaded already).
     """
     import signal
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -170,6 +213,7 @@ def worker_init(parent_pid: int | None = None) -> None:
             os._exit(1)
     from .store import close_inherited_locks
     close_inherited_locks()
+    limit_blas_threads()
 
 
 @contextlib.contextmanager
