@@ -95,7 +95,8 @@ def test_sweep_on_a_full_disk_keeps_its_rows_and_resumes(disk, tmp_path, capfd, 
     before = files_under(earlier)
     out_dir = disk / "new"
     out_dir.mkdir()
-    filler = fill(disk, leave=2 * PAGE)                   # a page for the lock file, one for the rows
+    meta_pages = -(-(undisturbed / "sweep.csv.json").stat().st_size // PAGE)
+    filler = fill(disk, leave=(2 + meta_pages) * PAGE)    # a page for the lock file, the metadata's, one for the rows
     code = main([*argv, "--out", str(out_dir)])
     out, err = capfd.readouterr()
     assert code == 2 and out == "" and "Traceback" not in err, err

@@ -1,5 +1,7 @@
 """The sweep file store: resume key over every loaded XML, torn and corrupt rows, the folder lock."""
 import hashlib
+import json
+import os
 import shutil
 import subprocess
 import sys
@@ -196,3 +198,99 @@ def test_concurrent_sweeps_into_one_folder(tmp_path):
     rest = first.communicate(timeout=300)
     assert first.returncode == 0, rest[1]
     assert (out / "sweep.csv").read_bytes() == (tmp_path / "ref" / "sweep.csv").read_bytes()
+
+
+def test_a_finished_sweep_leaves_no_lock_file(tmp_path, cfg_fast):
+    sw.sweep(cfg_fast, SPEEDS, ["off"], tmp_path, progress=False, case_runner=fake_summary)
+    assert not (tmp_path / store.LOCK_NAME).exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sweep.csv", "sweep.csv.json"]
+
+
+def test_a_failed_sweep_leaves_no_lock_file_either(tmp_path, cfg_fast):
+    (tmp_path / "sweep.csv").write_text("not,a,sweep\n")
+    with pytest.raises(UserError, match="not a sweep file"):
+        sw.sweep(cfg_fast, SPEEDS, ["off"], tmp_path, progress=False, case_runner=fake_summary)
+    assert not (tmp_path / store.LOCK_NAME).exists()
+
+
+def test_the_lock_file_goes_with_the_last_holder_only(tmp_path):
+    a = store.FolderLock(tmp_path)
+    b = store.FolderLock(tmp_path)
+    b.release()
+    assert (tmp_path / store.LOCK_NAME).exists()            # a still holds it
+    a.release()
+    assert not (tmp_path / store.LOCK_NAME).exists()
+
+
+def test_a_lock_taken_on_a_removed_file_is_taken_again(tmp_path, monkeypatch):
+    """Another process opened the lock file just before its holder removed it: its flock then lands on a
+    file nobody else opens; it must take the file at the path instead (else two sweeps would write)."""
+    real_lock = store._lock
+    calls = []
+
+    def lock_after_removal(fd):
+        if not calls:                            # the holder lets go between our open and our lock
+            os.unlink(tmp_path / store.LOCK_NAME)
+        calls.append(fd)
+        real_lock(fd)
+
+    monkeypatch.setattr(store, "_lock", lock_after_removal)
+    lock = store.FolderLock(tmp_path)
+    try:
+        assert len(calls) == 2
+        assert store._same_file(lock.fd, tmp_path / store.LOCK_NAME)
+        probe = [sys.executable, "-c", f"from pyjsb_whirl.study.store import FolderLock; FolderLock({str(tmp_path)!r})"]
+        assert subprocess.run(probe, capture_output=True).returncode != 0     # the lock at the path is held
+    finally:
+        lock.release()
+
+
+@pytest.fixture
+def cfg_fast():
+    return build_config(sets=SETS)
+
+
+def test_the_metadata_gives_every_columns_unit_and_the_configuration(tmp_path, cfg_fast):
+    sw.sweep(cfg_fast, SPEEDS, ["off"], tmp_path, progress=False, case_runner=fake_summary)
+    doc = json.loads((tmp_path / "sweep.csv.json").read_text())
+    assert doc["format"] == "pyjsb_whirl sweep metadata" and doc["file"] == "sweep.csv"
+    assert list(doc["units"]) == sw.COLUMNS
+    assert {c: doc["units"][c] for c in ("speed_mps", "zeta", "zeta_symmetric_pencil", "frequency_antisymmetric_rad_s",
+                                         "peak_theta_deg", "peak_rudder_rate_deg_s", "settling_time_s",
+                                         "growth_rate_1_s", "aileron_rate_limited_fraction", "control", "status")} == {
+        "speed_mps": "m/s", "zeta": "1", "zeta_symmetric_pencil": "1", "frequency_antisymmetric_rad_s": "rad/s",
+        "peak_theta_deg": "deg", "peak_rudder_rate_deg_s": "deg/s", "settling_time_s": "s",
+        "growth_rate_1_s": "1/s", "aileron_rate_limited_fraction": "1", "control": None, "status": None}
+    assert all(doc["units"][c] is None for c in sw.TEXT_COLUMNS)
+    assert all(doc["units"][c] for c in sw.COLUMNS if c not in sw.TEXT_COLUMNS)
+    keys = set(pd_hashes(tmp_path))
+    assert set(doc["configurations"]) == keys == {sw.config_hash(cfg_fast)}
+    conf = dict(doc["configurations"][keys.pop()])
+    assert conf.pop("root") == str(cfg_fast.root)
+    assert store.key_of(conf) == sw.config_hash(cfg_fast)           # the key is the hash of what is written
+    assert conf["options"]["t_end"] == 2.5 and "control" not in conf["options"]
+    assert conf["nacelle"]["k_theta"] == cfg_fast.nacelle.k_theta
+    assert "systems/whirl-suppression.xml" in conf["files"]
+
+
+def pd_hashes(folder):
+    import csv
+    with open(folder / "sweep.csv", newline="") as fh:
+        return {r["config_hash"] for r in csv.DictReader(fh)}
+
+
+def test_the_metadata_keeps_every_configuration_with_rows(tmp_path, cfg_fast):
+    other = build_config(sets=[*SETS, "k_theta=6.5"])
+    sw.sweep(cfg_fast, SPEEDS, ["off"], tmp_path, progress=False, case_runner=fake_summary)
+    sw.sweep(other, SPEEDS, ["off"], tmp_path, progress=False, case_runner=fake_summary)
+    doc = json.loads((tmp_path / "sweep.csv.json").read_text())
+    assert set(doc["configurations"]) == pd_hashes(tmp_path) == {sw.config_hash(cfg_fast), sw.config_hash(other)}
+    assert doc["configurations"][sw.config_hash(other)]["nacelle"]["k_theta"] == 6.5
+
+
+def test_another_file_in_the_metadatas_place_is_refused_before_any_run(tmp_path, cfg_fast):
+    notes = tmp_path / "sweep.csv.json"
+    notes.write_text('{"my": "notes"}\n')
+    with pytest.raises(UserError, match="sweep.csv.json exists and is not a sweep metadata"):
+        sw.sweep(cfg_fast, SPEEDS, ["off"], tmp_path, progress=False, case_runner=must_not_run)
+    assert notes.read_text() == '{"my": "notes"}\n' and not (tmp_path / "sweep.csv").exists()

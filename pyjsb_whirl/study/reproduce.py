@@ -2,7 +2,8 @@
 
 ``pyjsb-whirl reproduce --out DIR`` writes
 
-* ``DIR/sweep.csv`` and ``DIR/figure11.png``: speed sweep, open and closed loop;
+* ``DIR/sweep.csv`` (``sweep.csv.json``: its units and configuration) and
+  ``DIR/figure11.png``: speed sweep, open and closed loop;
 * ``DIR/vg_vf_off.png``, ``DIR/vg_vf_on.png``: V-g and V-f of the linear model;
 * ``DIR/response_<speed>.png``: the paper's four-panel time responses at the
   paper's speeds and at this model's own open- and closed-loop boundaries;
@@ -50,6 +51,7 @@ def check_outputs(out: Path) -> None:
     """Before hours of runs: every file the experiment will write in ``out`` may be written there."""
     from .sweep import COLUMNS
     store.check_sweep_file(out / "sweep.csv", COLUMNS)
+    store.check_metadata(store.metadata_path(out / "sweep.csv"))
     for name in ("summary.json", "summary.md"):
         outputs.check_target(out / name, SUMMARY_JSON if name.endswith("json") else SUMMARY_MD)
     for png in sorted(out.glob("*.png")) + [out / "figure11.png"]:

@@ -3,7 +3,9 @@
 * **One writer.** :class:`FolderLock` takes an exclusive ``flock`` on
   ``OUT/.sweep.lock`` for the whole sweep; a second sweep into the same
   folder is refused at once with one line naming the holder's pid (the lock
-  dies with its process, even a killed one, so it is never stale).
+  dies with its process, even a killed one, so it is never stale). The
+  last holder removes the file when it lets go: a finished sweep leaves
+  none behind (a killed one may leave the file, never a lock).
 * **Rows.** :func:`read_rows` keeps only whole, well-formed rows: a last
   line without its newline (a write cut off by a kill), a row whose resume
   key is not a full :data:`KEY_LENGTH`-digit hash (torn inside the hash), a
@@ -19,6 +21,12 @@
   (:func:`pyjsb_whirl.jsb.model_files.model_digest`), and the versions of
   this package and of JSBSim. The root folder's path is not part of it: the
   same files elsewhere give the same results.
+* **Metadata.** :func:`write_metadata` keeps ``OUT/sweep.csv.json`` beside
+  the rows: the unit of every column and, by resume key, the configuration
+  it is the hash of (:func:`resume_doc`; the key is the first
+  :data:`KEY_LENGTH` hex digits of the sha256 of
+  ``json.dumps(configuration, sort_keys=True)``, the ``root`` entry aside),
+  for every key that has rows in the file.
 """
 from __future__ import annotations
 
@@ -52,8 +60,10 @@ _owned: dict[str, list] = {}  # lock file -> [descriptor, holders] in this proce
 # ---------------------------------------------------------------- resume key
 
 
-def resume_key(cfg) -> str:
-    """The :data:`KEY_LENGTH`-digit sha256 key of everything but speed and control that decides a result.
+def resume_doc(cfg) -> dict:
+    """Everything but speed and control that decides a result: nacelle parameters, run options (but
+    ``control``), the effective controller settings, the sha256 of every XML JSBSim may load (by its
+    path in the root) and the versions.
 
     Parameters
     ----------
@@ -61,14 +71,24 @@ def resume_key(cfg) -> str:
     """
     options = dataclasses.asdict(cfg.options)
     options.pop("control")
-    doc = {
+    return {
         "nacelle": cfg.nacelle.as_dict(),
         "options": options,
         "settings": {**fcs.declared_defaults(cfg.root), **cfg.gains},
         "files": model_digest(cfg.root, AIRCRAFT),
         "versions": package_versions(),
     }
+
+
+def key_of(doc: dict) -> str:
+    """The :data:`KEY_LENGTH`-digit sha256 key of a :func:`resume_doc`."""
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()[:KEY_LENGTH]
+
+
+def resume_key(cfg) -> str:
+    """The :data:`KEY_LENGTH`-digit sha256 key of everything but speed and control that decides a result
+    (:func:`resume_doc`)."""
+    return key_of(resume_doc(cfg))
 
 
 # ---------------------------------------------------------------- lock
@@ -81,6 +101,9 @@ class FolderLock:
     sweep takes the lock again).
     """
 
+    #: how often a lock taken on a file its holder removed meanwhile is taken again
+    RETRIES = 20
+
     def __init__(self, folder: str | Path):
         self.path = Path(folder) / LOCK_NAME
         self.key = os.path.realpath(self.path)
@@ -88,21 +111,15 @@ class FolderLock:
             self.fd = _owned[self.key][0]
             _owned[self.key][1] += 1
             return
-        try:
-            self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
-        except OSError as exc:
-            raise UserError(f"cannot lock {self.path}: {exc.strerror}") from None
-        try:
-            _lock(self.fd)
-        except BlockingIOError:
-            holder = _read_pid(self.fd)
+        for _ in range(self.RETRIES):
+            self.fd = self._take(folder)
+            if _same_file(self.fd, self.path):
+                break
+            # the holder removed the file between our open and our lock: the lock is on a file
+            # nobody else will open; take the one at the path now
             os.close(self.fd)
-            who = f" (pid {holder})" if holder else ""
-            raise UserError(f"another sweep or reproduce{who} is writing into {folder}; "
-                            f"wait for it to finish or choose another --out") from None
-        except OSError as exc:
-            os.close(self.fd)
-            raise UserError(f"cannot lock {self.path}: {exc.strerror}") from None
+        else:                       # pragma: no cover - a folder whose lock file keeps being replaced
+            raise UserError(f"cannot lock {self.path}: it keeps being replaced")
         _held.add(self.fd)
         _owned[self.key] = [self.fd, 1]
         try:
@@ -111,7 +128,32 @@ class FolderLock:
         except OSError:
             pass                    # the pid is a courtesy for the message above
 
+    def _take(self, folder) -> int:
+        """A descriptor of the lock file, locked, else :class:`UserError`."""
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
+        except OSError as exc:
+            raise UserError(f"cannot lock {self.path}: {exc.strerror}") from None
+        try:
+            _lock(fd)
+        except BlockingIOError:
+            holder = _read_pid(fd)
+            os.close(fd)
+            who = f" (pid {holder})" if holder else ""
+            raise UserError(f"another sweep or reproduce{who} is writing into {folder}; "
+                            f"wait for it to finish or choose another --out") from None
+        except OSError as exc:
+            os.close(fd)
+            raise UserError(f"cannot lock {self.path}: {exc.strerror}") from None
+        return fd
+
     def release(self) -> None:
+        """Let go; the last holder in this process removes the file, then releases the lock.
+
+        Removed while still locked, so that no other process holds a lock on it
+        by then (one that opened it before may lock it afterwards: it sees the
+        file gone and takes the new one, :meth:`__init__`).
+        """
         entry = _owned.get(self.key)
         if entry is None or self.fd is None:
             return
@@ -120,6 +162,11 @@ class FolderLock:
         if entry[1] == 0:
             del _owned[self.key]
             _held.discard(entry[0])
+            if _same_file(entry[0], self.path):
+                try:
+                    os.unlink(self.path)
+                except OSError:     # pragma: no cover - a read-only folder, Windows: the file stays
+                    pass
             os.close(entry[0])      # closing releases the lock
 
     def __enter__(self):
@@ -142,6 +189,15 @@ def _lock(fd: int) -> None:
             raise
         return
     fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+
+
+def _same_file(fd: int, path: Path) -> bool:
+    """True when ``path`` is the file open on ``fd`` (not removed or replaced meanwhile)."""
+    try:
+        a, b = os.fstat(fd), os.stat(path)
+    except OSError:
+        return False
+    return (a.st_dev, a.st_ino) == (b.st_dev, b.st_ino)
 
 
 def _read_pid(fd: int) -> int | None:
@@ -285,6 +341,43 @@ def write_rows(path: str | Path, columns: list[str], rows: Iterable[list[str]], 
             fh.write(_csv_line(cells))
 
 
+# ---------------------------------------------------------------- metadata
+
+METADATA_FORMAT = "pyjsb_whirl sweep metadata"
+SWEEP_METADATA = outputs.Kind("sweep metadata", lambda head: f'"{METADATA_FORMAT}"'.encode() in head)
+
+
+def metadata_path(path: str | Path) -> Path:
+    """Where a sweep file's metadata goes: ``sweep.csv`` -> ``sweep.csv.json``."""
+    path = Path(path)
+    return path.with_name(path.name + ".json")
+
+
+def check_metadata(path: str | Path) -> Path:
+    """``path`` may hold a sweep's metadata: absent, empty, or an earlier one (never another file)."""
+    return outputs.check_target(path, SWEEP_METADATA)
+
+
+def read_configurations(path: str | Path) -> dict:
+    """The configurations (resume key -> configuration) of an existing metadata file; {} if there is
+    none or it cannot be read (it is written anew)."""
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return {}
+    confs = doc.get("configurations") if isinstance(doc, dict) else None
+    return {k: v for k, v in confs.items() if KEY_RE.fullmatch(str(k))} if isinstance(confs, dict) else {}
+
+
+def write_metadata(path: str | Path, rows_file: str, units: dict, configurations: dict) -> None:
+    """Write ``path`` (atomically): the rows file's name, each column's unit (None: a text column,
+    "1": dimensionless) and the configurations by resume key."""
+    from ..core.jsonout import jsonable
+    doc = {"format": METADATA_FORMAT, "file": rows_file, "units": units,
+           "configurations": dict(sorted(configurations.items()))}
+    outputs.write_text(path, json.dumps(jsonable(doc), indent=2, allow_nan=False) + "\n", SWEEP_METADATA)
+
+
 class Appender:
     """Appends one formatted row at a time to the sweep file, flushed and fsynced."""
 
@@ -337,6 +430,16 @@ class Book:
 
     def appender(self) -> Appender:
         return self._guard(Appender, self.path)
+
+    def describe(self, units: dict, key: str, configuration: dict, keys: Iterable[str]) -> None:
+        """Write the metadata beside the rows (:func:`write_metadata`): this sweep's ``configuration``
+        under ``key``, and those of an earlier metadata file whose keys are among ``keys`` (the keys
+        of the rows in the file)."""
+        meta = metadata_path(self.path)
+        keep = set(keys)
+        confs = {k: v for k, v in self._guard(read_configurations, meta).items() if k in keep}
+        confs[key] = configuration
+        self._guard(write_metadata, meta, self.path.name, units, confs)
 
     def close(self, rows) -> None:
         """Sorted rewrite, then unlock. While an exception is propagating (an interrupt, a full

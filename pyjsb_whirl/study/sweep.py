@@ -58,6 +58,26 @@ COLUMNS = [
     "status", "config_hash",
 ]
 TEXT_COLUMNS = ("control", "diverged", "reason", "critical_mode", "outcome", "status", "config_hash")
+#: a number column's unit by the end of its name (JSBSim's way: ``speed_mps``, ``rate_deg_s``), first match
+_UNIT_SUFFIXES = (("_deg_s", "deg/s"), ("_rad_s", "rad/s"), ("_1_s", "1/s"), ("_mps", "m/s"), ("_deg", "deg"),
+                  ("_s", "s"), ("_fraction", "1"))
+
+
+def column_unit(name: str) -> str | None:
+    """The unit of a sweep column: None for a text column, "1" for a dimensionless number
+    (damping ratios, fractions of the run)."""
+    if name in TEXT_COLUMNS:
+        return None
+    for suffix, unit in _UNIT_SUFFIXES:
+        if name.endswith(suffix):
+            return unit
+    if name == "zeta" or name.startswith("zeta_"):
+        return "1"
+    raise KeyError(f"no unit for sweep column {name!r}")
+
+
+#: every column's unit, as ``sweep.csv.json`` gives it
+UNITS = {c: column_unit(c) for c in COLUMNS}
 DONE_STATUSES = ("ok", "diverged")     # rows a rerun keeps; "error: ..." and "lost: ..." are retried
 LOST_STATUS = "lost: worker died"
 FLOAT_FORMAT = "%.10g"
@@ -430,6 +450,12 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         n_cases, n_done (simulated now), n_skipped (reused), n_error (error or
         lost) and path. Rows of other speeds or configurations already in the
         file stay in the file.
+
+    Beside ``sweep.csv``, ``sweep.csv.json`` gives the unit of every column
+    (:data:`UNITS`) and the configuration of every resume key in the file
+    (:func:`pyjsb_whirl.study.store.resume_doc`, with the root it ran on),
+    written before the first case runs. ``.sweep.lock`` is removed when the
+    sweep ends.
     """
     import pandas as pd
 
@@ -451,11 +477,14 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
     except OSError as exc:
         raise UserError(f"cannot create output directory {out_dir}: {exc.strerror}") from None
     path = out_dir / CSV_NAME
+    store.check_metadata(store.metadata_path(path))             # before any run: sweep.csv.json may be written
     runner = case_runner or _default_runner
-    hash_ = config_hash(cfg)
+    conf = store.resume_doc(cfg)
+    hash_ = store.key_of(conf)
 
     book = store.Book(out_dir, path, read_rows, write_rows)     # one sweep per folder: a second is refused
     rows = book.open()
+    book.describe(UNITS, hash_, {**conf, "root": str(cfg.root)}, {k[2] for k in rows})
     cases = [(v, c) for c in controls for v in speeds]
     keep = {k for k, cells in rows.items() if cells[COLUMNS.index("status")] in DONE_STATUSES}
     todo = [(v, c) for v, c in cases if (v, c, hash_) not in keep]
