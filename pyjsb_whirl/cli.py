@@ -243,16 +243,17 @@ def _cmd_run(args) -> int:
     from .ident.analysis import summarize
     from .core.onset import whirl_hint
     from .core.outputs import check_target
-    from .jsb.fdm import check_aircraft, script_dt_and_end
+    from .jsb.fdm import check_aircraft, find_script, script_dt_and_end
     from .jsb.simulation import FLIGHT_LOG, simulate_script
 
     cfg = _config(args, control=args.control, script=args.script)     # the FCS runs at the script's step
     settings.for_script_run(cfg)
-    inputs = [args.script, getattr(args, "params", None)]
+    script = find_script(args.script, cfg.root)        # in the working folder, else in the JSBSim root
+    inputs = [script, getattr(args, "params", None)]
     if args.csv:
-        check_aircraft(cfg.root, script_dt_and_end(Path(args.script).resolve())[2])   # inputs' errors first,
+        check_aircraft(cfg.root, script_dt_and_end(script)[2])   # inputs' errors first,
         check_target(args.csv, FLIGHT_LOG, inputs)        # then the output's, before the run
-    res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
+    res = simulate_script(script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
     hint = whirl_hint(cfg.nacelle, res.speed_mps)
     if args.csv:
         res.write_csv(args.csv, inputs)
@@ -552,7 +553,9 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Run a JSBSim script (its initial condition, events, dt and end time) with both "
                                     "nacelles coupled, and summarise every whirl mode's damping.",
                         epilog="example: pyjsb-whirl run scripts/whirl12_v38.xml --control on --csv log.csv")
-    rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml")
+    rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml: a path in the working folder, "
+                                   "else in the JSBSim root (--root, or the one shipped with the package), so "
+                                   "that the repository's paths work from any folder")
     rn.add_argument("--csv", metavar="PATH", help="write the flight log")
     rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default: off)")
     common(rn)

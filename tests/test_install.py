@@ -83,9 +83,11 @@ def installed(tmp_path_factory):
     return wheels[0], target, cwd, env
 
 
-def run_installed(installed, *args, check=True):
+def run_installed(installed, *args, check=True, python=True):
+    """Run ``python ARGS`` (or, ``python=False``, the command ``ARGS``) in the clean folder on T."""
     _, _, cwd, env = installed
-    proc = subprocess.run([sys.executable, *args], capture_output=True, text=True, cwd=cwd, env=env, timeout=120)
+    proc = subprocess.run([sys.executable, *args] if python else list(args), capture_output=True, text=True,
+                          cwd=cwd, env=env, timeout=120)
     if check:
         assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return proc
@@ -125,6 +127,25 @@ def test_installed_package_runs_from_another_folder_on_its_own_root(installed):
     assert doc["model"] == "coupled" and doc["control"] == "off"
     assert doc["critical_speed_mps"] == pytest.approx(COUPLED_CRITICAL_MPS, abs=0.1)
     assert list(cwd.iterdir()) == []                 # nothing written where it ran
+
+
+def test_the_readmes_run_command_works_from_another_folder(installed):
+    """``pyjsb-whirl run scripts/whirl12_v38.xml`` as the README gives it (the installed command, a folder
+    without scripts/): the shipped script; and ``pw.simulate(script=...)`` likewise."""
+    _, target, cwd, _ = installed
+    readme = (REPO / "README.md").read_text()
+    assert "pyjsb-whirl run scripts/whirl12_v38.xml" in readme
+    assert 'pw.simulate(script="scripts/whirl12_v50.xml")' in readme
+    command = target / "bin" / PROG
+    assert command.is_file()
+    out = run_installed(installed, str(command), "run", "scripts/whirl12_v38.xml", python=False).stdout
+    assert out.startswith("whirl12_v38.xml: 38.00 m/s, control off, completed, 6.00 s\n"), out
+    doc = json.loads(run_installed(installed, "-c", (
+        "import json, pyjsb_whirl as pw; log = pw.simulate(script='scripts/whirl12_v50.xml'); "
+        "print(json.dumps({'speed': log.attrs['speed_mps'], 'script': log.attrs['meta']['script']}))")).stdout)
+    assert doc["speed"] == pytest.approx(50.0, abs=0.05)
+    assert Path(doc["script"]) == target / "pyjsb_whirl" / "_root" / "scripts" / "whirl12_v50.xml"
+    assert list(cwd.iterdir()) == []
 
 
 def test_root_option_still_selects_another_root(installed, tmp_path):

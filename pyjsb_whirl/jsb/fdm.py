@@ -14,7 +14,7 @@ from pathlib import Path
 import jsbsim
 
 from ..core.errors import UserError
-from .paths import ROOT
+from .paths import ROOT, find_input, not_found
 from .units import KGM3_PER_SLUGFT3, M_PER_FT
 
 AIRCRAFT = "whirl12"
@@ -130,6 +130,15 @@ def level_flight(speed_mps: float, altitude_m: float, dt: float, root: Path = RO
     if not fdm.run_ic():
         raise UserError("JSBSim could not initialise the aircraft")
     return fdm
+
+
+def find_script(path: str | Path, root: Path = ROOT) -> Path:
+    """A script the user named, as an absolute path: in the working folder, else in ``root``
+    (:func:`pyjsb_whirl.jsb.paths.find_input`); :class:`UserError` naming both places when neither has it."""
+    found = find_input(path, root)
+    if not found.exists():
+        raise UserError(not_found("script", path, root))
+    return found.resolve()
 
 
 def script_dt_and_end(path: Path) -> tuple[float, float, str]:

@@ -36,7 +36,7 @@ from .disturbance import Disturbances
 from .pilot import Pilot
 from .messages import jsbsim_calls
 from .fdm import (AIRCRAFT, TRIM_SPEED_RANGE_MPS, check_aircraft, check_speed, full_trim, level_flight,
-                  make_fdm, match_density, script_dt_and_end, set_integrators)
+                  find_script, make_fdm, match_density, script_dt_and_end, set_integrators)
 from .paths import ROOT
 from .sites import read_sites
 from .units import KGM3_PER_SLUGFT3, M_PER_FT, N_PER_LBF
@@ -232,9 +232,12 @@ class Simulation:
     def from_script(cls, path: str | Path, params: NacelleParams | None = None,
                     options: RunOptions | None = None, settings: dict | None = None,
                     root: Path = ROOT) -> "Simulation":
-        """A JSBSim script; it supplies the initial condition, the events, dt and the end time."""
+        """A JSBSim script; it supplies the initial condition, the events, dt and the end time.
+
+        ``path``: in the working folder, else in ``root`` (:func:`pyjsb_whirl.jsb.fdm.find_script`).
+        """
         params = params or NacelleParams()
-        path = Path(path).resolve()
+        path = find_script(path, root)
         dt, end, aircraft = script_dt_and_end(path)
         try:
             options = (options or RunOptions()).replace(dt=dt, t_end=end)

@@ -40,6 +40,19 @@ def simulate(speed_mps: float | None = None, script: str | Path | None = None, *
              params: str | Path | None = None, root: str | Path | None = None, **kwargs):
     """One coupled run: trimmed flight at ``speed_mps`` with the doublet, or a JSBSim ``script``.
 
+    Parameters
+    ----------
+    speed_mps : float, optional
+        True airspeed of the trimmed level flight, m/s.
+    script : path, optional
+        A JSBSim script. A path that exists relative to the working folder
+        (or an absolute one) is used as it is; otherwise it is looked up in
+        the JSBSim root (``root``, default the one the package ships), so
+        that ``script="scripts/whirl12_v50.xml"`` runs the shipped script
+        from any folder.
+    settings, params, root, **kwargs
+        As :func:`config`.
+
     Returns
     -------
     pandas.DataFrame

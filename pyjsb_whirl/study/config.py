@@ -19,7 +19,7 @@ from ..core.options import BOOLEANS, CHOICES, PAPER_FORMULATION, RunOptions, coe
 from ..core.validation import check_control_setting, check_given, check_model, check_options, typed_option
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
-from ..jsb.fdm import script_dt_and_end
+from ..jsb.fdm import find_script, script_dt_and_end
 from ..jsb.paths import ROOT
 from . import aliases, settings
 
@@ -47,13 +47,14 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
                  **option_overrides) -> Config:
     """Merge defaults, the TOML file, then ``--set`` items (later wins).
 
-    ``root`` is the JSBSim root directory (default: this repository).
+    ``root`` is the JSBSim root directory (default: the one the package ships, :data:`pyjsb_whirl.jsb.paths.ROOT`).
     ``controller``: the structure whose settings the command reads ("paper",
     "per-side"; "in force": the ``structure`` setting or the system's default;
     "any": a command that runs both), for :func:`pyjsb_whirl.study.settings.for_structure`.
-    ``script``: the JSBSim script the configuration runs; the FCS then runs at
-    its ``<run dt>``, not the ``dt`` option, and the delay in frames and the
-    servo's highest bandwidth follow that step.
+    ``script``: the JSBSim script the configuration runs (in the working
+    folder, else in ``root``: :func:`pyjsb_whirl.jsb.fdm.find_script`); the
+    FCS then runs at its ``<run dt>``, not the ``dt`` option, and the delay in
+    frames and the servo's highest bandwidth follow that step.
     """
     root = Path(root).resolve() if root else ROOT
     if not (root / "aircraft").is_dir():
@@ -116,7 +117,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     check_options(options)
     check_given(options, given)
     gains = {}
-    fcs_dt = script_dt_and_end(Path(script).resolve())[0] if script else options.dt
+    fcs_dt = script_dt_and_end(find_script(script, root))[0] if script else options.dt
     ctl = aliases.resolve(ctl, fcs_dt)
     for name, value in ctl.items():
         if name not in control_names:
