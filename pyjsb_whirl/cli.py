@@ -277,6 +277,21 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_init(args) -> int:
+    from .jsb.paths import JSBSIM_DIRS, ROOT, copy_root
+
+    source = Path(args.root).resolve() if args.root else ROOT
+    files = copy_root(args.dir, source)
+    dest = Path(args.dir)
+    if args.json:
+        _print_json({"root": str(dest.resolve()), "source": str(source), "files": [f.as_posix() for f in files]})
+        return 0
+    folders = [d for d in JSBSIM_DIRS if any(f.parts[0] == d for f in files)]
+    print(f"{dest}: a copy of the JSBSim root {source} ({len(files)} files in {', '.join(d + '/' for d in folders)})")
+    print(f"run it: {PROG} run {dest / 'scripts' / 'whirl12_v38.xml'} --root {dest}")
+    return 0
+
+
 def _cmd_reproduce(args) -> int:
     from .study.processes import check_workers
     from .study.reproduce import reproduce
@@ -559,6 +574,16 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--csv", metavar="PATH", help="write the flight log")
     rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default: off)")
     common(rn)
+
+    it = _command(sub, "init", _cmd_init,
+                  help="copy the JSBSim root into a new folder, to start a variant from",
+                  description="Copy the JSBSim root (aircraft/, engine/, systems/, scripts/, data_output/) into "
+                              "DIR, a new or empty folder; edit the copy and run it with --root DIR.",
+                  epilog="example: pyjsb-whirl init my-whirl12 && "
+                         "pyjsb-whirl run my-whirl12/scripts/whirl12_v38.xml --root my-whirl12")
+    it.add_argument("dir", metavar="DIR", help="the folder to create (it may exist if empty)")
+    it.add_argument("--root", metavar="DIR", help="the JSBSim root to copy (default: the one shipped with the package)")
+    it.add_argument("--json", action="store_true", help="print one JSON object")
 
     tu = _command(sub, "tune", _cmd_tune,
                         help="time-domain search of the PID gains (slow; a check of a design)",

@@ -148,6 +148,20 @@ def test_the_readmes_run_command_works_from_another_folder(installed):
     assert list(cwd.iterdir()) == []
 
 
+def test_init_copies_the_shipped_root(installed, tmp_path):
+    """``pyjsb-whirl init DIR`` from the wheel: the packaged root's files, data_output/ among them."""
+    _, target, _, _ = installed
+    dest = tmp_path / "variant"
+    doc = json.loads(run_installed(installed, "-m", "pyjsb_whirl", "init", str(dest), "--json").stdout)
+    packaged = target / "pyjsb_whirl" / "_root"
+    assert doc["source"] == str(packaged)
+    expected = sorted(name.removeprefix("pyjsb_whirl/_root/") for name in source_files()
+                      if name.startswith("pyjsb_whirl/_root/"))
+    assert sorted(doc["files"]) == expected and "data_output/whirl12_output.xml" in expected
+    for rel in expected:
+        assert (dest / rel).read_bytes() == (REPO / rel).read_bytes(), rel
+
+
 def test_root_option_still_selects_another_root(installed, tmp_path):
     """``--root`` wins over the packaged root: a setting only the other root declares is accepted there only."""
     _, target, _, _ = installed
