@@ -14,6 +14,9 @@ PKG = Path(__file__).resolve().parent.parent / "pyjsb_whirl"
 LAYERS = ["core", "ident", "jsb", "study", "cli"]
 THIRD_PARTY_BY_LAYER = {"core": {"jsbsim", "matplotlib", "pandas", "control"},
                         "ident": {"jsbsim", "matplotlib", "control"}}
+#: a banned library a module may still import inside one function, never at module level:
+#: Descriptor.to_statespace hands the model to python-control (the core imports without it)
+FUNCTION_LEVEL_ONLY = {("pyjsb_whirl.core.descriptor", "control")}
 
 
 def module_name(path: Path) -> str:
@@ -42,6 +45,15 @@ def imports_of(path: Path):
             yield mod, node.lineno
             for a in node.names:           # "from . import kernel" imports a module
                 yield f"{mod}.{a.name}", node.lineno
+
+
+def function_level_lines(path: Path) -> set[int]:
+    """Lines of the imports inside a function of ``path``."""
+    lines = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            lines |= {n.lineno for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))}
+    return lines
 
 
 def layer(mod: str):
@@ -80,7 +92,10 @@ def test_no_upward_import(path):
         if lay is not None:
             assert LAYERS.index(lay) <= own, f"{path.name}:{line} imports {mod} (layer {lay} above {layer(module_name(path))})"
         banned = THIRD_PARTY_BY_LAYER.get(layer(module_name(path)), set())
-        assert mod.split(".")[0] not in banned, f"{path.name}:{line} imports {mod}"
+        top = mod.split(".")[0]
+        if (module_name(path), top) in FUNCTION_LEVEL_ONLY and line in function_level_lines(path):
+            continue
+        assert top not in banned, f"{path.name}:{line} imports {mod}"
 
 
 def test_no_import_cycle():
@@ -99,6 +114,16 @@ def test_no_import_cycle():
     for n in sorted(g):
         if n not in state:
             visit(n, [n])
+
+
+def test_the_core_imports_without_python_control():
+    """The one exception above is function-level: importing the core loads no python-control."""
+    import subprocess
+    import sys
+    code = ("import sys, pyjsb_whirl.core.descriptor, pyjsb_whirl.core.flutter, pyjsb_whirl.core.kernel; "
+            "print('control' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
 
 
 def test_the_checker_sees_function_level_and_relative_imports(tmp_path):
