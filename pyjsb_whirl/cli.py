@@ -318,8 +318,15 @@ def _cmd_linear(args) -> int:
     linear.AIRFRAME_METHOD["method"] = args.airframe
     if len(speeds) < 2:
         raise UserError("--speeds needs at least two speeds to follow the modes")
+    if args.export:
+        from .study.linear_export import check_export, write_export
+        check_export(args.export, [args.params])         # before any linearisation
     doc = linear.analyse(cfg, speeds)
     out = linear.public(doc)
+    if args.export:
+        write_export(args.export, [s["speed_mps"] for s in doc["speeds"]], linear.analysed_systems(cfg, doc),
+                     cfg.options.control, [args.params])
+        out["export"] = str(args.export)
     if args.plot:
         folder = Path(args.plot)
         try:
@@ -365,6 +372,8 @@ def _cmd_linear(args) -> int:
     if args.plot:
         for f in out["figures"]:
             print(f"  figure: {f}")
+    if args.export:
+        print(f"  model: {args.export} (E, A, B, C, D and the state space ss_A ... ss_D at {len(speeds)} speeds)")
     return 0
 
 
@@ -630,6 +639,10 @@ def build_parser() -> argparse.ArgumentParser:
     li.add_argument("--control", choices=("off", "on"), default="off", help="close the loop")
     li.add_argument("--speeds", default="30:50:1", help="START:STOP:STEP or a list, m/s")
     li.add_argument("--plot", metavar="DIR", help="write V-g/V-f, root locus and loop (margins) figures")
+    li.add_argument("--export", metavar="FILE",
+                    help="write every speed's model to FILE.mat (MATLAB) or FILE.npz (numpy): the descriptor "
+                         "E, A, B, C, D, the state space ss_A ... ss_D, signal names and speeds (the closed loop "
+                         "with --control on)")
     li.add_argument("--airframe", choices=("fglinearization", "direct"), default="fglinearization",
                     help="the airframe block: JSBSim's FGLinearization, or converged direct differences through "
                          "JSBSim (the same model to about 1e-6, about 3 times faster)")

@@ -163,15 +163,24 @@ def sweep(speeds, control=("off", "on"), *, out: str | Path | None = None, worke
         return df
 
 
-def linear(speeds, *, settings: dict | None = None, params=None, root=None, **kwargs) -> dict:
+def linear(speeds, *, settings: dict | None = None, params=None, root=None, export: str | Path | None = None,
+           **kwargs) -> dict:
     """The linear coupled model over ``speeds``: every mode named and tracked, each one's critical speed.
 
     Returns the document of ``pyjsb-whirl linear --json`` plus ``"models"``:
-    the open-loop :class:`~pyjsb_whirl.core.descriptor.Descriptor` at each speed.
+    the open-loop :class:`~pyjsb_whirl.core.descriptor.Descriptor` at each speed
+    (``model.to_statespace()`` gives it as a python-control ``StateSpace``).
+    ``export``: a ``.mat`` or ``.npz`` file to write the analysed system to at
+    every speed, as ``pyjsb-whirl linear --export`` (:mod:`pyjsb_whirl.study.linear_export`).
     """
-    from .linear import analyse
+    from .linear import analyse, analysed_systems
     cfg = config(settings, params, root, **kwargs)
+    if export is not None:
+        from .linear_export import check_export, write_export
+        check_export(export)
     doc = analyse(cfg, speeds)
+    if export is not None:
+        write_export(export, [s["speed_mps"] for s in doc["speeds"]], analysed_systems(cfg, doc), cfg.options.control)
     doc["models"] = [m.plant for m in doc.pop("_models")]
     doc.pop("_tables")
     doc.pop("_tracks")

@@ -390,12 +390,22 @@ def mode_table(model: LinearModel, system: Descriptor, controller_poles=()) -> l
 def system_at(cfg: Config, speed: float, settings: dict | None = None):
     """The model at ``speed``, the system to analyse (open loop, or closed by the paper's
     controller) and the controller's own poles."""
-    model = linearize(cfg, speed, settings)
+    return _system_of(cfg, linearize(cfg, speed, settings), settings)
+
+
+def _system_of(cfg: Config, model: LinearModel, settings: dict | None = None):
+    """(model, the system to analyse, the controller's poles) for a model of :func:`linearize`."""
     if cfg.options.control == "on":
         merged = {**fcs.declared_defaults(cfg.root), **cfg.gains, **(settings or {})}
         ctrl = controller(model.sites, merged, cfg.options.dt)
         return model, closed_loop(model, ctrl), np.linalg.eigvals(ctrl.A) if ctrl.A.size else ()
     return model, model.plant, ()
+
+
+def analysed_systems(cfg: Config, doc: dict, settings: dict | None = None) -> list[Descriptor]:
+    """The system whose eigenvalues :func:`analyse` reports, at each of its grid speeds: the open-loop
+    plant, or with ``control`` on the loop closed by the controller in force (as :func:`system_at`)."""
+    return [_system_of(cfg, model, settings)[1] for model in doc["_models"]]
 
 
 def table_at(cfg: Config, speed: float, settings: dict | None = None):
