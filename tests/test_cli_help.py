@@ -17,7 +17,8 @@ COMMANDS = sorted(subcommands())
 
 
 def options(name):
-    return [a for a in subcommands()[name]._actions if a.option_strings and a.dest != "help"]
+    """Every option and positional argument of a command but --help."""
+    return [a for a in subcommands()[name]._actions if a.dest != "help"]
 
 
 def expanded_help(parser, action) -> str:
@@ -34,11 +35,12 @@ def test_every_option_has_help_and_its_default_once(name):
     parser = subcommands()[name]
     for action in options(name):
         text = expanded_help(parser, action)
-        assert action.help and action.help.strip(), f"{name} {action.option_strings[0]}: no help"
-        assert len(re.findall(r"\bdefault\b(?!s)", text)) <= 1, f"{name} {action.option_strings[0]}: {text!r}"
+        label = action.option_strings[0] if action.option_strings else action.dest
+        assert action.help and action.help.strip(), f"{name} {label}: no help"
+        assert len(re.findall(r"\bdefault\b(?!s)", text)) <= 1, f"{name} {label}: {text!r}"
         assert "(default: None)" not in text and "(default: False)" not in text, text
-        if action.default not in (None, False) and action.nargs != 0:
-            assert "default:" in text, f"{name} {action.option_strings[0]} does not show its default: {text!r}"
+        if action.option_strings and action.default not in (None, False) and action.nargs != 0:
+            assert "default:" in text, f"{name} {label} does not show its default: {text!r}"
 
 
 @pytest.mark.parametrize("name", COMMANDS)
