@@ -18,6 +18,20 @@ PROG = "pyjsb-whirl"
 TOL_DEFAULT = 0.05
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Each option's default once: " (default: X)" is added unless the help states it (``default:``),
+    the default is None (the option is off, or its effective default is in its help) or the option is
+    a flag."""
+
+    def _get_help_string(self, action) -> str:
+        text = action.help or ""
+        default = action.default
+        if ("default:" in text or default is None or default is False or default is argparse.SUPPRESS
+                or not action.option_strings or action.nargs == 0):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
 class _Parser(argparse.ArgumentParser):
     """ArgumentParser whose errors are one line and exit status 2, and whose values are never empty
     (``--out ""`` was the current folder)."""
@@ -244,16 +258,17 @@ def _cmd_run(args) -> int:
     from .ident.analysis import summarize
     from .core.onset import whirl_hint
     from .core.outputs import check_target
-    from .jsb.fdm import check_aircraft, script_dt_and_end
+    from .jsb.fdm import check_aircraft, find_script, script_dt_and_end
     from .jsb.simulation import FLIGHT_LOG, simulate_script
 
     cfg = _config(args, control=args.control, script=args.script)     # the FCS runs at the script's step
     settings.for_control_off(cfg)
-    inputs = [args.script, getattr(args, "params", None)]
+    script = find_script(args.script, cfg.root)        # in the working folder, else in the JSBSim root
+    inputs = [script, getattr(args, "params", None)]
     if args.csv:
-        check_aircraft(cfg.root, script_dt_and_end(Path(args.script).resolve())[2])   # inputs' errors first,
+        check_aircraft(cfg.root, script_dt_and_end(script)[2])   # inputs' errors first,
         check_target(args.csv, FLIGHT_LOG, inputs)        # then the output's, before the run
-    res = simulate_script(args.script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
+    res = simulate_script(script, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
     hint = whirl_hint(cfg.nacelle, res.speed_mps)
     if args.csv:
         res.write_csv(args.csv, inputs)
@@ -274,6 +289,21 @@ def _cmd_run(args) -> int:
     print(f"  peak actuator rate: aileron {r['aileron']:.1f} deg/s, rudder {r['rudder']:.1f} deg/s")
     if args.csv:
         print(f"  log: {args.csv}")
+    return 0
+
+
+def _cmd_init(args) -> int:
+    from .jsb.paths import JSBSIM_DIRS, ROOT, copy_root
+
+    source = Path(args.root).resolve() if args.root else ROOT
+    files = copy_root(args.dir, source)
+    dest = Path(args.dir)
+    if args.json:
+        _print_json({"root": str(dest.resolve()), "source": str(source), "files": [f.as_posix() for f in files]})
+        return 0
+    folders = [d for d in JSBSIM_DIRS if any(f.parts[0] == d for f in files)]
+    print(f"{dest}: a copy of the JSBSim root {source} ({len(files)} files in {', '.join(d + '/' for d in folders)})")
+    print(f"run it: {PROG} run {dest / 'scripts' / 'whirl12_v38.xml'} --root {dest}")
     return 0
 
 
@@ -304,10 +334,17 @@ def _cmd_linear(args) -> int:
     if len(speeds) < 2:
         raise UserError("--speeds needs at least two speeds to follow the modes")
     settings.for_linear(cfg, plot=bool(args.plot))
+    if args.export:
+        from .study.linear_export import check_export, write_export
+        check_export(args.export, [args.params])         # before any linearisation
     if args.plot:
         folder = _plot_folder(args.plot, LINEAR_FIGURES)       # every target before any figure, or any analysis
     doc = linear.analyse(cfg, speeds)
     out = linear.public(doc)
+    if args.export:
+        write_export(args.export, [s["speed_mps"] for s in doc["speeds"]], linear.analysed_systems(cfg, doc),
+                     cfg.options.control, [args.params])
+        out["export"] = str(args.export)
     if args.plot:
         figures = []
         plots.vg_vf_figure(doc, folder / "vg_vf.png", whirl_only=False)
@@ -348,6 +385,8 @@ def _cmd_linear(args) -> int:
     if args.plot:
         for f in out["figures"]:
             print(f"  figure: {f}")
+    if args.export:
+        print(f"  model: {args.export} (E, A, B, C, D and the state space ss_A ... ss_D at {len(speeds)} speeds)")
     return 0
 
 
@@ -510,7 +549,7 @@ def _cmd_limit_cycles(args) -> int:
 def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
     """A subcommand's parser (``help``, ``description``, ``epilog`` with its example), defaults shown
     in its ``--help``, dispatching to ``func``."""
-    sp = sub.add_parser(name, formatter_class=argparse.ArgumentDefaultsHelpFormatter, **kwargs)
+    sp = sub.add_parser(name, formatter_class=_HelpFormatter, **kwargs)
     sp.set_defaults(func=func)
     return sp
 
@@ -526,10 +565,10 @@ def _register_sweep(sub, common) -> None:
                         epilog="example: pyjsb-whirl sweep --speeds 30:50:1 --control off,on --out out/sweep --workers 2")
     sw.add_argument("--speeds", required=True, metavar="SPEC",
                     help="START:STOP:STEP (stop included when on the grid) or a comma list, m/s")
-    sw.add_argument("--control", default=None, metavar="LIST", help="off, on or off,on (default off,on)")
-    sw.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    sw.add_argument("--control", default=None, metavar="LIST", help="off, on or off,on (default: off,on)")
+    sw.add_argument("--workers", type=int, default=1, help="worker processes")
     sw.add_argument("--start-method", choices=START_METHODS, default="auto",
-                    help="how worker processes start (default auto: fork on Linux when safe, else spawn)")
+                    help="how worker processes start (auto: fork on Linux when safe, else spawn)")
     sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
     sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
     common(sw)
@@ -587,10 +626,10 @@ def build_parser() -> argparse.ArgumentParser:
                                     "bracket started at the linear model's prediction).",
                         epilog="examples: pyjsb-whirl flutter --model isolated; "
                                "pyjsb-whirl flutter --model coupled --control on --set formulation=paper --json")
-    fl.add_argument("--model", default="isolated",
+    fl.add_argument("--model", default="isolated", metavar="{isolated,coupled}",
                     help="isolated (aircraft held fixed, eigenvalues) or coupled (JSBSim runs)")
-    fl.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (coupled; default off)")
-    fl.add_argument("--tol", type=float, default=None, help=f"final bracket width, m/s (coupled; default {TOL_DEFAULT})")
+    fl.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (coupled; default: off)")
+    fl.add_argument("--tol", type=float, default=None, help=f"final bracket width, m/s (coupled; default: {TOL_DEFAULT})")
     fl.add_argument("--guess", choices=("linear", "isolated"), default="linear",
                     help="coupled: start each mode's bracket at the linear model's prediction, or "
                          "search from the isolated nacelle's speed")
@@ -617,7 +656,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the family whose amplitude is bracketed: gust_mps (1-cosine, vertical, H = 10 m; "
                          "--set gust_direction/gust_length_m/gust_shape change it), turbulence W20 (kt, "
                          "20 s at seed 1), offset_deg (antisymmetric), doublet_deg (elevator)")
-    ev.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
+    ev.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default: off)")
     ev.add_argument("--controllers", metavar="LIST", default=None,
                     help="compare controllers, a comma list of off (open loop), paper (the paper's PID), "
                          "per-side (the default controller): one envelope each, drawn in one figure")
@@ -646,10 +685,22 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Run a JSBSim script (its initial condition, events, dt and end time) with both "
                                     "nacelles coupled, and summarise every whirl mode's damping.",
                         epilog="example: pyjsb-whirl run scripts/whirl12_v38.xml --control on --csv log.csv")
-    rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml")
+    rn.add_argument("script", help="JSBSim script, e.g. scripts/whirl12_v50.xml: a path in the working folder, "
+                                   "else in the JSBSim root (--root, or the one shipped with the package), so "
+                                   "that the repository's paths work from any folder")
     rn.add_argument("--csv", metavar="PATH", help="write the flight log")
-    rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default off)")
+    rn.add_argument("--control", choices=("off", "on"), default=None, help="active suppression (default: off)")
     common(rn)
+
+    it = _command(sub, "init", _cmd_init,
+                  help="copy the JSBSim root into a new folder, to start a variant from",
+                  description="Copy the JSBSim root (aircraft/, engine/, systems/, scripts/, data_output/) into "
+                              "DIR, a new or empty folder; edit the copy and run it with --root DIR.",
+                  epilog="example: pyjsb-whirl init my-whirl12 && "
+                         "pyjsb-whirl run my-whirl12/scripts/whirl12_v38.xml --root my-whirl12")
+    it.add_argument("dir", metavar="DIR", help="the folder to create (it may exist if empty)")
+    it.add_argument("--root", metavar="DIR", help="the JSBSim root to copy (default: the one shipped with the package)")
+    it.add_argument("--json", action="store_true", help="print one JSON object")
 
     tu = _command(sub, "tune", _cmd_tune,
                         help="time-domain search of the PID gains (slow; a check of a design)",
@@ -667,7 +718,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     "aircraft's critical speed on the linear model (every whirl mode, margins, "
                                     "sensor lag), then checked in JSBSim at dt, dt/2 and dt/4.",
                         epilog="example: pyjsb-whirl design --structure per-side --out out/design")
-    de.add_argument("--structure", choices=("paper", "per-side"), default="per-side")
+    de.add_argument("--structure", choices=("paper", "per-side"), default="per-side",
+                    help="the controller designed: the paper's PID (eqs 25-26) or the per-side gain matrix")
     de.add_argument("--out", metavar="DIR", help="folder for gains.json and design.json")
     de.add_argument("--write", action="store_true", help="write the gains as the defaults in systems/")
     de.add_argument("--no-check", action="store_true", help="skip the JSBSim check")
@@ -695,6 +747,10 @@ def build_parser() -> argparse.ArgumentParser:
     li.add_argument("--control", choices=("off", "on"), default="off", help="close the loop")
     li.add_argument("--speeds", default="30:50:1", help="START:STOP:STEP or a list, m/s")
     li.add_argument("--plot", metavar="DIR", help="write V-g/V-f, root locus and loop (margins) figures")
+    li.add_argument("--export", metavar="FILE",
+                    help="write every speed's model to FILE.mat (MATLAB) or FILE.npz (numpy): the descriptor "
+                         "E, A, B, C, D, the state space ss_A ... ss_D, signal names and speeds (the closed loop "
+                         "with --control on)")
     li.add_argument("--airframe", choices=("fglinearization", "direct"), default="fglinearization",
                     help="the airframe block: JSBSim's FGLinearization, or converged direct differences through "
                          "JSBSim (the same model to about 1e-6, about 3 times faster)")
@@ -716,7 +772,7 @@ def main(argv: list[str] | None = None) -> int:
     from .study.console import open_std_streams
     from .study.processes import handle_termination, limit_blas_threads, restore_termination
     stdout_open = open_std_streams()     # before any file is opened: none may take a closed std descriptor
-    limit_blas_threads()          # before numpy loads: one BLAS thread here and in forked workers
+    limit_blas_threads()          # one BLAS thread here and in the workers (numpy not loaded yet: by the environment)
     previous = handle_termination()     # SIGTERM cleans up as Ctrl-C does
     try:
         return _main(argv, stdout_open)

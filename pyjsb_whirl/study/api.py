@@ -43,6 +43,19 @@ def simulate(speed_mps: float | None = None, script: str | Path | None = None, *
              params: str | Path | None = None, root: str | Path | None = None, **kwargs):
     """One coupled run: trimmed flight at ``speed_mps`` with the doublet, or a JSBSim ``script``.
 
+    Parameters
+    ----------
+    speed_mps : float, optional
+        True airspeed of the trimmed level flight, m/s.
+    script : path, optional
+        A JSBSim script. A path that exists relative to the working folder
+        (or an absolute one) is used as it is; otherwise it is looked up in
+        the JSBSim root (``root``, default the one the package ships), so
+        that ``script="scripts/whirl12_v50.xml"`` runs the shipped script
+        from any folder.
+    settings, params, root, **kwargs
+        As :func:`config`.
+
     Returns
     -------
     pandas.DataFrame
@@ -193,17 +206,26 @@ def sweep(speeds, control=("off", "on"), *, out: str | Path | None = None, worke
         return df
 
 
-def linear(speeds, *, settings: dict | None = None, params=None, root=None, **kwargs) -> dict:
+def linear(speeds, *, settings: dict | None = None, params=None, root=None, export: str | Path | None = None,
+           **kwargs) -> dict:
     """The linear coupled model over ``speeds``: every mode named and tracked, each one's critical speed.
 
     Returns the document of ``pyjsb-whirl linear --json`` plus ``"models"``:
-    the open-loop :class:`~pyjsb_whirl.core.descriptor.Descriptor` at each speed.
+    the open-loop :class:`~pyjsb_whirl.core.descriptor.Descriptor` at each speed
+    (``model.to_statespace()`` gives it as a python-control ``StateSpace``).
+    ``export``: a ``.mat`` or ``.npz`` file to write the analysed system to at
+    every speed, as ``pyjsb-whirl linear --export`` (:mod:`pyjsb_whirl.study.linear_export`).
     """
-    from .linear import analyse
+    from .linear import analyse, analysed_systems
     speeds = _speed_list(speeds, least=2)
     cfg = config(settings, params, root, **kwargs)
     honoured.for_linear(cfg)
+    if export is not None:
+        from .linear_export import check_export, write_export
+        check_export(export)
     doc = analyse(cfg, speeds)
+    if export is not None:
+        write_export(export, [s["speed_mps"] for s in doc["speeds"]], analysed_systems(cfg, doc), cfg.options.control)
     doc["models"] = [m.plant for m in doc.pop("_models")]
     doc.pop("_tables")
     doc.pop("_tracks")
