@@ -110,7 +110,7 @@ def test_envelope_bracket_to_five_percent(monkeypatch):
 def test_envelope_family_overrides():
     f = env.family("gust", {"gust_direction": "lateral"})
     assert f.run_settings(2.0) == {"gust_direction": "lateral", "gust_length_m": 10.0, "gust_shape": "1-cosine",
-                                   "gust_start_s": 1.0, "pilot": "hold", "gust_mps": 2.0}
+                                   "gust_start_s": 1.0, "pilot": "hold", "altitude_m": 200.0, "gust_mps": 2.0}
     assert env.family("turbulence").run_settings(15.0)["turbulence_scale"] == pytest.approx(0.5)
 
 
@@ -163,7 +163,7 @@ def test_cli_refusals(args, words):
     (lambda pw: pw.envelope([]), "non-empty list"),
     (lambda pw: pw.envelope([40], "hail"), "unknown disturbance 'hail'"),
     (lambda pw: pw.envelope([40], settings={"gust_mps": 3}), "--set gust_mps is not used by envelope"),
-    (lambda pw: pw.envelope([40.5, True]), "non-empty list of numbers"),
+    (lambda pw: pw.envelope([40.5, True]), "non-empty list of finite numbers"),
 ])
 def test_api_refusals(call, words):
     import pyjsb_whirl as pw
