@@ -9,10 +9,13 @@ functions of floats and tuples of floats. ``nacelle.py`` stays the reference:
 ``tests/test_kernel.py`` checks every function here against it (to rounding).
 
 One coupled step is one call of :func:`coefficients` per distinct rotor and
-one of :func:`advance_and_outputs` per nacelle. (Compiled by numba, the same
-functions made the coupled step 1.8 times the bare JSBSim step instead of
-about 2.6, but an 82-case sweep only 4 % faster, and every process paid
-about 0.5 s to import numba: not adopted; see README, Benchmarks.)
+one of :func:`advance_and_outputs` per nacelle: the pure-Python run loop
+(without numba, or with ``PYJSB_WHIRL_JIT=0``). With numba the run takes
+:mod:`pyjsb_whirl.core.fastkernel`, which restates these functions operation
+for operation and does a whole coupled step, every nacelle and the log row,
+in one compiled call; ``tests/test_fast_loop.py`` checks that its floats and
+the runs' flight logs are bit for bit this module's (a change here must be
+made there too).
 
 The reduction (sense +1, m0 = N_b/2 K_a R, w = Omega, a = pivot ratio):
 substituting eqs 11-14 into the pivot moments M_theta = -M_y + aR F_z,
