@@ -34,11 +34,13 @@ Sign conventions (written down once, here):
 """
 from __future__ import annotations
 
+import collections
 import math
+import operator
 
 import numpy as np
 
-from ..core import kernel
+from ..core import fastkernel, kernel
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
 from .sites import NacelleSite
@@ -334,6 +336,12 @@ class WhirlCoupling:
     def max_angle(self) -> float:
         return max(max(abs(x[0]), abs(x[1])) for x in self.x)
 
+    def compiled(self, state: StepState, rows: np.ndarray, bound_rad: float) -> "CompiledStep | None":
+        """The compiled form of :meth:`step` and :meth:`log_row` for a run from ``state``, logging into
+        ``rows``; None without numba or with ``PYJSB_WHIRL_JIT=0`` (:func:`pyjsb_whirl.core.fastkernel.load`)."""
+        fn = fastkernel.load()
+        return None if fn is None else CompiledStep(self, fn, state, rows, bound_rad)
+
     def log_row(self, state: StepState) -> list:
         """One row of :func:`log_columns` at the current instant (call before ``fdm.run()``)."""
         t, alpha, beta, ald, bed, p, q, r, phi, theta, h = (g() for g in self._log_in)
@@ -343,3 +351,100 @@ class WhirlCoupling:
         elev, ail_cmd, ail, rud_cmd, rud = (g() for g in self._fcs_in)
         row += [elev, math.degrees(ail_cmd), math.degrees(ail), math.degrees(rud_cmd), math.degrees(rud)]
         return row
+
+
+class CompiledStep:
+    """:meth:`WhirlCoupling.step` and :meth:`WhirlCoupling.log_row` in one compiled call a step.
+
+    The coupling's state at a run's start (``state``, the nacelles' ``x``
+    and loads) goes into the per-site array of
+    :func:`pyjsb_whirl.core.fastkernel.step_and_log`, which updates it in
+    place; each JSBSim property is read once a step (the airframe's, for the
+    nacelles and for the log alike, the thrusts, the FCS's) and the signals
+    are written as :meth:`WhirlCoupling.step` writes them. The flight log is
+    bit for bit the pure-Python one (``tests/test_fast_loop.py``).
+    :meth:`state` puts the arrays' instant back into the coupling.
+    """
+
+    def __init__(self, coupling: WhirlCoupling, fn, state: StepState, rows: np.ndarray, bound_rad: float):
+        c = self.coupling = coupling
+        o = c.options
+        mount, tilt, gyro, force_unit, moment_unit = c._flags
+        fk = fastkernel
+        S = self.S = np.zeros((len(c.sites), fk.S_COLUMNS))
+        for i in range(len(c.sites)):
+            S[i, fk.SK:fk.SX] = c.consts[i]
+            S[i, fk.SX:fk.SCH] = c.x[i]
+            S[i, fk.SCH:fk.SC] = state.channels[i]
+            S[i, fk.SC:fk.SCN] = state.coef[i]
+            S[i, fk.SLOADS:fk.SARM] = c.loads[i]
+            S[i, fk.SARM:fk.SGOFF] = c.hub_arms[i]
+            S[i, fk.SROTOR] = c._rotor_of[i]
+        P = self.P = np.array([o.dt, force_unit, moment_unit, M_PER_FT, KGM3_PER_SLUGFT3, N_PER_LBF, bound_rad,
+                               mount, tilt, gyro, o.flow == "local"], dtype=np.float64)
+        OUT = self.OUT = np.zeros(len(c.sites) * len(kernel.SIGNAL_NAMES))
+        self.rows = rows
+        getters = {**dict(zip(("vt", "rho", "alpha", "beta", "alphadot", "betadot", "qi", "qdot", "ri", "rdot"),
+                              c._flow_in)),
+                   **dict(zip(("p", "q", "r"), c._local_in)),
+                   **dict(zip(("t", "alpha", "beta", "alphadot", "betadot", "p", "q", "r", "phi", "theta", "h"),
+                              c._log_in)),
+                   **dict(zip(("elev", "ail_cmd", "ail", "rud_cmd", "rud"), c._fcs_in))}
+        getters = tuple(getters[name] for name in fk.READ_ORDER)
+        setters = tuple(s for out in c._out for s in out)
+        thrusts = tuple(enumerate(c._thrust))
+        goff, thr, call, consume = fk.SGOFF, fk.STHR, operator.call, collections.deque
+
+        def step_and_log(n: int, advance: bool) -> int:
+            for i, g in thrusts:
+                S[i, thr] = g()
+            gust, kind, rate = c._gust, 0, 0.0
+            if gust is not None:
+                vertical, offsets, rate = gust
+                kind = 1 if vertical else 2
+                for i, off in enumerate(offsets):
+                    S[i, goff] = off
+            vals = self._vals = list(map(call, getters))
+            code = fn(S, P, OUT, rows, n, advance, kind, rate, *vals)
+            if advance:
+                if code & fk.DOMAIN_ERROR:
+                    raise ValueError("math domain error")      # what math.cos(inf) raises in the pure path
+                consume(map(call, setters, OUT.tolist()), 0)
+            return code
+
+        self._step_and_log = step_and_log
+        self._vals = list(map(call, getters))                  # the properties as last read
+        self._t_index = fk.READ_ORDER.index("t")
+
+    @property
+    def t(self) -> float:
+        """JSBSim's clock as last read, s."""
+        return self._vals[self._t_index]
+
+    def log_row(self, n: int) -> int:
+        """Row ``n`` of the log at the current instant, the nacelles unchanged; returns the code's bits
+        (:data:`pyjsb_whirl.core.fastkernel.CHECK_ROW`, :data:`~pyjsb_whirl.core.fastkernel.BEYOND_BOUND`)."""
+        return self._step_and_log(n, False)
+
+    def step(self, n: int) -> int:
+        """After ``fdm.run()``: :meth:`WhirlCoupling.step` with its signals written, then row ``n`` of the
+        log (:meth:`log_row`)."""
+        return self._step_and_log(n, True)
+
+    def state(self) -> StepState:
+        """The :class:`StepState` of the arrays' instant; the coupling's ``x`` and ``loads`` set to it."""
+        fk, c, S = fastkernel, self.coupling, self.S
+        c.x = [tuple(r) for r in S[:, fk.SX:fk.SCH].tolist()]
+        c.loads = [tuple(r) for r in S[:, fk.SLOADS:fk.SARM].tolist()]
+        v = dict(zip(fk.READ_ORDER, self._vals))
+        return StepState(v["vt"] * M_PER_FT, v["rho"] * KGM3_PER_SLUGFT3,
+                         [tuple(r) for r in S[:, fk.SCH:fk.SC].tolist()], [tuple(r) for r in S[:, fk.SC:fk.SCN].tolist()])
+
+    def displace(self, deltas) -> None:
+        """:meth:`WhirlCoupling.displace` and :meth:`WhirlCoupling.apply_loads` at the arrays' instant."""
+        fk, c, S = fastkernel, self.coupling, self.S
+        state = self.state()
+        c.displace(deltas)
+        c.apply_loads(state)
+        S[:, fk.SX:fk.SCH] = c.x
+        S[:, fk.SLOADS:fk.SARM] = c.loads

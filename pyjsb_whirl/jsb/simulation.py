@@ -30,6 +30,7 @@ from ..core.flutter import check_step
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
 from ..core.validation import check_options, check_run_size, unstable_step_message
+from ..core.fastkernel import BEYOND_BOUND, CHECK_ROW
 from . import fcs
 from .coupling import WhirlCoupling, log_columns
 from .disturbance import Disturbances
@@ -334,24 +335,38 @@ class Simulation:
         diverged, reason = False, "completed"
         state = coupling.base_motion()
         coupling.apply_loads(state)
+        # the compiled step (numba): coupling.step, coupling.log_row and the checks in one call, the same
+        # log bit for bit; None: the pure-Python path (no numba, or PYJSB_WHIRL_JIT=0)
+        fast = coupling.compiled(state, rows, bound)
+        code = fast.log_row(0) if fast is not None else 0
         for k in range(n_steps + 1):
-            row = coupling.log_row(state)
-            if not math.isfinite(math.fsum(row)):          # any NaN or inf makes the sum non-finite
-                diverged, reason = True, "non-finite state"
-                break
-            rows[n] = row
+            if fast is None:
+                row = coupling.log_row(state)
+                if not math.isfinite(math.fsum(row)):          # any NaN or inf makes the sum non-finite
+                    diverged, reason = True, "non-finite state"
+                    break
+                rows[n] = row
+                beyond = coupling.max_angle() > bound
+            else:                       # the row is written; the same check where it may fail
+                if code & CHECK_ROW and not math.isfinite(math.fsum(rows[n].tolist())):
+                    diverged, reason = True, "non-finite state"
+                    break
+                beyond = code & BEYOND_BOUND
             n += 1
-            if coupling.max_angle() > bound:
+            if beyond:
                 diverged, reason = True, f"nacelle angle beyond {options.amplitude_bound_deg:g} deg"
                 break
             if k == n_steps:
                 break
             # the rule of the scripts' events ("sim-time-sec ge 1.0" ...): JSBSim advances the
             # clock before it runs the script, so an event sees the time at the END of the step
-            t = fdm["simulation/sim-time-sec"] - t0 + options.dt
+            t = (fdm["simulation/sim-time-sec"] if fast is None else fast.t) - t0 + options.dt
             if t >= offset_at:
-                coupling.displace(offsets)          # the state at the start of this step
-                coupling.apply_loads(state)
+                if fast is None:
+                    coupling.displace(offsets)          # the state at the start of this step
+                    coupling.apply_loads(state)
+                else:
+                    fast.displace(offsets)
                 offset_at = math.inf
             amp = 0.0
             if doublet:
@@ -365,7 +380,12 @@ class Simulation:
             if not fdm.run():
                 reason = "JSBSim stopped the run"
                 break
-            state = coupling.step(state)        # nacelles to the new time, their loads written
+            if fast is None:
+                state = coupling.step(state)        # nacelles to the new time, their loads written
+            else:
+                code = fast.step(n)                 # the same, and the log row of the new time
+        if fast is not None:
+            fast.state()                            # the coupling's nacelles where the run ended
         return RunResult(rows[:n], diverged, reason, self.speed_mps, options, dict(self.trim_info), columns,
                          coupling.names, fcs.rate_limit_deg_s(fdm), coupling.mode_weights, self.config())
 
