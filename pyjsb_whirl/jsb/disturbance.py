@@ -92,6 +92,9 @@ class Disturbances:
             self._gust_set = tuple(node(p).set_double_value for p in GUST_PROPS)
             self._ahead = [arm[0] for arm in coupling.hub_arms]
             self._rate_prev = 0.0
+            # no point of the aircraft (the CG, the hubs) in the gust: Gust.at is zero at all of them
+            self._ahead_range = (min(0.0, *self._ahead), max(0.0, *self._ahead))
+            self._settled = False       # the last step wrote the gust's zeros and a zero rate
         self.turbulence = options.turbulence != "none"
         self._turb_on = self._seeded = False
         if self.turbulence:
@@ -115,17 +118,7 @@ class Disturbances:
         adds to it on the same property). Returns the elevator input written.
         """
         if self.gust is not None:
-            u, rate = self.gust.at(t, self.speed)
-            fps = u / M_PER_FT
-            for setter, d in zip(self._gust_set, self._ned):
-                setter(fps * d)
-            offsets = []
-            for ahead in self._ahead:
-                uh, _ = self.gust.at(t, self.speed, ahead)
-                offsets.append((uh - u) / self.speed)
-            # the rates the nacelles read lag one step (JSBSim's): the gust's rate of the step's start
-            self.coupling.set_flow_offsets(self.gust.direction, offsets, self._rate_prev / self.speed)
-            self._rate_prev = rate
+            self._gust_step(t)
         if self.turbulence:
             on = self._turb_from <= t < self._turb_to
             if on != self._turb_on:
@@ -140,6 +133,28 @@ class Disturbances:
             else:
                 node.set_double_value(base + value)
         return elevator_deg
+
+    def _gust_step(self, t: float) -> None:
+        gust, speed = self.gust, self.speed
+        # Gust.at's penetration at the CG; a point ahead_m ahead is at s + ahead_m
+        s = speed * (t - gust.start_s)
+        behind, ahead = self._ahead_range
+        quiet = s + ahead < 0.0 or s + behind > gust.extent_m      # the whole aircraft before or past it
+        if quiet and self._settled:
+            return              # the same zeros as the last step wrote (Gust.at is 0.0 there): written already
+        u, rate = gust.at(t, speed)
+        fps = u / M_PER_FT
+        for setter, d in zip(self._gust_set, self._ned):
+            setter(fps * d)
+        offsets = []
+        for ahead in self._ahead:
+            uh, _ = gust.at(t, speed, ahead)
+            offsets.append((uh - u) / speed)
+        # the rates the nacelles read lag one step (JSBSim's): the gust's rate of the step's start
+        rate_in = self._rate_prev / speed
+        self.coupling.set_flow_offsets(gust.direction, offsets, rate_in)
+        self._rate_prev = rate
+        self._settled = quiet and rate_in == 0.0 and math.copysign(1.0, rate_in) > 0.0   # +0.0, not -0.0
 
     def _switch_turbulence(self, on: bool) -> None:
         w20, severity = milspec_settings(self.options.turbulence)

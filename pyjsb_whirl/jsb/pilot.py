@@ -67,21 +67,38 @@ class Pilot:
         self._lag = [[0.0, 0.0], [0.0, 0.0]]     # (elevator, aileron) x two first-order stages
         self._k = min(dt / LAG_S, 1.0)
         self.aileron_extra = 0.0          # a surface pulse on the aileron adds here
-
-    def _lagged(self, i: int, u: float) -> float:
-        stage, k = self._lag[i], self._k
-        stage[0] += k * (u - stage[0])
-        stage[1] += k * (stage[0] - stage[1])
-        return stage[1]
-
-    def before_step(self) -> None:
+        # what before_step uses, looked up once (it runs every step)
         g = GAINS
-        self.elev.set_double_value(self.elev0 + self._lagged(0, g["elevator_per_rad"] * (self._theta() - self.theta0)
-                                                             + g["elevator_per_rad_s"] * self._q()))
-        err = self.v0 - self._vt() * M_PER_FT
+        self._gains = (g["elevator_per_rad"], g["elevator_per_rad_s"], g["throttle_per_mps"], g["throttle_per_m"],
+                       g["aileron_per_rad"], g["aileron_per_rad_s"])
+        self._set_elev, self._set_ail = self.elev.set_double_value, self.ail.set_double_value
+        self._set_thr = tuple(zip((n.set_double_value for n in self.thr), self.thr0))
+
+    #: what :meth:`before_step` may be given instead of reading it (the properties of
+    #: :data:`pyjsb_whirl.jsb.coupling.AIRFRAME_INPUTS` by these names)
+    STATE = ("theta", "qi", "vt", "phi")
+
+    def before_step(self, state=None) -> None:
+        """Write the three loops' commands for the next step.
+
+        ``state``: the values of :data:`STATE` at this instant, as read
+        already (the compiled coupling step reads them), or None to read
+        them. Each lag stage: ``y += k (u - y)``, ``k = dt / LAG_S``; the
+        elevator's and the aileron's increments through two of them.
+        """
+        theta, q, vt, phi = (self._theta(), self._q(), self._vt(), self._phi()) if state is None else state
+        k_theta, k_q, k_v, k_int, k_phi, k_p = self._gains
+        k = self._k
+        stage = self._lag[0]                                  # pitch attitude -> elevator, lagged
+        stage[0] += k * (k_theta * (theta - self.theta0) + k_q * q - stage[0])
+        stage[1] += k * (stage[0] - stage[1])
+        self._set_elev(self.elev0 + stage[1])
+        err = self.v0 - vt * M_PER_FT                         # airspeed -> throttle, PI
         self.integral += err * self.dt
-        d = g["throttle_per_mps"] * err + g["throttle_per_m"] * self.integral
-        for n, t0 in zip(self.thr, self.thr0):
-            n.set_double_value(min(max(t0 + d, 0.0), 1.0))
-        self.ail.set_double_value(self.ail0 + self.aileron_extra
-                                  + self._lagged(1, g["aileron_per_rad"] * self._phi() + g["aileron_per_rad_s"] * self._p()))
+        d = k_v * err + k_int * self.integral
+        for setter, t0 in self._set_thr:
+            setter(min(max(t0 + d, 0.0), 1.0))
+        stage = self._lag[1]                                  # bank -> aileron, lagged
+        stage[0] += k * (k_phi * phi + k_p * self._p() - stage[0])
+        stage[1] += k * (stage[0] - stage[1])
+        self._set_ail(self.ail0 + self.aileron_extra + stage[1])
