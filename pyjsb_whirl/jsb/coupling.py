@@ -395,17 +395,22 @@ class CompiledStep:
         thrusts = tuple(enumerate(c._thrust))
         goff, thr, call, consume = fk.SGOFF, fk.STHR, operator.call, collections.deque
 
+        gust_in = [None, 0, 0.0]            # the coupling's _gust as last put into S, its kind, its rate
+
         def step_and_log(n: int, advance: bool) -> int:
             for i, g in thrusts:
                 S[i, thr] = g()
-            gust, kind, rate = c._gust, 0, 0.0
-            if gust is not None:
-                vertical, offsets, rate = gust
-                kind = 1 if vertical else 2
-                for i, off in enumerate(offsets):
-                    S[i, goff] = off
+            gust = c._gust
+            if gust is not gust_in[0]:      # set_flow_offsets was called
+                if gust is None:
+                    gust_in[:] = None, 0, 0.0
+                else:
+                    vertical, offsets, rate = gust
+                    for i, off in enumerate(offsets):
+                        S[i, goff] = off
+                    gust_in[:] = gust, 1 if vertical else 2, rate
             vals = self._vals = list(map(call, getters))
-            code = fn(S, P, OUT, rows, n, advance, kind, rate, *vals)
+            code = fn(S, P, OUT, rows, n, advance, gust_in[1], gust_in[2], *vals)
             if advance:
                 if code & fk.DOMAIN_ERROR:
                     raise ValueError("math domain error")      # what math.cos(inf) raises in the pure path
@@ -420,6 +425,12 @@ class CompiledStep:
     def t(self) -> float:
         """JSBSim's clock as last read, s."""
         return self._vals[self._t_index]
+
+    def reader(self, names):
+        """A function of no argument that returns the named properties (:data:`pyjsb_whirl.core.fastkernel.READ_ORDER`)
+        as last read, a tuple: for the others that need them at this instant (the pilot)."""
+        pick = operator.itemgetter(*(fastkernel.READ_ORDER.index(n) for n in names))
+        return lambda: pick(self._vals)
 
     def log_row(self, n: int) -> int:
         """Row ``n`` of the log at the current instant, the nacelles unchanged; returns the code's bits

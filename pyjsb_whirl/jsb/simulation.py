@@ -339,6 +339,7 @@ class Simulation:
         # log bit for bit; None: the pure-Python path (no numba, or PYJSB_WHIRL_JIT=0)
         fast = coupling.compiled(state, rows, bound)
         code = fast.log_row(0) if fast is not None else 0
+        pilot_state = fast.reader(Pilot.STATE) if fast is not None and pilot is not None else lambda: None
         for k in range(n_steps + 1):
             if fast is None:
                 row = coupling.log_row(state)
@@ -376,7 +377,7 @@ class Simulation:
             if write_elevator:
                 doublet_node.set_double_value(amp)
             if pilot is not None:
-                pilot.before_step()
+                pilot.before_step(pilot_state())
             if not fdm.run():
                 reason = "JSBSim stopped the run"
                 break
