@@ -3,8 +3,12 @@
 Run: ``python benchmarks/bench_coupling.py [--steps N] [--json]``. Both loops
 fly the trimmed whirl12 at 35 m/s (below flutter) with the FCS system loaded;
 "bare" calls ``fdm.run()`` only, "coupled" adds both nacelles (properties,
-hub loads, external reactions, RK4). Prints microseconds per step and the ratio,
-and the floor of a coupled step (:func:`floor_parts`).
+hub loads, external reactions, RK4) by the pure-Python kernel
+(:meth:`WhirlCoupling.step <pyjsb_whirl.jsb.coupling.WhirlCoupling.step>`),
+"compiled" (with numba) the same step and the log row in one compiled call
+(:class:`pyjsb_whirl.jsb.coupling.CompiledStep`, the run loop's). Prints
+microseconds per step and the ratios, and the floor of a pure-Python coupled
+step (:func:`floor_loops`).
 """
 from __future__ import annotations
 
@@ -13,12 +17,17 @@ from pyjsb_whirl.study.processes import limit_blas_threads
 limit_blas_threads()        # this is where the process starts: one BLAS thread, before numpy loads
 
 import argparse
+import math
 import statistics
 import time
 
+import numpy as np
+
+from pyjsb_whirl.core import fastkernel
 from pyjsb_whirl.core.kernel import advance_and_outputs, coefficients
 from pyjsb_whirl.core.options import RunOptions
 from pyjsb_whirl.core.params import NacelleParams
+from pyjsb_whirl.jsb.coupling import log_columns
 from pyjsb_whirl.jsb.simulation import Simulation
 from report import emit                        # same folder
 
@@ -36,7 +45,7 @@ def _us_per_call(loop, n: int) -> float:
 
 
 def measure(steps: int = 2000, repeat: int = 9, options: RunOptions | None = None) -> dict:
-    """Microseconds per step, bare and coupled, their ratio, and the floor of a coupled step.
+    """Microseconds per step, bare, coupled and compiled, the ratios, and the floor of a coupled step.
 
     The four loops take turns, ``repeat`` rounds of ``steps`` each, and every
     ratio is formed within a round before the median is taken, so that a
@@ -58,15 +67,30 @@ def measure(steps: int = 2000, repeat: int = 9, options: RunOptions | None = Non
             fdm_c.run()
             state = coupling.step(state)
 
+    fast = None
+    if fastkernel.load() is not None:
+        fdm_f, coupling_f = trimmed(options)
+        state_f = coupling_f.base_motion()
+        coupling_f.apply_loads(state_f)
+        rows = np.empty((2, len(log_columns(coupling_f.names))))
+        fast = coupling_f.compiled(state_f, rows, math.inf)
+
+        def compiled(n):
+            for _ in range(n):
+                fdm_f.run()
+                fast.step(1)
+
     arithmetic, traffic = floor_loops(coupling, state)
     rounds = []
     for _ in range(repeat):
         b, c = _us_per_call(bare, steps), _us_per_call(coupled, steps)
+        f = _us_per_call(compiled, steps) if fast is not None else math.nan
         k, io = _us_per_call(arithmetic, steps), _us_per_call(traffic, steps)
         coupling.apply_loads(state)          # the zeros the traffic loop wrote are not the loads
-        rounds.append((b, c, c / b, k, io, (b + k + io) / b))
-    b, c, ratio, k, io, floor = (statistics.median(col) for col in zip(*rounds))
+        rounds.append((b, c, c / b, f, f / b, k, io, (b + k + io) / b))
+    b, c, ratio, f, f_ratio, k, io, floor = (statistics.median(col) for col in zip(*rounds))
     return {"bare_step_us": b, "coupled_step_us": c, "coupled_over_bare_step_ratio": ratio,
+            "compiled_step_us": f, "compiled_over_bare_step_ratio": f_ratio,
             "bare_steps_per_s": 1e6 / b, "coupled_steps_per_s": 1e6 / c,
             "nacelle_arithmetic_us": k, "property_io_us": io, "floor_ratio": floor}
 

@@ -16,6 +16,10 @@ Run: ``python benchmarks/bench_realair.py [--seconds S] [--repeat N] [--qualific
   small-signal search).
 
 Ratios are formed within a round, the loops taking turns, and the median taken.
+The run loop is the compiled one when numba is there (``path``; ``PYJSB_WHIRL_JIT=0``
+for the pure-Python loop); its compilation, or the load of numba's cache, is
+done once before the rounds and timed on its own (``jit_load_s``: the first
+coupled run of a process pays it).
 """
 from __future__ import annotations
 
@@ -27,6 +31,7 @@ import argparse
 import statistics
 import time
 
+from pyjsb_whirl.core import fastkernel
 from pyjsb_whirl.core.options import RunOptions
 from pyjsb_whirl.study.api import config
 from pyjsb_whirl.jsb.simulation import Simulation
@@ -58,6 +63,9 @@ def _run_us(cfg, options) -> float:
 
 
 def measure(seconds: float = 10.0, repeat: int = 5) -> dict:
+    t = time.perf_counter()
+    compiled = fastkernel.load() is not None        # numba's compilation or cache, once per process
+    jit = {"path": "compiled" if compiled else "pure-python", "jit_load_s": time.perf_counter() - t}
     cfg = config(control="on")
     quiet = cfg.options.replace(t_end=seconds)
     loud = quiet.replace(turbulence="moderate", turbulence_s=seconds, gust_mps=3.0, pilot="hold")
@@ -69,7 +77,7 @@ def measure(seconds: float = 10.0, repeat: int = 5) -> dict:
         d = _run_us(cfg, loud)
         rounds.append((b, q, d, q / b, d / q))
     b, q, d, loop_ratio, disturbed_ratio = (statistics.median(c) for c in zip(*rounds))
-    return {"bare_step_us": b, "run_loop_step_us": q, "disturbed_run_step_us": d,
+    return {**jit, "bare_step_us": b, "run_loop_step_us": q, "disturbed_run_step_us": d,
             "run_loop_over_bare_step_ratio": loop_ratio, "disturbed_over_undisturbed_step_ratio": disturbed_ratio}
 
 
