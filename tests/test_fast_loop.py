@@ -93,6 +93,8 @@ RUNS = {
     "turbulence, pilot": {"turbulence": "light", "pilot": "hold"},
     "lateral gust, control on, one side": {"control": "on", "excitation": "left", "gust_mps": 2.0,
                                            "gust_direction": "lateral", "t_end": 3.0},
+    "aileron pulse through the pilot": {"control": "on", "excitation": "none", "pulse_surface": "aileron",
+                                        "pulse_deg": 1.0, "pilot": "hold", "t_end": 3.0},
 }
 
 
@@ -120,8 +122,9 @@ def test_both_paths_stop_at_a_non_finite_state_alike(jit, monkeypatch):
 
     def init(self, *args, **kwargs):
         real(self, *args, **kwargs)
-        vt, clock = self._flow_in[0], self._log_in[0]
-        self._flow_in = (lambda: math.nan if clock() >= 0.5 else vt(), *self._flow_in[1:])
+        vt, clock = self._getters["vt"], self._getters["t"]
+        self._getters["vt"] = nan_vt = lambda: math.nan if clock() >= 0.5 else vt()
+        self._flow_in = (nan_vt, *self._flow_in[1:])           # the pure path's getter of it
 
     monkeypatch.setattr(coupling.WhirlCoupling, "__init__", init)
     fast = _run({"control": "on", "t_end": 1.0})

@@ -261,7 +261,31 @@ P_NAMES = ("dt", "force_unit", "moment_unit", "m_per_ft", "kgm3_per_slugft3", "n
 #: the properties :func:`step_and_log` takes, in order, after ``S``, ``P``, ``OUT``, ``rows`` and
 #: the step's switches (the names of :data:`pyjsb_whirl.jsb.coupling.AIRFRAME_INPUTS`)
 READ_ORDER = ("vt", "rho", "alpha", "beta", "alphadot", "betadot", "qi", "qdot", "ri", "rdot", "p", "q", "r",
-              "t", "phi", "theta", "h", "elev", "ail_cmd", "ail", "rud_cmd", "rud")
+              "t", "phi", "theta", "h", "elev", "ail_cmd", "ail", "rud_cmd", "rud", "pi")
+#: the test pilot's array ``PIL`` (:class:`pyjsb_whirl.jsb.pilot.Pilot`), by index, then each engine's
+#: trimmed throttle; ``on`` 0.0: no pilot
+PIL_NAMES = ("on", "k", "dt", "theta0", "v0", "elev0", "ail0", "integral", "elev_lag0", "elev_lag1",
+             "ail_lag0", "ail_lag1", "k_theta", "k_q", "k_v", "k_int", "k_phi", "k_p")
+PIL_THR0 = len(PIL_NAMES)
+
+
+def pilot_commands(PIL, OUT, at, engines, m_per_ft, theta, q, vt, phi, p, aileron_extra):
+    """:meth:`pyjsb_whirl.jsb.pilot.Pilot.before_step` (its state in ``PIL``, updated): the elevator's,
+    the engines' throttle and the aileron's commands into ``OUT[at:]``, in the order the pilot writes them."""
+    k = PIL[1]
+    PIL[8] = PIL[8] + k * (PIL[12] * (theta - PIL[3]) + PIL[13] * q - PIL[8])   # pitch attitude, lagged
+    PIL[9] = PIL[9] + k * (PIL[8] - PIL[9])
+    OUT[at] = PIL[5] + PIL[9]
+    err = PIL[4] - vt * m_per_ft                                                # airspeed, PI
+    PIL[7] = PIL[7] + err * PIL[2]
+    d = PIL[14] * err + PIL[15] * PIL[7]
+    for j in range(engines):
+        u = PIL[PIL_THR0 + j] + d
+        u = 0.0 if 0.0 > u else u                                               # max(u, 0.0), Python's
+        OUT[at + 1 + j] = 1.0 if 1.0 < u else u                                 # min(u, 1.0)
+    PIL[10] = PIL[10] + k * (PIL[16] * phi + PIL[17] * p - PIL[10])             # bank, lagged
+    PIL[11] = PIL[11] + k * (PIL[10] - PIL[11])
+    OUT[at + 1 + engines] = PIL[6] + aileron_extra + PIL[11]
 
 
 def _k(S, i):
@@ -283,17 +307,19 @@ def _ch(S, i):
             S[i, SCH + 6], S[i, SCH + 7], S[i, SCH + 8], S[i, SCH + 9], S[i, SCH + 10], S[i, SCH + 11])
 
 
-def step_and_log(S, P, OUT, rows, n, advance_nacelles, gust, grate,
+def step_and_log(S, P, PIL, OUT, rows, n, advance_nacelles, gust, grate, aileron_extra,
                  vt, rho, alpha, beta, alphadot, betadot, qi, qdot, ri, rdot, p, q, r,
-                 t, phi, theta, h, elev, ail_cmd, ail, rud_cmd, rud):
+                 t, phi, theta, h, elev, ail_cmd, ail, rud_cmd, rud, pi):
     """One coupled step after ``fdm.run()`` and the flight log's row of its end; returns the code's bits.
 
     ``S``: the sites (:data:`S_PARTS`), updated in place; ``P``: the run's
-    constants (:data:`P_NAMES`); ``OUT`` (16 n): the signals to write, site
-    by site (:data:`pyjsb_whirl.core.kernel.SIGNAL_NAMES`); ``rows``: the
-    flight log; ``gust``: 0 none, 1 vertical, 2 lateral, with ``grate`` its
-    rate over V (and each site's offset in ``S``); then the properties as
-    read (:data:`READ_ORDER`).
+    constants (:data:`P_NAMES`); ``PIL``: the test pilot (:data:`PIL_NAMES`);
+    ``OUT`` (16 n + n + 2): the signals to write, site by site
+    (:data:`pyjsb_whirl.core.kernel.SIGNAL_NAMES`), then the pilot's
+    commands; ``rows``: the flight log; ``gust``: 0 none, 1 vertical, 2
+    lateral, with ``grate`` its rate over V (and each site's offset in
+    ``S``); ``aileron_extra``: what a surface pulse adds to the pilot's
+    aileron command; then the properties as read (:data:`READ_ORDER`).
 
     With ``advance_nacelles``: what each hub sees now (``WhirlCoupling._read``,
     paper sense), the coefficients now, each nacelle advanced from the
@@ -301,8 +327,10 @@ def step_and_log(S, P, OUT, rows, n, advance_nacelles, gust, grate,
     now with the end's (``kernel.advance_and_outputs``). Without, the
     sites are as they were (the run's first row). Then row ``n`` of
     ``rows`` (``WhirlCoupling.log_row``) and its checks: :data:`CHECK_ROW`,
-    :data:`BEYOND_BOUND`. With :data:`DOMAIN_ERROR` the step stopped at the
-    nacelle that raised it.
+    :data:`BEYOND_BOUND`; with the pilot on, its commands for the step after
+    this instant (:func:`pilot_commands`; the pure loop gives them only when
+    it goes on, but commands written after the last row change no log).
+    With :data:`DOMAIN_ERROR` the step stopped at the nacelle that raised it.
     """
     ns = S.shape[0]
     dt = P[0]
@@ -378,6 +406,8 @@ def step_and_log(S, P, OUT, rows, n, advance_nacelles, gust, grate,
             angle = a
     if angle > P[6]:
         code |= BEYOND_BOUND
+    if PIL[0] != 0.0:                                           # the pilot's commands for the next step
+        pilot_commands(PIL, OUT, 16 * ns, ns, P[3], theta, qi, vt, phi, pi, aileron_extra)
     return code
 
 
@@ -385,7 +415,8 @@ def step_and_log(S, P, OUT, rows, n, advance_nacelles, gust, grate,
 
 #: what is compiled: step_and_log and every function it calls (all of them in this file)
 _COMPILED = ("moment_series", "a_integrals", "coefficients", "base_of", "loads", "accel", "rk4", "airframe_loads",
-             "magnitude_direction", "pivot_loads", "outputs", "advance", "_k", "_c", "_ch", "step_and_log")
+             "magnitude_direction", "pivot_loads", "outputs", "advance", "_k", "_c", "_ch", "pilot_commands",
+             "step_and_log")
 _UNSET = object()
 _loaded = _UNSET
 
@@ -443,7 +474,7 @@ def _build(numba, cache: bool):
         ns[name] = numba.njit(cache=cache and name == "step_and_log")(g)
     step = ns["step_and_log"]
     f2, f1 = numba.float64[:, ::1], numba.float64[::1]
-    sig = numba.int64(f2, f1, f1, f2, numba.int64, numba.boolean, numba.int64, numba.float64,
+    sig = numba.int64(f2, f1, f1, f1, f2, numba.int64, numba.boolean, numba.int64, numba.float64, numba.float64,
                       *([numba.float64] * len(READ_ORDER)))
     step.compile(sig.args)
     compiled.clear()

@@ -202,7 +202,7 @@ class WhirlCoupling:
                        LBF_PER_N, LBFFT_PER_NM)
         pm = fdm.get_property_manager()
         get = lambda name: pm.get_node(name, True).get_double_value
-        getters = {k: get(n) for k, n in AIRFRAME_INPUTS.items()}
+        getters = self._getters = {k: get(n) for k, n in AIRFRAME_INPUTS.items()}
         pick = lambda *keys: tuple(getters[k] for k in keys)
         self._flow_in = pick("vt", "rho", "alpha", "beta", "alphadot", "betadot", "qi", "qdot", "ri", "rdot")
         self._local_in = pick("p", "q", "r")
@@ -336,11 +336,13 @@ class WhirlCoupling:
     def max_angle(self) -> float:
         return max(max(abs(x[0]), abs(x[1])) for x in self.x)
 
-    def compiled(self, state: StepState, rows: np.ndarray, bound_rad: float) -> "CompiledStep | None":
-        """The compiled form of :meth:`step` and :meth:`log_row` for a run from ``state``, logging into
-        ``rows``; None without numba or with ``PYJSB_WHIRL_JIT=0`` (:func:`pyjsb_whirl.core.fastkernel.load`)."""
+    def compiled(self, state: StepState, rows: np.ndarray, bound_rad: float, pilot=None, aileron_at=None,
+                 t0: float = 0.0) -> "CompiledStep | None":
+        """The compiled form of :meth:`step` and :meth:`log_row` (and of the ``pilot``'s commands) for a run
+        from ``state``, logging into ``rows``: :class:`CompiledStep`. None without numba or with
+        ``PYJSB_WHIRL_JIT=0`` (:func:`pyjsb_whirl.core.fastkernel.load`)."""
         fn = fastkernel.load()
-        return None if fn is None else CompiledStep(self, fn, state, rows, bound_rad)
+        return None if fn is None else CompiledStep(self, fn, state, rows, bound_rad, pilot, aileron_at, t0)
 
     def log_row(self, state: StepState) -> list:
         """One row of :func:`log_columns` at the current instant (call before ``fdm.run()``)."""
@@ -354,25 +356,31 @@ class WhirlCoupling:
 
 
 class CompiledStep:
-    """:meth:`WhirlCoupling.step` and :meth:`WhirlCoupling.log_row` in one compiled call a step.
+    """:meth:`WhirlCoupling.step`, :meth:`WhirlCoupling.log_row` and the test pilot's commands
+    (:meth:`pyjsb_whirl.jsb.pilot.Pilot.before_step`) in one compiled call a step.
 
     The coupling's state at a run's start (``state``, the nacelles' ``x``
     and loads) goes into the per-site array of
     :func:`pyjsb_whirl.core.fastkernel.step_and_log`, which updates it in
-    place; each JSBSim property is read once a step (the airframe's, for the
-    nacelles and for the log alike, the thrusts, the FCS's) and the signals
-    are written as :meth:`WhirlCoupling.step` writes them. The flight log is
-    bit for bit the pure-Python one (``tests/test_fast_loop.py``).
-    :meth:`state` puts the arrays' instant back into the coupling.
+    place (the pilot's state likewise); each JSBSim property is read once a
+    step (the airframe's, for the nacelles, the log and the pilot alike, the
+    thrusts, the FCS's) and the signals and commands are written as the
+    pure-Python loop writes them. The flight log is bit for bit the
+    pure-Python one (``tests/test_fast_loop.py``). ``aileron_at(t)``: what a
+    surface pulse adds to the pilot's aileron command for the step that ends
+    at run time ``t`` (JSBSim's clock less ``t0``, plus dt). :meth:`state`
+    puts the arrays' instant back into the coupling (and the pilot).
     """
 
-    def __init__(self, coupling: WhirlCoupling, fn, state: StepState, rows: np.ndarray, bound_rad: float):
+    def __init__(self, coupling: WhirlCoupling, fn, state: StepState, rows: np.ndarray, bound_rad: float,
+                 pilot=None, aileron_at=None, t0: float = 0.0):
         c = self.coupling = coupling
         o = c.options
+        ns = len(c.sites)
         mount, tilt, gyro, force_unit, moment_unit = c._flags
         fk = fastkernel
-        S = self.S = np.zeros((len(c.sites), fk.S_COLUMNS))
-        for i in range(len(c.sites)):
+        S = self.S = np.zeros((ns, fk.S_COLUMNS))
+        for i in range(ns):
             S[i, fk.SK:fk.SX] = c.consts[i]
             S[i, fk.SX:fk.SCH] = c.x[i]
             S[i, fk.SCH:fk.SC] = state.channels[i]
@@ -382,19 +390,26 @@ class CompiledStep:
             S[i, fk.SROTOR] = c._rotor_of[i]
         P = self.P = np.array([o.dt, force_unit, moment_unit, M_PER_FT, KGM3_PER_SLUGFT3, N_PER_LBF, bound_rad,
                                mount, tilt, gyro, o.flow == "local"], dtype=np.float64)
-        OUT = self.OUT = np.zeros(len(c.sites) * len(kernel.SIGNAL_NAMES))
-        self.rows = rows
-        getters = {**dict(zip(("vt", "rho", "alpha", "beta", "alphadot", "betadot", "qi", "qdot", "ri", "rdot"),
-                              c._flow_in)),
-                   **dict(zip(("p", "q", "r"), c._local_in)),
-                   **dict(zip(("t", "alpha", "beta", "alphadot", "betadot", "p", "q", "r", "phi", "theta", "h"),
-                              c._log_in)),
-                   **dict(zip(("elev", "ail_cmd", "ail", "rud_cmd", "rud"), c._fcs_in))}
-        getters = tuple(getters[name] for name in fk.READ_ORDER)
+        self.pilot = pilot
+        PIL = self.PIL = np.zeros(fk.PIL_THR0 + ns)
         setters = tuple(s for out in c._out for s in out)
+        pilot_setters = ()
+        if pilot is not None:
+            if len(pilot.thr) != ns:
+                raise ValueError(f"the pilot flies {len(pilot.thr)} engines, the coupling has {ns} sites")
+            gains = pilot._gains
+            PIL[:fk.PIL_THR0] = (1.0, pilot._k, pilot.dt, pilot.theta0, pilot.v0, pilot.elev0, pilot.ail0,
+                                 pilot.integral, *pilot._lag[0], *pilot._lag[1], *gains)
+            PIL[fk.PIL_THR0:] = pilot.thr0
+            pilot_setters = (pilot._set_elev, *(st for st, _ in pilot._set_thr), pilot._set_ail)
+            setters += pilot_setters
+        OUT = self.OUT = np.zeros(ns * len(kernel.SIGNAL_NAMES) + ns + 2)
+        pilot_out = slice(ns * len(kernel.SIGNAL_NAMES), None)
+        self.rows = rows
+        getters = tuple(c._getters[name] for name in fk.READ_ORDER)
         thrusts = tuple(enumerate(c._thrust))
         goff, thr, call, consume = fk.SGOFF, fk.STHR, operator.call, collections.deque
-
+        t_index, dt = fk.READ_ORDER.index("t"), o.dt
         gust_in = [None, 0, 0.0]            # the coupling's _gust as last put into S, its kind, its rate
 
         def step_and_log(n: int, advance: bool) -> int:
@@ -410,31 +425,28 @@ class CompiledStep:
                         S[i, goff] = off
                     gust_in[:] = gust, 1 if vertical else 2, rate
             vals = self._vals = list(map(call, getters))
-            code = fn(S, P, OUT, rows, n, advance, gust_in[1], gust_in[2], *vals)
+            extra = 0.0 if aileron_at is None else aileron_at(vals[t_index] - t0 + dt)
+            code = fn(S, P, PIL, OUT, rows, n, advance, gust_in[1], gust_in[2], extra, *vals)
             if advance:
                 if code & fk.DOMAIN_ERROR:
                     raise ValueError("math domain error")      # what math.cos(inf) raises in the pure path
                 consume(map(call, setters, OUT.tolist()), 0)
+            elif pilot_setters:
+                consume(map(call, pilot_setters, OUT[pilot_out].tolist()), 0)
             return code
 
         self._step_and_log = step_and_log
         self._vals = list(map(call, getters))                  # the properties as last read
-        self._t_index = fk.READ_ORDER.index("t")
+        self._t_index = t_index
 
     @property
     def t(self) -> float:
         """JSBSim's clock as last read, s."""
         return self._vals[self._t_index]
 
-    def reader(self, names):
-        """A function of no argument that returns the named properties (:data:`pyjsb_whirl.core.fastkernel.READ_ORDER`)
-        as last read, a tuple: for the others that need them at this instant (the pilot)."""
-        pick = operator.itemgetter(*(fastkernel.READ_ORDER.index(n) for n in names))
-        return lambda: pick(self._vals)
-
     def log_row(self, n: int) -> int:
-        """Row ``n`` of the log at the current instant, the nacelles unchanged; returns the code's bits
-        (:data:`pyjsb_whirl.core.fastkernel.CHECK_ROW`, :data:`~pyjsb_whirl.core.fastkernel.BEYOND_BOUND`)."""
+        """Row ``n`` of the log at the current instant, the nacelles unchanged (and the pilot's commands
+        written); returns the code's bits (:data:`pyjsb_whirl.core.fastkernel.CHECK_ROW`, ...)."""
         return self._step_and_log(n, False)
 
     def step(self, n: int) -> int:
@@ -443,10 +455,16 @@ class CompiledStep:
         return self._step_and_log(n, True)
 
     def state(self) -> StepState:
-        """The :class:`StepState` of the arrays' instant; the coupling's ``x`` and ``loads`` set to it."""
+        """The :class:`StepState` of the arrays' instant; the coupling's ``x`` and ``loads`` (and the
+        pilot's integrator and lags) set to it."""
         fk, c, S = fastkernel, self.coupling, self.S
         c.x = [tuple(r) for r in S[:, fk.SX:fk.SCH].tolist()]
         c.loads = [tuple(r) for r in S[:, fk.SLOADS:fk.SARM].tolist()]
+        if self.pilot is not None:
+            pil = self.PIL.tolist()
+            self.pilot.integral = pil[fk.PIL_NAMES.index("integral")]
+            i = fk.PIL_NAMES.index("elev_lag0")
+            self.pilot._lag = [pil[i:i + 2], pil[i + 2:i + 4]]
         v = dict(zip(fk.READ_ORDER, self._vals))
         return StepState(v["vt"] * M_PER_FT, v["rho"] * KGM3_PER_SLUGFT3,
                          [tuple(r) for r in S[:, fk.SCH:fk.SC].tolist()], [tuple(r) for r in S[:, fk.SC:fk.SCN].tolist()])

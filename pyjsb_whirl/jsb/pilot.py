@@ -74,19 +74,14 @@ class Pilot:
         self._set_elev, self._set_ail = self.elev.set_double_value, self.ail.set_double_value
         self._set_thr = tuple(zip((n.set_double_value for n in self.thr), self.thr0))
 
-    #: what :meth:`before_step` may be given instead of reading it (the properties of
-    #: :data:`pyjsb_whirl.jsb.coupling.AIRFRAME_INPUTS` by these names)
-    STATE = ("theta", "qi", "vt", "phi")
-
-    def before_step(self, state=None) -> None:
+    def before_step(self) -> None:
         """Write the three loops' commands for the next step.
 
-        ``state``: the values of :data:`STATE` at this instant, as read
-        already (the compiled coupling step reads them), or None to read
-        them. Each lag stage: ``y += k (u - y)``, ``k = dt / LAG_S``; the
-        elevator's and the aileron's increments through two of them.
+        Each lag stage: ``y += k (u - y)``, ``k = dt / LAG_S``; the elevator's
+        and the aileron's increments through two of them. (The compiled run
+        loop restates this, :func:`pyjsb_whirl.core.fastkernel.pilot_commands`.)
         """
-        theta, q, vt, phi = (self._theta(), self._q(), self._vt(), self._phi()) if state is None else state
+        theta, q, vt, phi = self._theta(), self._q(), self._vt(), self._phi()
         k_theta, k_q, k_v, k_int, k_phi, k_p = self._gains
         k = self._k
         stage = self._lag[0]                                  # pitch attitude -> elevator, lagged

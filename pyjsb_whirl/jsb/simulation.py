@@ -335,11 +335,11 @@ class Simulation:
         diverged, reason = False, "completed"
         state = coupling.base_motion()
         coupling.apply_loads(state)
-        # the compiled step (numba): coupling.step, coupling.log_row and the checks in one call, the same
-        # log bit for bit; None: the pure-Python path (no numba, or PYJSB_WHIRL_JIT=0)
-        fast = coupling.compiled(state, rows, bound)
+        # the compiled step (numba): coupling.step, coupling.log_row, the checks and the pilot's commands in
+        # one call, the same log bit for bit; None: the pure-Python path (no numba, or PYJSB_WHIRL_JIT=0)
+        aileron_at = disturbances.pilot_aileron_at if pilot is not None and options.pulse_surface == "aileron" else None
+        fast = coupling.compiled(state, rows, bound, pilot, aileron_at, t0)
         code = fast.log_row(0) if fast is not None else 0
-        pilot_state = fast.reader(Pilot.STATE) if fast is not None and pilot is not None else lambda: None
         for k in range(n_steps + 1):
             if fast is None:
                 row = coupling.log_row(state)
@@ -376,8 +376,8 @@ class Simulation:
                 amp = disturbances.before_step(t, amp)
             if write_elevator:
                 doublet_node.set_double_value(amp)
-            if pilot is not None:
-                pilot.before_step(pilot_state())
+            if pilot is not None and fast is None:      # the compiled step gave the pilot's commands
+                pilot.before_step()
             if not fdm.run():
                 reason = "JSBSim stopped the run"
                 break
