@@ -412,7 +412,9 @@ class CompiledStep:
         t_index, dt = fk.READ_ORDER.index("t"), o.dt
         gust_in = [None, 0, 0.0]            # the coupling's _gust as last put into S, its kind, its rate
 
-        def step_and_log(n: int, advance: bool) -> int:
+        vals = [g() for g in getters]       # the properties as last read
+
+        def step_and_log(n: int, advance: bool = True) -> int:
             for i, g in thrusts:
                 S[i, thr] = g()
             gust = c._gust
@@ -424,7 +426,7 @@ class CompiledStep:
                     for i, off in enumerate(offsets):
                         S[i, goff] = off
                     gust_in[:] = gust, 1 if vertical else 2, rate
-            vals = self._vals = list(map(call, getters))
+            vals[:] = map(call, getters)
             extra = 0.0 if aileron_at is None else aileron_at(vals[t_index] - t0 + dt)
             code = fn(S, P, PIL, OUT, rows, n, advance, gust_in[1], gust_in[2], extra, *vals)
             if advance:
@@ -435,24 +437,18 @@ class CompiledStep:
                 consume(map(call, pilot_setters, OUT[pilot_out].tolist()), 0)
             return code
 
-        self._step_and_log = step_and_log
-        self._vals = list(map(call, getters))                  # the properties as last read
-        self._t_index = t_index
+        #: ``log_row(n)``: row ``n`` of the log at the current instant, the nacelles unchanged (and the
+        #: pilot's commands written); returns the code's bits (:data:`pyjsb_whirl.core.fastkernel.CHECK_ROW`, ...)
+        self.log_row = lambda n: step_and_log(n, False)
+        #: ``step(n)``: after ``fdm.run()``, :meth:`WhirlCoupling.step` with its signals written, then row
+        #: ``n`` of the log (as ``log_row``)
+        self.step = step_and_log
+        self._vals, self._t_index = vals, t_index
 
     @property
     def t(self) -> float:
         """JSBSim's clock as last read, s."""
         return self._vals[self._t_index]
-
-    def log_row(self, n: int) -> int:
-        """Row ``n`` of the log at the current instant, the nacelles unchanged (and the pilot's commands
-        written); returns the code's bits (:data:`pyjsb_whirl.core.fastkernel.CHECK_ROW`, ...)."""
-        return self._step_and_log(n, False)
-
-    def step(self, n: int) -> int:
-        """After ``fdm.run()``: :meth:`WhirlCoupling.step` with its signals written, then row ``n`` of the
-        log (:meth:`log_row`)."""
-        return self._step_and_log(n, True)
 
     def state(self) -> StepState:
         """The :class:`StepState` of the arrays' instant; the coupling's ``x`` and ``loads`` (and the
