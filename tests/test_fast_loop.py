@@ -74,6 +74,14 @@ def test_restated_functions_return_the_kernels_floats(compiled, jit):
         assert _same(f["magnitude_direction"](0.0, 0.0, 0.0, 2.0), kernel._magnitude_direction(0.0, 0.0, 0.0, 2.0))
 
 
+@pytest.mark.parametrize("compiled", [False, True], ids=["python", "numba"])
+def test_the_three_series_at_once_are_the_three_calls(compiled, jit):
+    from pyjsb_whirl.core.aero import _moment_series
+    f = (jit if compiled else vars(fastkernel))["moment_series"]
+    for lam in (4.0001, 5.3, 17.0, 1e3):
+        assert _same(f(lam), [_moment_series(m, lam) for m in (0, 2, 4)])
+
+
 def test_nan_speed_gives_the_kernels_nan_coefficients(jit):
     """JSBSim's airspeed gone NaN: Python's max(nan, 0.0) keeps the NaN, and so must the compiled path."""
     k = kernel.constants(NacelleParams())

@@ -80,13 +80,19 @@ N_PER_LBF = 4.4482216152605
 
 # ---- kernel.py and aero.py restated (same operations, same order) ----------------------------
 
-def moment_series(m, lam):
-    """:func:`pyjsb_whirl.core.aero._moment_series` (24 terms)."""
-    total, coef, x = 0.0, 1.0, 1.0 / (lam * lam)
+def moment_series(lam):
+    """:func:`pyjsb_whirl.core.aero._moment_series` (24 terms) for m = 0, 2 and 4 at once.
+
+    The three sums take the same terms in the same order as three calls
+    would (the coefficients do not depend on m): the same floats.
+    """
+    t0, t2, t4, coef, x = 0.0, 0.0, 0.0, 1.0, 1.0 / (lam * lam)
     for k in range(24):
-        total += coef / (m + 1 + 2 * k)
+        t0 += coef / (1 + 2 * k)
+        t2 += coef / (3 + 2 * k)
+        t4 += coef / (5 + 2 * k)
         coef *= -(2 * k + 1) / (2 * k + 2) * x
-    return total / lam
+    return t0 / lam, t2 / lam, t4 / lam
 
 
 def a_integrals(lam, chord_ratio):
@@ -94,9 +100,8 @@ def a_integrals(lam, chord_ratio):
     if lam == 0.0:
         return 0.0, 0.0, chord_ratio / 4.0
     if lam > 4.0:
-        return (chord_ratio * lam * lam * moment_series(0, lam),
-                chord_ratio * lam * moment_series(2, lam),
-                chord_ratio * moment_series(4, lam))
+        s0, s2, s4 = moment_series(lam)
+        return chord_ratio * lam * lam * s0, chord_ratio * lam * s2, chord_ratio * s4
     s = math.sqrt(1.0 + lam * lam)
     h = math.asinh(1.0 / lam)
     l2 = lam * lam
@@ -295,10 +300,13 @@ def _k(S, i):
             S[i, SK + 13], S[i, SK + 14], S[i, SK + 15])
 
 
-def _c(S, i, at):
-    """Site ``i``'s coefficients from column ``at`` (:data:`SC` or :data:`SCN`) as the kernel's tuple ``c``."""
-    return (S[i, at], S[i, at + 1], S[i, at + 2], S[i, at + 3], S[i, at + 4], S[i, at + 5], S[i, at + 6],
-            S[i, at + 7], S[i, at + 8], S[i, at + 9], S[i, at + 10])
+def _c(S, i):
+    """Site ``i``'s coefficients now and next (:data:`SC`, :data:`SCN`) as the kernel's tuples ``c``."""
+    a, b = SC, SCN
+    return ((S[i, a], S[i, a + 1], S[i, a + 2], S[i, a + 3], S[i, a + 4], S[i, a + 5], S[i, a + 6],
+             S[i, a + 7], S[i, a + 8], S[i, a + 9], S[i, a + 10]),
+            (S[i, b], S[i, b + 1], S[i, b + 2], S[i, b + 3], S[i, b + 4], S[i, b + 5], S[i, b + 6],
+             S[i, b + 7], S[i, b + 8], S[i, b + 9], S[i, b + 10]))
 
 
 def _ch(S, i):
@@ -363,11 +371,12 @@ def step_and_log(S, P, PIL, OUT, rows, n, advance_nacelles, gust, grate, aileron
                 b_d, db = bed - grate, db - (S[i, SGOFF] if local else 0.0)
             rd = (al, a_d, qi, qdot, da, be, b_d, ri, rdot, db)
             x0 = (S[i, SX], S[i, SX + 1], S[i, SX + 2], S[i, SX + 3])
-            x1, ch1 = advance(k, _c(S, i, SC), x0, _ch(S, i), dt, rd)
+            c_start, c_end = _c(S, i)
+            x1, ch1 = advance(k, c_start, x0, _ch(S, i), dt, rd)
             if math.isinf(x1[0]) or math.isinf(x1[1]):
                 return DOMAIN_ERROR
             thrust = S[i, STHR] * P[5]
-            ld, sg = outputs(k, _c(S, i, SCN), x1, ch1, dt, thrust, mount, tilt, gyro, P[1], P[2])
+            ld, sg = outputs(k, c_end, x1, ch1, dt, thrust, mount, tilt, gyro, P[1], P[2])
             for m in range(4):
                 S[i, SX + m] = x1[m]
             for m in range(12):
