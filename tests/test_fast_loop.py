@@ -103,6 +103,9 @@ RUNS = {
                                            "gust_direction": "lateral", "t_end": 3.0},
     "aileron pulse through the pilot": {"control": "on", "excitation": "none", "pulse_surface": "aileron",
                                         "pulse_deg": 1.0, "pilot": "hold", "t_end": 3.0},
+    "sharp gust down, aircraft flow, pilot": {"control": "on", "excitation": "none", "gust_mps": -2.0,
+                                              "gust_shape": "sharp", "flow": "aircraft", "pilot": "hold",
+                                              "t_end": 3.0},
 }
 
 

@@ -262,7 +262,7 @@ _STARTS = [sum(list(S_PARTS.values())[:i]) for i in range(len(S_PARTS) + 1)]
 (SK, SX, SCH, SC, SCN, SLOADS, SARM, SGOFF, STHR, SROTOR, S_COLUMNS) = _STARTS
 #: the run's constants and switches ``P`` (switches 0.0 or 1.0), by index
 P_NAMES = ("dt", "force_unit", "moment_unit", "m_per_ft", "kgm3_per_slugft3", "n_per_lbf", "bound_rad",
-           "mount", "tilt", "gyro", "local")
+           "mount", "tilt", "gyro", "local", "pilot_at", "gust_at")
 #: the properties :func:`step_and_log` takes, in order, after ``S``, ``P``, ``OUT``, ``rows`` and
 #: the step's switches (the names of :data:`pyjsb_whirl.jsb.coupling.AIRFRAME_INPUTS`)
 READ_ORDER = ("vt", "rho", "alpha", "beta", "alphadot", "betadot", "qi", "qdot", "ri", "rdot", "p", "q", "r",
@@ -293,6 +293,44 @@ def pilot_commands(PIL, OUT, at, engines, m_per_ft, theta, q, vt, phi, p, ailero
     OUT[at + 1 + engines] = PIL[6] + aileron_extra + PIL[11]
 
 
+#: the discrete gust's array ``G`` (:class:`pyjsb_whirl.core.disturbance.Gust` as
+#: :class:`pyjsb_whirl.jsb.disturbance.Disturbances` flies it), by index: ``on`` 0.0: none (or left
+#: to Python); ``sharp`` 1.0 for the sharp shape; (north, east, down): the unit direction the gust's
+#: velocity is written along; ``t0``: JSBSim's clock at the run's start; ``rate_prev``: the gust's rate
+#: at the last step's end; ``rate_in``: what the nacelles read of it in the next step (lagged one step)
+G_NAMES = ("on", "vertical", "sharp", "peak_mps", "length_m", "start_s", "speed_mps", "north", "east", "down",
+           "t0", "rate_prev", "rate_in")
+
+
+def gust_at_distance(G, s):
+    """:meth:`pyjsb_whirl.core.disturbance.Gust.at_distance`: (u, du/ds) at penetration ``s``."""
+    h = G[4]
+    if G[2] != 0.0:
+        return (G[3] if 0.0 <= s < h else 0.0), 0.0
+    if not 0.0 <= s <= 2.0 * h:
+        return 0.0, 0.0
+    k = math.pi / h
+    return 0.5 * G[3] * (1.0 - math.cos(k * s)), 0.5 * G[3] * k * math.sin(k * s)
+
+
+def gust_step(G, S, OUT, at, ns, m_per_ft, t):
+    """The gust's part of :meth:`pyjsb_whirl.jsb.disturbance.Disturbances.before_step` at run time ``t``
+    (:meth:`~pyjsb_whirl.jsb.disturbance.Disturbances._gust_step` computed every step): the gust's
+    velocity, NED in ft/s, into ``OUT[at:at + 3]``, each hub's offset into ``S``, the rates into ``G``."""
+    speed = G[6]
+    base = speed * (t - G[5])                       # Gust.at: speed (t - start) + ahead_m
+    u, grad = gust_at_distance(G, base + 0.0)       # at the CG (ahead_m 0.0, added as Gust.at adds it)
+    fps = u / m_per_ft
+    OUT[at] = fps * G[7]
+    OUT[at + 1] = fps * G[8]
+    OUT[at + 2] = fps * G[9]
+    for i in range(ns):
+        uh, _ = gust_at_distance(G, base + S[i, SARM])
+        S[i, SGOFF] = (uh - u) / speed
+    G[12] = G[11] / speed                           # the rates the nacelles read lag one step
+    G[11] = grad * speed
+
+
 def _k(S, i):
     """Site ``i``'s constants as the kernel's tuple ``k``."""
     return (S[i, SK], S[i, SK + 1], S[i, SK + 2], S[i, SK + 3], S[i, SK + 4], S[i, SK + 5], S[i, SK + 6],
@@ -315,19 +353,21 @@ def _ch(S, i):
             S[i, SCH + 6], S[i, SCH + 7], S[i, SCH + 8], S[i, SCH + 9], S[i, SCH + 10], S[i, SCH + 11])
 
 
-def step_and_log(S, P, PIL, OUT, rows, n, advance_nacelles, gust, grate, aileron_extra,
+def step_and_log(S, P, PIL, G, OUT, rows, n, advance_nacelles, gust, grate, aileron_extra,
                  vt, rho, alpha, beta, alphadot, betadot, qi, qdot, ri, rdot, p, q, r,
                  t, phi, theta, h, elev, ail_cmd, ail, rud_cmd, rud, pi):
     """One coupled step after ``fdm.run()`` and the flight log's row of its end; returns the code's bits.
 
     ``S``: the sites (:data:`S_PARTS`), updated in place; ``P``: the run's
     constants (:data:`P_NAMES`); ``PIL``: the test pilot (:data:`PIL_NAMES`);
-    ``OUT`` (16 n + n + 2): the signals to write, site by site
-    (:data:`pyjsb_whirl.core.kernel.SIGNAL_NAMES`), then the pilot's
-    commands; ``rows``: the flight log; ``gust``: 0 none, 1 vertical, 2
-    lateral, with ``grate`` its rate over V (and each site's offset in
-    ``S``); ``aileron_extra``: what a surface pulse adds to the pilot's
-    aileron command; then the properties as read (:data:`READ_ORDER`).
+    ``G``: the discrete gust (:data:`G_NAMES`); ``OUT``: the signals to
+    write, site by site (:data:`pyjsb_whirl.core.kernel.SIGNAL_NAMES`), then
+    the pilot's commands from ``P``'s ``pilot_at``, the gust's velocity from
+    its ``gust_at``; ``rows``: the flight log; ``gust``: without ``G``, the
+    flow offsets the coupling was given (0 none, 1 vertical, 2 lateral) with
+    ``grate`` the gust's rate over V (and each site's offset in ``S``);
+    ``aileron_extra``: what a surface pulse adds to the pilot's aileron
+    command; then the properties as read (:data:`READ_ORDER`).
 
     With ``advance_nacelles``: what each hub sees now (``WhirlCoupling._read``,
     paper sense), the coefficients now, each nacelle advanced from the
@@ -336,13 +376,16 @@ def step_and_log(S, P, PIL, OUT, rows, n, advance_nacelles, gust, grate, aileron
     sites are as they were (the run's first row). Then row ``n`` of
     ``rows`` (``WhirlCoupling.log_row``) and its checks: :data:`CHECK_ROW`,
     :data:`BEYOND_BOUND`; with the pilot on, its commands for the step after
-    this instant (:func:`pilot_commands`; the pure loop gives them only when
-    it goes on, but commands written after the last row change no log).
+    this instant (:func:`pilot_commands`), with ``G`` on, the gust for it
+    (:func:`gust_step`; the pure loop gives both only when it goes on, but
+    what is written after the last row changes no log).
     With :data:`DOMAIN_ERROR` the step stopped at the nacelle that raised it.
     """
     ns = S.shape[0]
     dt = P[0]
     speed = vt * P[3]
+    if G[0] != 0.0:                                             # the gust's offsets of the last gust_step
+        gust, grate = (1 if G[1] != 0.0 else 2), G[12]
     if advance_nacelles:
         mount, tilt, gyro, local = P[7] != 0.0, P[8] != 0.0, P[9] != 0.0, P[10] != 0.0
         rho_si = rho * P[4]
@@ -416,7 +459,9 @@ def step_and_log(S, P, PIL, OUT, rows, n, advance_nacelles, gust, grate, aileron
     if angle > P[6]:
         code |= BEYOND_BOUND
     if PIL[0] != 0.0:                                           # the pilot's commands for the next step
-        pilot_commands(PIL, OUT, 16 * ns, ns, P[3], theta, qi, vt, phi, pi, aileron_extra)
+        pilot_commands(PIL, OUT, int(P[11]), ns, P[3], theta, qi, vt, phi, pi, aileron_extra)
+    if G[0] != 0.0:                                             # the gust of the next step, at its end
+        gust_step(G, S, OUT, int(P[12]), ns, P[3], t - G[10] + dt)
     return code
 
 
@@ -425,7 +470,7 @@ def step_and_log(S, P, PIL, OUT, rows, n, advance_nacelles, gust, grate, aileron
 #: what is compiled: step_and_log and every function it calls (all of them in this file)
 _COMPILED = ("moment_series", "a_integrals", "coefficients", "base_of", "loads", "accel", "rk4", "airframe_loads",
              "magnitude_direction", "pivot_loads", "outputs", "advance", "_k", "_c", "_ch", "pilot_commands",
-             "step_and_log")
+             "gust_at_distance", "gust_step", "step_and_log")
 _UNSET = object()
 _loaded = _UNSET
 
@@ -483,7 +528,7 @@ def _build(numba, cache: bool):
         ns[name] = numba.njit(cache=cache and name == "step_and_log")(g)
     step = ns["step_and_log"]
     f2, f1 = numba.float64[:, ::1], numba.float64[::1]
-    sig = numba.int64(f2, f1, f1, f1, f2, numba.int64, numba.boolean, numba.int64, numba.float64, numba.float64,
+    sig = numba.int64(f2, f1, f1, f1, f1, f2, numba.int64, numba.boolean, numba.int64, numba.float64, numba.float64,
                       *([numba.float64] * len(READ_ORDER)))
     step.compile(sig.args)
     compiled.clear()

@@ -337,12 +337,15 @@ class WhirlCoupling:
         return max(max(abs(x[0]), abs(x[1])) for x in self.x)
 
     def compiled(self, state: StepState, rows: np.ndarray, bound_rad: float, pilot=None, aileron_at=None,
-                 t0: float = 0.0) -> "CompiledStep | None":
-        """The compiled form of :meth:`step` and :meth:`log_row` (and of the ``pilot``'s commands) for a run
-        from ``state``, logging into ``rows``: :class:`CompiledStep`. None without numba or with
-        ``PYJSB_WHIRL_JIT=0`` (:func:`pyjsb_whirl.core.fastkernel.load`)."""
+                 t0: float = 0.0, disturbances=None) -> "CompiledStep | None":
+        """The compiled form of :meth:`step` and :meth:`log_row` (and of the ``pilot``'s commands and the
+        gust of ``disturbances``) for a run from ``state``, logging into ``rows``: :class:`CompiledStep`.
+        None without numba or with ``PYJSB_WHIRL_JIT=0`` (:func:`pyjsb_whirl.core.fastkernel.load`)."""
         fn = fastkernel.load()
-        return None if fn is None else CompiledStep(self, fn, state, rows, bound_rad, pilot, aileron_at, t0)
+        if fn is None:
+            return None
+        gust = disturbances.hand_over_gust() if disturbances is not None else None
+        return CompiledStep(self, fn, state, rows, bound_rad, pilot, aileron_at, t0, gust)
 
     def log_row(self, state: StepState) -> list:
         """One row of :func:`log_columns` at the current instant (call before ``fdm.run()``)."""
@@ -356,8 +359,8 @@ class WhirlCoupling:
 
 
 class CompiledStep:
-    """:meth:`WhirlCoupling.step`, :meth:`WhirlCoupling.log_row` and the test pilot's commands
-    (:meth:`pyjsb_whirl.jsb.pilot.Pilot.before_step`) in one compiled call a step.
+    """:meth:`WhirlCoupling.step`, :meth:`WhirlCoupling.log_row`, the test pilot's commands
+    (:meth:`pyjsb_whirl.jsb.pilot.Pilot.before_step`) and the discrete gust in one compiled call a step.
 
     The coupling's state at a run's start (``state``, the nacelles' ``x``
     and loads) goes into the per-site array of
@@ -368,12 +371,17 @@ class CompiledStep:
     pure-Python loop writes them. The flight log is bit for bit the
     pure-Python one (``tests/test_fast_loop.py``). ``aileron_at(t)``: what a
     surface pulse adds to the pilot's aileron command for the step that ends
-    at run time ``t`` (JSBSim's clock less ``t0``, plus dt). :meth:`state`
-    puts the arrays' instant back into the coupling (and the pilot).
+    at run time ``t`` (JSBSim's clock less ``t0``, plus dt). ``gust``: a
+    discrete gust handed over by :meth:`pyjsb_whirl.jsb.disturbance.Disturbances.hand_over_gust`,
+    computed in the same call for the next step (its velocity written with
+    the signals, the hubs' offsets kept for the coupling); without one, the
+    flow offsets given to :meth:`WhirlCoupling.set_flow_offsets` are used.
+    :meth:`state` puts the arrays' instant back into the coupling (and the
+    pilot).
     """
 
     def __init__(self, coupling: WhirlCoupling, fn, state: StepState, rows: np.ndarray, bound_rad: float,
-                 pilot=None, aileron_at=None, t0: float = 0.0):
+                 pilot=None, aileron_at=None, t0: float = 0.0, gust=None):
         c = self.coupling = coupling
         o = c.options
         ns = len(c.sites)
@@ -388,12 +396,10 @@ class CompiledStep:
             S[i, fk.SLOADS:fk.SARM] = c.loads[i]
             S[i, fk.SARM:fk.SGOFF] = c.hub_arms[i]
             S[i, fk.SROTOR] = c._rotor_of[i]
-        P = self.P = np.array([o.dt, force_unit, moment_unit, M_PER_FT, KGM3_PER_SLUGFT3, N_PER_LBF, bound_rad,
-                               mount, tilt, gyro, o.flow == "local"], dtype=np.float64)
+        setters = tuple(s for out in c._out for s in out)
+        extra_setters = ()                  # the pilot's and the gust's, after the coupling's signals
         self.pilot = pilot
         PIL = self.PIL = np.zeros(fk.PIL_THR0 + ns)
-        setters = tuple(s for out in c._out for s in out)
-        pilot_setters = ()
         if pilot is not None:
             if len(pilot.thr) != ns:
                 raise ValueError(f"the pilot flies {len(pilot.thr)} engines, the coupling has {ns} sites")
@@ -401,10 +407,20 @@ class CompiledStep:
             PIL[:fk.PIL_THR0] = (1.0, pilot._k, pilot.dt, pilot.theta0, pilot.v0, pilot.elev0, pilot.ail0,
                                  pilot.integral, *pilot._lag[0], *pilot._lag[1], *gains)
             PIL[fk.PIL_THR0:] = pilot.thr0
-            pilot_setters = (pilot._set_elev, *(st for st, _ in pilot._set_thr), pilot._set_ail)
-            setters += pilot_setters
-        OUT = self.OUT = np.zeros(ns * len(kernel.SIGNAL_NAMES) + ns + 2)
-        pilot_out = slice(ns * len(kernel.SIGNAL_NAMES), None)
+            extra_setters += (pilot._set_elev, *(st for st, _ in pilot._set_thr), pilot._set_ail)
+        pilot_at = ns * len(kernel.SIGNAL_NAMES)
+        gust_at = pilot_at + len(extra_setters)
+        G = self.G = np.zeros(len(fk.G_NAMES))
+        if gust is not None:
+            g, speed, ned, gust_setters = gust
+            G[:] = (1.0, g.direction == "vertical", g.shape == "sharp", g.peak_mps, g.length_m, g.start_s, speed,
+                    *ned, t0, 0.0, 0.0)
+            extra_setters += tuple(gust_setters)
+        P = self.P = np.array([o.dt, force_unit, moment_unit, M_PER_FT, KGM3_PER_SLUGFT3, N_PER_LBF, bound_rad,
+                               mount, tilt, gyro, o.flow == "local", pilot_at, gust_at], dtype=np.float64)
+        setters += extra_setters
+        OUT = self.OUT = np.zeros(pilot_at + len(extra_setters))
+        extra_out = slice(pilot_at, None)
         self.rows = rows
         getters = tuple(c._getters[name] for name in fk.READ_ORDER)
         thrusts = tuple(enumerate(c._thrust))
@@ -428,13 +444,13 @@ class CompiledStep:
                     gust_in[:] = gust, 1 if vertical else 2, rate
             vals[:] = map(call, getters)
             extra = 0.0 if aileron_at is None else aileron_at(vals[t_index] - t0 + dt)
-            code = fn(S, P, PIL, OUT, rows, n, advance, gust_in[1], gust_in[2], extra, *vals)
+            code = fn(S, P, PIL, G, OUT, rows, n, advance, gust_in[1], gust_in[2], extra, *vals)
             if advance:
                 if code & fk.DOMAIN_ERROR:
                     raise ValueError("math domain error")      # what math.cos(inf) raises in the pure path
                 consume(map(call, setters, OUT.tolist()), 0)
-            elif pilot_setters:
-                consume(map(call, pilot_setters, OUT[pilot_out].tolist()), 0)
+            elif extra_setters:
+                consume(map(call, extra_setters, OUT[extra_out].tolist()), 0)
             return code
 
         #: ``log_row(n)``: row ``n`` of the log at the current instant, the nacelles unchanged (and the

@@ -95,6 +95,7 @@ class Disturbances:
             # no point of the aircraft (the CG, the hubs) in the gust: Gust.at is zero at all of them
             self._ahead_range = (min(0.0, *self._ahead), max(0.0, *self._ahead))
             self._settled = False       # the last step wrote the gust's zeros and a zero rate
+        self._gust_handed = False       # the compiled coupling step flies the gust (hand_over_gust)
         self.turbulence = options.turbulence != "none"
         self._turb_on = self._seeded = False
         if self.turbulence:
@@ -117,7 +118,7 @@ class Disturbances:
         ``elevator_deg``: the doublet's value for the step (the elevator pulse
         adds to it on the same property). Returns the elevator input written.
         """
-        if self.gust is not None:
+        if self.gust is not None and not self._gust_handed:
             self._gust_step(t)
         if self.turbulence:
             on = self._turb_from <= t < self._turb_to
@@ -133,6 +134,16 @@ class Disturbances:
             else:
                 node.set_double_value(base + value)
         return elevator_deg
+
+    def hand_over_gust(self):
+        """The gust for the compiled coupling step, which computes what :meth:`before_step` would (the
+        same expressions, :func:`pyjsb_whirl.core.fastkernel.gust_step`): (gust, speed, unit direction
+        north-east-down, the gust properties' setters); :meth:`before_step` leaves the gust alone from
+        then on. None without a gust."""
+        if self.gust is None:
+            return None
+        self._gust_handed = True
+        return self.gust, self.speed, self._ned, self._gust_set
 
     def pilot_aileron_at(self, t: float) -> float:
         """What :meth:`before_step` at run time ``t`` sets the pilot's ``aileron_extra`` to (an aileron pulse

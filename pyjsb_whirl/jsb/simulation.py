@@ -338,7 +338,7 @@ class Simulation:
         # the compiled step (numba): coupling.step, coupling.log_row, the checks and the pilot's commands in
         # one call, the same log bit for bit; None: the pure-Python path (no numba, or PYJSB_WHIRL_JIT=0)
         aileron_at = disturbances.pilot_aileron_at if pilot is not None and options.pulse_surface == "aileron" else None
-        fast = coupling.compiled(state, rows, bound, pilot, aileron_at, t0)
+        fast = coupling.compiled(state, rows, bound, pilot, aileron_at, t0, disturbances)
         code = fast.log_row(0) if fast is not None else 0
         for k in range(n_steps + 1):
             if fast is None:
