@@ -246,3 +246,17 @@ def test_workers_forked_before_any_run_load_the_kernel_themselves(jit):
     assert proc.returncode == 0, proc.stderr
     here = _digest_run(40.0)
     assert proc.stdout.split() == ["False", *map(str, here), *map(str, here)]
+
+
+def test_arrays_the_entry_point_cannot_check_are_refused():
+    """load() returns the compiled signature's entry point, which reads arrays as they come: check_arrays
+    refuses what it could misread."""
+    ns = 2
+    good = dict(S=np.zeros((ns, fastkernel.S_COLUMNS)), P=np.zeros(len(fastkernel.P_NAMES)),
+                PIL=np.zeros(fastkernel.PIL_THR0 + ns), G=np.zeros(len(fastkernel.G_NAMES)), OUT=np.zeros(16 * ns),
+                rows=np.zeros((3, 39)))
+    fastkernel.check_arrays(**good)
+    for name, bad in (("rows", np.zeros((3, 78))[:, ::2]), ("S", np.zeros((ns, fastkernel.S_COLUMNS), np.float32)),
+                      ("OUT", np.zeros((2, 16))), ("P", np.zeros(3))):
+        with pytest.raises(ValueError):
+            fastkernel.check_arrays(**{**good, name: bad})

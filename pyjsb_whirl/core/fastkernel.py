@@ -484,7 +484,11 @@ def load():
     """The compiled :func:`step_and_log` (numba), or None: ``PYJSB_WHIRL_JIT=0`` or no numba.
 
     Compiles (or loads numba's cache) on the process's first call; later
-    calls return the same function. The switch is read at every call.
+    calls return the same function. The switch is read at every call. The
+    function is the entry point of the one compiled signature: it skips
+    numba's dispatch on the arguments' types (a few percent of a step), and
+    so does not check the arrays' dimensions or layout either; give it
+    arrays that :func:`check_arrays` accepts.
     """
     global _loaded
     if os.environ.get(JIT_ENV, "").strip() == "0":
@@ -533,4 +537,20 @@ def _build(numba, cache: bool):
     step.compile(sig.args)
     compiled.clear()
     compiled.update((name, ns[name]) for name in _COMPILED)
-    return step
+    try:
+        return step.overloads[step.signatures[0]].entry_point
+    except (AttributeError, IndexError, KeyError):      # numba without it: the dispatcher, which checks types
+        return step
+
+
+def check_arrays(S, P, PIL, G, OUT, rows) -> None:
+    """ValueError unless the arrays are what :func:`step_and_log`'s compiled signature takes (float64,
+    C-contiguous; ``S`` and ``rows`` 2-D, the others 1-D) and of their sizes."""
+    for name, a, ndim in (("S", S, 2), ("P", P, 1), ("PIL", PIL, 1), ("G", G, 1), ("OUT", OUT, 1), ("rows", rows, 2)):
+        if a.dtype.str != "<f8" or a.ndim != ndim or not a.flags.c_contiguous or not a.flags.writeable:
+            raise ValueError(f"{name}: a writeable C-contiguous {ndim}-D float64 array is needed, not "
+                             f"{a.dtype} {a.ndim}-D {'C' if a.flags.c_contiguous else 'strided'}")
+    ns = S.shape[0]
+    if (S.shape[1] != S_COLUMNS or len(P) != len(P_NAMES) or len(PIL) != PIL_THR0 + ns or len(G) != len(G_NAMES)
+            or rows.shape[1] < 12 + 11 * ns + 5 or len(OUT) < 16 * ns):
+        raise ValueError("the arrays' sizes do not fit step_and_log")

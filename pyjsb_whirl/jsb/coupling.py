@@ -422,6 +422,7 @@ class CompiledStep:
         OUT = self.OUT = np.zeros(pilot_at + len(extra_setters))
         extra_out = slice(pilot_at, None)
         self.rows = rows
+        fk.check_arrays(S, P, PIL, G, OUT, rows)       # fn does not check them
         getters = tuple(c._getters[name] for name in fk.READ_ORDER)
         thrusts = tuple(enumerate(c._thrust))
         goff, thr, call, consume = fk.SGOFF, fk.STHR, operator.call, collections.deque
