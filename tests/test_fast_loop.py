@@ -159,8 +159,9 @@ DIGEST = ("import hashlib, sys\n"
           "from pyjsb_whirl.core import fastkernel\n"
           "cfg = config(control='on', t_end=1.5)\n"
           "r = simulate_speed(45.0, cfg.nacelle, cfg.options, cfg.gains)\n"
-          "print(fastkernel.load() is not None, sys.modules.get('numba') is not None,\n"
-          "      hashlib.sha256(r.log.tobytes()).hexdigest())\n")
+          "nb = sys.modules.get('numba')\n"
+          "print(fastkernel.load() is not None, nb is not None, hashlib.sha256(r.log.tobytes()).hexdigest(),\n"
+          "      nb and nb.core.registry.cpu_target.target_context.codegen().magic_tuple()[1])\n")
 
 
 def test_without_numba_the_pure_path_is_taken_and_logs_the_same(jit):
@@ -171,6 +172,7 @@ def test_without_numba_the_pure_path_is_taken_and_logs_the_same(jit):
     f, p = fast.stdout.split(), pure.stdout.split()
     assert f[:2] == ["True", "True"] and p[:2] == ["False", "False"]
     assert f[2] == p[2]
+    assert f[3] == "generic"            # compiled for the baseline CPU (fastkernel._baseline_cpu)
 
 
 def test_commands_that_run_no_simulation_import_no_numba():

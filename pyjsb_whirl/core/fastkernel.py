@@ -33,7 +33,9 @@ nothing); the first run compiles (about 3 s) or loads numba's cache
 (``cache=True``, beside this file in ``__pycache__`` or where
 ``NUMBA_CACHE_DIR`` says), and a process forked after that inherits the
 compiled code. When no cache location is writable the functions are
-compiled for the process alone, with a warning.
+compiled for the process alone, with a warning. numba compiles for the
+architecture's baseline CPU unless told otherwise (:func:`_baseline_cpu`:
+code for the host's AVX-512 slowed the JSBSim step after it).
 
 The arrays :func:`step_and_log` works on (float64 unless said; ``n`` sites):
 
@@ -503,6 +505,8 @@ def _compile():
         import numba
     except ImportError:
         return None
+    if not _codegen_made():
+        _baseline_cpu(numba.config)
     try:
         try:
             return _build(numba, cache=True)
@@ -514,6 +518,34 @@ def _compile():
         warnings.warn(f"pyjsb_whirl: numba could not compile the kernel ({type(exc).__name__}: {exc}); runs take "
                       f"the pure-Python path", RuntimeWarning, stacklevel=3)
         return None
+
+
+def _baseline_cpu(config) -> None:
+    """Have numba compile for the architecture's baseline CPU (x86-64: SSE2), unless
+    ``NUMBA_CPU_NAME`` or ``NUMBA_CPU_FEATURES`` chose a CPU.
+
+    Measured on a Xeon with AVX-512: code compiled for the host made each
+    JSBSim step that follows a call of :func:`step_and_log` slower (the
+    coupled step 1.87 times the bare one against 1.67, mean of four runs
+    each), more than the kernel itself costs, as the wider vector units'
+    frequency licence or register state would; the kernel is scalar and
+    loses nothing. The numba cache is then the same for every machine of
+    the architecture. Done only before numba's code generator is made (it fixes the
+    CPU then: :func:`_codegen_made`), and for the whole process's numba.
+    """
+    if config.CPU_NAME is None and config.CPU_FEATURES is None:
+        config.CPU_NAME, config.CPU_FEATURES = "generic", ""
+
+
+def _codegen_made() -> bool:
+    """Whether numba's CPU code generator exists in this process (True when that cannot be told)."""
+    try:
+        from numba.core import registry
+    except ImportError:
+        return True
+    if not hasattr(type(registry.cpu_target), "_toplevel_target_context"):
+        return True
+    return "_toplevel_target_context" in vars(registry.cpu_target)
 
 
 #: the compiled functions by name, after :func:`load` (for the tests)
