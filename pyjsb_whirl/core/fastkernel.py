@@ -29,7 +29,8 @@ when numba cannot be imported or the environment sets
 ``PYJSB_WHIRL_JIT=0``: the run then takes the pure-Python path of
 :mod:`pyjsb_whirl.jsb.coupling`. Nothing is imported or compiled before
 the first coupled run of a process (a command that runs no simulation pays
-nothing); the first run compiles (about 3 s) or loads numba's cache
+nothing); the first run compiles (about 11 s on the 2-core development
+machine) or loads numba's cache (under a second)
 (``cache=True``, beside this file in ``__pycache__`` or where
 ``NUMBA_CACHE_DIR`` says), and a process forked after that inherits the
 compiled code. When no cache location is writable the functions are
