@@ -34,11 +34,13 @@ Sign conventions (written down once, here):
 """
 from __future__ import annotations
 
+import collections
 import math
+import operator
 
 import numpy as np
 
-from ..core import kernel
+from ..core import fastkernel, kernel
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
 from .sites import NacelleSite
@@ -200,7 +202,7 @@ class WhirlCoupling:
                        LBF_PER_N, LBFFT_PER_NM)
         pm = fdm.get_property_manager()
         get = lambda name: pm.get_node(name, True).get_double_value
-        getters = {k: get(n) for k, n in AIRFRAME_INPUTS.items()}
+        getters = self._getters = {k: get(n) for k, n in AIRFRAME_INPUTS.items()}
         pick = lambda *keys: tuple(getters[k] for k in keys)
         self._flow_in = pick("vt", "rho", "alpha", "beta", "alphadot", "betadot", "qi", "qdot", "ri", "rdot")
         self._local_in = pick("p", "q", "r")
@@ -334,6 +336,17 @@ class WhirlCoupling:
     def max_angle(self) -> float:
         return max(max(abs(x[0]), abs(x[1])) for x in self.x)
 
+    def compiled(self, state: StepState, rows: np.ndarray, bound_rad: float, pilot=None, aileron_at=None,
+                 t0: float = 0.0, disturbances=None) -> "CompiledStep | None":
+        """The compiled form of :meth:`step` and :meth:`log_row` (and of the ``pilot``'s commands and the
+        gust of ``disturbances``) for a run from ``state``, logging into ``rows``: :class:`CompiledStep`.
+        None without numba or with ``PYJSB_WHIRL_JIT=0`` (:func:`pyjsb_whirl.core.fastkernel.load`)."""
+        fn = fastkernel.load()
+        if fn is None:
+            return None
+        gust = disturbances.hand_over_gust() if disturbances is not None else None
+        return CompiledStep(self, fn, state, rows, bound_rad, pilot, aileron_at, t0, gust)
+
     def log_row(self, state: StepState) -> list:
         """One row of :func:`log_columns` at the current instant (call before ``fdm.run()``)."""
         t, alpha, beta, ald, bed, p, q, r, phi, theta, h = (g() for g in self._log_in)
@@ -343,3 +356,137 @@ class WhirlCoupling:
         elev, ail_cmd, ail, rud_cmd, rud = (g() for g in self._fcs_in)
         row += [elev, math.degrees(ail_cmd), math.degrees(ail), math.degrees(rud_cmd), math.degrees(rud)]
         return row
+
+
+class CompiledStep:
+    """:meth:`WhirlCoupling.step`, :meth:`WhirlCoupling.log_row`, the test pilot's commands
+    (:meth:`pyjsb_whirl.jsb.pilot.Pilot.before_step`) and the discrete gust in one compiled call a step.
+
+    The coupling's state at a run's start (``state``, the nacelles' ``x``
+    and loads) goes into the per-site array of
+    :func:`pyjsb_whirl.core.fastkernel.step_and_log`, which updates it in
+    place (the pilot's state likewise); each JSBSim property is read once a
+    step (the airframe's, for the nacelles, the log and the pilot alike, the
+    thrusts, the FCS's) and the signals and commands are written as the
+    pure-Python loop writes them. The flight log is bit for bit the
+    pure-Python one (``tests/test_fast_loop.py``). ``aileron_at(t)``: what a
+    surface pulse adds to the pilot's aileron command for the step that ends
+    at run time ``t`` (JSBSim's clock less ``t0``, plus dt). ``gust``: a
+    discrete gust handed over by :meth:`pyjsb_whirl.jsb.disturbance.Disturbances.hand_over_gust`,
+    computed in the same call for the next step (its velocity written with
+    the signals, the hubs' offsets kept for the coupling); without one, the
+    flow offsets given to :meth:`WhirlCoupling.set_flow_offsets` are used.
+    :meth:`state` puts the arrays' instant back into the coupling (and the
+    pilot).
+    """
+
+    def __init__(self, coupling: WhirlCoupling, fn, state: StepState, rows: np.ndarray, bound_rad: float,
+                 pilot=None, aileron_at=None, t0: float = 0.0, gust=None):
+        c = self.coupling = coupling
+        o = c.options
+        ns = len(c.sites)
+        mount, tilt, gyro, force_unit, moment_unit = c._flags
+        fk = fastkernel
+        S = self.S = np.zeros((ns, fk.S_COLUMNS))
+        for i in range(ns):
+            S[i, fk.SK:fk.SX] = c.consts[i]
+            S[i, fk.SX:fk.SCH] = c.x[i]
+            S[i, fk.SCH:fk.SC] = state.channels[i]
+            S[i, fk.SC:fk.SCN] = state.coef[i]
+            S[i, fk.SLOADS:fk.SARM] = c.loads[i]
+            S[i, fk.SARM:fk.SGOFF] = c.hub_arms[i]
+            S[i, fk.SROTOR] = c._rotor_of[i]
+        setters = tuple(s for out in c._out for s in out)
+        extra_setters = ()                  # the pilot's and the gust's, after the coupling's signals
+        self.pilot = pilot
+        PIL = self.PIL = np.zeros(fk.PIL_THR0 + ns)
+        if pilot is not None:
+            if len(pilot.thr) != ns:
+                raise ValueError(f"the pilot flies {len(pilot.thr)} engines, the coupling has {ns} sites")
+            gains = pilot._gains
+            PIL[:fk.PIL_THR0] = (1.0, pilot._k, pilot.dt, pilot.theta0, pilot.v0, pilot.elev0, pilot.ail0,
+                                 pilot.integral, *pilot._lag[0], *pilot._lag[1], *gains)
+            PIL[fk.PIL_THR0:] = pilot.thr0
+            extra_setters += (pilot._set_elev, *(st for st, _ in pilot._set_thr), pilot._set_ail)
+        pilot_at = ns * len(kernel.SIGNAL_NAMES)
+        gust_at = pilot_at + len(extra_setters)
+        G = self.G = np.zeros(len(fk.G_NAMES))
+        if gust is not None:
+            g, speed, ned, gust_setters = gust
+            G[:] = (1.0, g.direction == "vertical", g.shape == "sharp", g.peak_mps, g.length_m, g.start_s, speed,
+                    *ned, t0, 0.0, 0.0)
+            extra_setters += tuple(gust_setters)
+        P = self.P = np.array([o.dt, force_unit, moment_unit, M_PER_FT, KGM3_PER_SLUGFT3, N_PER_LBF, bound_rad,
+                               mount, tilt, gyro, o.flow == "local", pilot_at, gust_at], dtype=np.float64)
+        setters += extra_setters
+        OUT = self.OUT = np.zeros(pilot_at + len(extra_setters))
+        extra_out = slice(pilot_at, None)
+        self.rows = rows
+        fk.check_arrays(S, P, PIL, G, OUT, rows)       # fn does not check them
+        getters = tuple(c._getters[name] for name in fk.READ_ORDER)
+        thrusts = tuple(enumerate(c._thrust))
+        goff, thr, call, consume = fk.SGOFF, fk.STHR, operator.call, collections.deque
+        t_index, dt = fk.READ_ORDER.index("t"), o.dt
+        gust_in = [None, 0, 0.0]            # the coupling's _gust as last put into S, its kind, its rate
+
+        vals = [g() for g in getters]       # the properties as last read
+
+        def step_and_log(n: int, advance: bool = True) -> int:
+            for i, g in thrusts:
+                S[i, thr] = g()
+            gust = c._gust
+            if gust is not gust_in[0]:      # set_flow_offsets was called
+                if gust is None:
+                    gust_in[:] = None, 0, 0.0
+                else:
+                    vertical, offsets, rate = gust
+                    for i, off in enumerate(offsets):
+                        S[i, goff] = off
+                    gust_in[:] = gust, 1 if vertical else 2, rate
+            vals[:] = map(call, getters)
+            extra = 0.0 if aileron_at is None else aileron_at(vals[t_index] - t0 + dt)
+            code = fn(S, P, PIL, G, OUT, rows, n, advance, gust_in[1], gust_in[2], extra, *vals)
+            if advance:
+                if code & fk.DOMAIN_ERROR:
+                    raise ValueError("math domain error")      # what math.cos(inf) raises in the pure path
+                consume(map(call, setters, OUT.tolist()), 0)
+            elif extra_setters:
+                consume(map(call, extra_setters, OUT[extra_out].tolist()), 0)
+            return code
+
+        #: ``log_row(n)``: row ``n`` of the log at the current instant, the nacelles unchanged (and the
+        #: pilot's commands written); returns the code's bits (:data:`pyjsb_whirl.core.fastkernel.CHECK_ROW`, ...)
+        self.log_row = lambda n: step_and_log(n, False)
+        #: ``step(n)``: after ``fdm.run()``, :meth:`WhirlCoupling.step` with its signals written, then row
+        #: ``n`` of the log (as ``log_row``)
+        self.step = step_and_log
+        self._vals, self._t_index = vals, t_index
+
+    @property
+    def t(self) -> float:
+        """JSBSim's clock as last read, s."""
+        return self._vals[self._t_index]
+
+    def state(self) -> StepState:
+        """The :class:`StepState` of the arrays' instant; the coupling's ``x`` and ``loads`` (and the
+        pilot's integrator and lags) set to it."""
+        fk, c, S = fastkernel, self.coupling, self.S
+        c.x = [tuple(r) for r in S[:, fk.SX:fk.SCH].tolist()]
+        c.loads = [tuple(r) for r in S[:, fk.SLOADS:fk.SARM].tolist()]
+        if self.pilot is not None:
+            pil = self.PIL.tolist()
+            self.pilot.integral = pil[fk.PIL_NAMES.index("integral")]
+            i = fk.PIL_NAMES.index("elev_lag0")
+            self.pilot._lag = [pil[i:i + 2], pil[i + 2:i + 4]]
+        v = dict(zip(fk.READ_ORDER, self._vals))
+        return StepState(v["vt"] * M_PER_FT, v["rho"] * KGM3_PER_SLUGFT3,
+                         [tuple(r) for r in S[:, fk.SCH:fk.SC].tolist()], [tuple(r) for r in S[:, fk.SC:fk.SCN].tolist()])
+
+    def displace(self, deltas) -> None:
+        """:meth:`WhirlCoupling.displace` and :meth:`WhirlCoupling.apply_loads` at the arrays' instant."""
+        fk, c, S = fastkernel, self.coupling, self.S
+        state = self.state()
+        c.displace(deltas)
+        c.apply_loads(state)
+        S[:, fk.SX:fk.SCH] = c.x
+        S[:, fk.SLOADS:fk.SARM] = c.loads

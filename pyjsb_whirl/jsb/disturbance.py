@@ -91,6 +91,10 @@ class Disturbances:
             self._gust_set = tuple(node(p).set_double_value for p in GUST_PROPS)
             self._ahead = [arm[0] for arm in coupling.hub_arms]
             self._rate_prev = 0.0
+            # no point of the aircraft (the CG, the hubs) in the gust: Gust.at is zero at all of them
+            self._ahead_range = (min(0.0, *self._ahead), max(0.0, *self._ahead))
+            self._settled = False       # the last step wrote the gust's zeros and a zero rate
+        self._gust_handed = False       # the compiled coupling step flies the gust (hand_over_gust)
         self.turbulence = options.turbulence != "none"
         self._turb_on = self._seeded = False
         if self.turbulence:
@@ -113,18 +117,8 @@ class Disturbances:
         ``elevator_deg``: the doublet's value for the step (the elevator pulse
         adds to it on the same property). Returns the elevator input written.
         """
-        if self.gust is not None:
-            u, rate = self.gust.at(t, self.speed)
-            fps = u / M_PER_FT
-            for setter, d in zip(self._gust_set, self._ned):
-                setter(fps * d)
-            offsets = []
-            for ahead in self._ahead:
-                uh, _ = self.gust.at(t, self.speed, ahead)
-                offsets.append((uh - u) / self.speed)
-            # the rates the nacelles read lag one step (JSBSim's): the gust's rate of the step's start
-            self.coupling.set_flow_offsets(self.gust.direction, offsets, self._rate_prev / self.speed)
-            self._rate_prev = rate
+        if self.gust is not None and not self._gust_handed:
+            self._gust_step(t)
         if self.turbulence:
             on = self._turb_from <= t < self._turb_to
             if on != self._turb_on:
@@ -139,6 +133,46 @@ class Disturbances:
             else:
                 node.set_double_value(base + value)
         return elevator_deg
+
+    def hand_over_gust(self):
+        """The gust for the compiled coupling step, which computes what :meth:`before_step` would (the
+        same expressions, :func:`pyjsb_whirl.core.fastkernel.gust_step`): (gust, speed, unit direction
+        north-east-down, the gust properties' setters); :meth:`before_step` leaves the gust alone from
+        then on. None without a gust."""
+        if self.gust is None:
+            return None
+        self._gust_handed = True
+        return self.gust, self.speed, self._ned, self._gust_set
+
+    def pilot_aileron_at(self, t: float) -> float:
+        """What :meth:`before_step` at run time ``t`` sets the pilot's ``aileron_extra`` to (an aileron pulse
+        flown through the pilot; 0.0 without one)."""
+        if self.pulse is None or self.pilot is None or self.options.pulse_surface != "aileron":
+            return 0.0
+        _, _, amount, start, end = self.pulse
+        return amount if start <= t < end else 0.0
+
+    def _gust_step(self, t: float) -> None:
+        gust, speed = self.gust, self.speed
+        # Gust.at's penetration at the CG; a point ahead_m ahead is at s + ahead_m
+        s = speed * (t - gust.start_s)
+        behind, ahead = self._ahead_range
+        quiet = s + ahead < 0.0 or s + behind > gust.extent_m      # the whole aircraft before or past it
+        if quiet and self._settled:
+            return              # the same zeros as the last step wrote (Gust.at is 0.0 there): written already
+        u, rate = gust.at(t, speed)
+        fps = u / M_PER_FT
+        for setter, d in zip(self._gust_set, self._ned):
+            setter(fps * d)
+        offsets = []
+        for ahead in self._ahead:
+            uh, _ = gust.at(t, speed, ahead)
+            offsets.append((uh - u) / speed)
+        # the rates the nacelles read lag one step (JSBSim's): the gust's rate of the step's start
+        rate_in = self._rate_prev / speed
+        self.coupling.set_flow_offsets(gust.direction, offsets, rate_in)
+        self._rate_prev = rate
+        self._settled = quiet and rate_in == 0.0 and math.copysign(1.0, rate_in) > 0.0   # +0.0, not -0.0
 
     def _switch_turbulence(self, on: bool) -> None:
         w20, severity = milspec_settings(self.options.turbulence)
