@@ -157,7 +157,7 @@ def _speed_list(speeds, least: int = 1) -> list[float]:
     except TypeError:
         raise UserError(f"speeds must be numbers (a list, or one number), got {speeds!r}") from None
     if not out or not all(_is_number(v) and math.isfinite(v) for v in out):
-        raise UserError(f"speeds must be a non-empty list of finite numbers, m/s, got {speeds!r}")
+        raise UserError(f"speeds must be a non-empty list of numbers (finite, m/s), got {speeds!r}")
     out = check_speeds(out)
     if len(out) < least:
         raise UserError(f"speeds must hold at least {least} different speeds to follow the modes, got {speeds!r}")
