@@ -246,6 +246,8 @@ CASES = [
      "--set sensor.noise has no effect with control off"),
     ("backlash with control off", ["run", S, "--control", "off", "--set", "actuator.backlash_deg=2"],
      "--set actuator.backlash_deg has no effect with control off"),
+    ("backlash the trim cannot solve through", ["run", S, "--control", "on", "--set", "actuator.backlash_deg=2"],
+     "Trim Failed; with the actuators' backlash (aileron.backlash-deg = 2 deg, rudder.backlash-deg = 2 deg)"),
     ("controller setting to an open-loop sweep", [*SW, "--speeds", "40", "--set", "sensor.lag_s=0.01"],
      "--set sensor.lag_s has no effect with control off"),
     ("controller setting to the open-loop linear model", ["linear", "--speeds", "38,39", "--set",

@@ -89,6 +89,21 @@ def set_enabled(fdm, on: bool) -> None:
     fdm[ENABLED] = 1.0 if on else 0.0
 
 
+BACKLASH = ("aileron.backlash-deg", "rudder.backlash-deg")
+
+
+def trim_hint(fdm) -> str:
+    """Why a trim may have failed, from the settings in ``fdm``: a backlash the trim cannot solve through
+    (inside its dead band a surface does not follow the trim's command; 1 deg failed at 40 m/s, 0.5 trimmed)."""
+    widths = {name: fdm[property_name(name)] for name in BACKLASH}
+    set_ = {name: w for name, w in widths.items() if w > 0}
+    if not set_:
+        return ""
+    listed = ", ".join(f"{name} = {w:g} deg" for name, w in set_.items())
+    return (f"; with the actuators' backlash ({listed}) the surfaces have a dead band in which JSBSim's trim "
+            f"cannot move them: use a smaller actuator.backlash_deg")
+
+
 def rate_limit_deg_s(fdm) -> float:
     """The actuators' rate limit in force, deg/s."""
     return float(fdm[RATE_LIMIT])

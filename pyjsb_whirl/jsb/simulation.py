@@ -272,7 +272,10 @@ class Simulation:
         fdm, coupling = self.fdm, self.coupling
         alpha_prev = None
         for _ in range(iterations):
-            full_trim(fdm)
+            try:
+                full_trim(fdm)
+            except UserError as exc:
+                raise UserError(f"{exc}{fcs.trim_hint(fdm)}") from None
             state = coupling.base_motion()
             try:
                 coupling.equilibrate(state)
