@@ -138,9 +138,9 @@ def test_both_paths_stop_at_a_non_finite_state_alike(jit, monkeypatch):
         self._flow_in = (nan_vt, *self._flow_in[1:])           # the pure path's getter of it
 
     monkeypatch.setattr(coupling.WhirlCoupling, "__init__", init)
-    fast = _run({"control": "on", "t_end": 1.0})
+    fast = _run({"control": "on", "t_end": 1.0, "doublet_start_s": 0.2})
     monkeypatch.setenv(fastkernel.JIT_ENV, "0")
-    pure = _run({"control": "on", "t_end": 1.0})
+    pure = _run({"control": "on", "t_end": 1.0, "doublet_start_s": 0.2})
     assert fast.reason == pure.reason == "non-finite state" and len(pure.log) == 200
     assert _same(fast.log, pure.log)
 

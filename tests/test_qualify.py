@@ -163,7 +163,7 @@ def test_cli_refusals(args, words):
     (lambda pw: pw.envelope([]), "non-empty list"),
     (lambda pw: pw.envelope([40], "hail"), "unknown disturbance 'hail'"),
     (lambda pw: pw.envelope([40], settings={"gust_mps": 3}), "--set gust_mps is not used by envelope"),
-    (lambda pw: pw.envelope([40.5, True]), "non-empty list of finite numbers"),
+    (lambda pw: pw.envelope([40.5, True]), "non-empty list of numbers"),
 ])
 def test_api_refusals(call, words):
     import pyjsb_whirl as pw

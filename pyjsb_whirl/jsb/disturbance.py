@@ -147,9 +147,9 @@ class Disturbances:
     def pilot_aileron_at(self, t: float) -> float:
         """What :meth:`before_step` at run time ``t`` sets the pilot's ``aileron_extra`` to (an aileron pulse
         flown through the pilot; 0.0 without one)."""
-        if self.pulse is None or self.pilot is None or self.options.pulse_surface != "aileron":
+        if self.pulse is None or self.pilot is None or self.pulse[0] != "aileron":
             return 0.0
-        _, _, amount, start, end = self.pulse
+        _, _, _, amount, start, end = self.pulse
         return amount if start <= t < end else 0.0
 
     def _gust_step(self, t: float) -> None:
