@@ -57,7 +57,7 @@ def test_init_refuses(tmp_path, capsys, what):
         expected = f"{target} is a symbolic link"
     else:
         target = ""
-        expected = "init needs the folder to create, got an empty path"
+        expected = "argument DIR: empty value"          # the CLI refuses an empty value to any option
     before = sorted(p.name for p in tmp_path.rglob("*"))
     code, out, err = call(["init", target], capsys)
     assert code == 2 and out == ""
