@@ -430,7 +430,6 @@ def _cmd_airframe(args) -> int:
 
 
 def _cmd_envelope(args) -> int:
-    from .core.outputs import PNG, check_target
     from .study import envelope as env
     from .study.config import build_config
     from .study.processes import check_workers
@@ -459,14 +458,8 @@ def _cmd_envelope(args) -> int:
         settings.for_control_off(next(iter(configs.values())))
     for cfg in configs.values():
         env.family_overrides(cfg, args.disturbance)        # every refusal before any run
-    target = None
-    if args.plot:
-        target = Path(args.plot) / f"envelope_{args.disturbance}.png"
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise UserError(f"cannot create {target.parent}: {exc.strerror}") from None
-        check_target(target, PNG)
+    name = f"envelope_{args.disturbance}.png"
+    target = _plot_folder(args.plot, [name]) / name if args.plot else None
     docs = {label: env.envelope_for(cfg, speeds, args.disturbance, args.workers, args.dask)
             for label, cfg in configs.items()}
     if target is not None:
@@ -502,7 +495,6 @@ def _number_list(text: str, flag: str) -> list[float]:
 
 
 def _cmd_limit_cycles(args) -> int:
-    from .core.outputs import PNG, check_target
     from .study.envelope import limit_cycles
     from .study.processes import check_workers
     from .study.sweep import parse_speeds
@@ -519,14 +511,7 @@ def _cmd_limit_cycles(args) -> int:
         if name in cfg.given:
             raise UserError(f"--set {name} is not used by limit-cycles: --backlash and --rate-limit give the grid, "
                             f"and the test pilot flies every run")
-    target = None
-    if args.plot:
-        target = Path(args.plot) / "limit_cycles.png"
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise UserError(f"cannot create {target.parent}: {exc.strerror}") from None
-        check_target(target, PNG)
+    target = _plot_folder(args.plot, ["limit_cycles.png"]) / "limit_cycles.png" if args.plot else None
     doc = limit_cycles(cfg, speeds, backlash, rates, workers=args.workers, dask_address=args.dask)
     if target is not None:
         from .study import plots
