@@ -523,7 +523,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         (out / "gains.json").write_text(json.dumps(settings, indent=1) + "\n")
-        from .jsonout import jsonable
+        from ..core.jsonout import jsonable
         (out / "design.json").write_text(json.dumps(jsonable(doc), indent=1, allow_nan=True) + "\n")
         doc["out"] = str(out)
     if write:
