@@ -102,9 +102,17 @@ class Gust:
         u, grad = self.at_distance(speed_mps * (t - self.start_s) + ahead_m)
         return u, grad * speed_mps
 
-    def end_s(self, speed_mps: float, behind_m: float = 0.0) -> float:
-        """When the last point of the aircraft (``behind_m`` behind the CG) leaves the gust, s."""
-        return self.start_s + (self.extent_m + max(behind_m, 0.0)) / speed_mps
+    def end_s(self, speed_mps: float) -> float:
+        """When the gust has passed the CG (the airframe's point; the hubs, ahead of it, leave earlier), s."""
+        return self.start_s + self.extent_m / speed_mps
+
+
+def gust_of(options) -> Gust | None:
+    """The discrete gust of a run's ``options``, or None (``gust_mps`` 0)."""
+    if options.gust_mps == 0:
+        return None
+    return Gust(options.gust_mps, options.gust_length_m, options.gust_shape, options.gust_direction,
+                options.gust_start_s)
 
 
 def disturbance_end_s(options, speed_mps: float) -> float:
@@ -118,8 +126,7 @@ def disturbance_end_s(options, speed_mps: float) -> float:
     elif options.excitation != "none":
         ends.append(options.doublet_start_s)
     if options.gust_mps != 0:
-        extent = 2.0 * options.gust_length_m if options.gust_shape == "1-cosine" else options.gust_length_m
-        ends.append(options.gust_start_s + extent / speed_mps)
+        ends.append(gust_of(options).end_s(speed_mps))
     if options.turbulence != "none":
         ends.append(options.turbulence_start_s + options.turbulence_s if options.turbulence_s > 0 else math.inf)
     if options.pulse_surface != "none":
@@ -137,9 +144,3 @@ def milspec_settings(level: str) -> tuple[float, int]:
 def sigma_w_low_altitude_fps(w20_fps: float) -> float:
     """MIL-F-8785C's vertical intensity below 1000 ft: sigma_w = 0.1 W20 (ft/s)."""
     return 0.1 * w20_fps
-
-
-def sigma_uv_low_altitude_fps(w20_fps: float, h_ft: float) -> float:
-    """MIL-F-8785C's horizontal intensity below 1000 ft: sigma_w / (0.177 + 0.000823 h)^0.4 (ft/s)."""
-    h = min(max(h_ft, 0.0), 1000.0)
-    return sigma_w_low_altitude_fps(w20_fps) / (0.177 + 0.000823 * h) ** 0.4

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 
-from ..core.disturbance import Gust, milspec_settings
+from ..core.disturbance import gust_of, milspec_settings
 from ..core.options import RunOptions
 from ..core.validation import SURFACE_TRAVEL_DEG
 from .units import M_PER_FT
@@ -51,14 +51,6 @@ TURB_SEED = "atmosphere/randomseed"
 TURB_PROPS = ("atmosphere/turb-type", "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
               "atmosphere/turbulence/milspec/severity")
 GUST_PROPS = ("atmosphere/gust-north-fps", "atmosphere/gust-east-fps", "atmosphere/gust-down-fps")
-
-
-def gust_of(options: RunOptions) -> Gust | None:
-    """The discrete gust of ``options``, or None."""
-    if options.gust_mps == 0:
-        return None
-    return Gust(options.gust_mps, options.gust_length_m, options.gust_shape, options.gust_direction,
-                options.gust_start_s)
 
 
 class Disturbances:
