@@ -226,9 +226,10 @@ def _cmd_design(args) -> int:
 
     cfg = _config(args, controller="any")          # the design sets the structure's gains itself
     say = (lambda msg: print(msg, file=sys.stderr, flush=True))
+    budget = {} if args.budget is None else {"max_evaluations": args.budget}
     doc = design(cfg, args.structure, out=args.out, write=args.write, check=not args.no_check,
-                 workers=args.workers, log=None if args.json else say,
-                 time_budget_s=args.budget if args.budget > 0 else None)
+                 workers=args.workers, log=None if args.json else say, inputs=[getattr(args, "params", None)],
+                 **budget)
     if args.json:
         _print_json(doc)
         return 0
@@ -249,7 +250,8 @@ def _cmd_design(args) -> int:
         print(f"  JSBSim brackets the linear boundary: {'yes' if doc['jsbsim_brackets_boundary'] else 'NO'}")
     for name, v in doc["settings"].items():
         print(f"  {name:28s} {v: .6g}")
-    print(f"{doc['seconds']:.1f} s" + (f"; written {doc['out']}/gains.json" if args.out else "")
+    print(f"{doc['seconds']:.1f} s, {doc['evaluations']} evaluations"
+          + (f"; written {doc['out']}/gains.json" if args.out else "")
           + (f"; defaults written into {doc['written']}" if args.write else ""))
     return 0
 
@@ -709,8 +711,10 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--write", action="store_true", help="write the gains as the defaults in systems/")
     de.add_argument("--no-check", action="store_true", help="skip the JSBSim check")
     de.add_argument("--workers", type=int, default=2, help="processes for the JSBSim check")
-    de.add_argument("--budget", type=float, default=45.0,
-                    help="seconds of search after which the target stops rising (0: no limit)")
+    de.add_argument("--budget", type=int, metavar="EVALUATIONS",
+                    help="evaluations of the linear objective the search may spend (a count, not a time: the "
+                         "same gains on any machine; 0: until a target fails; default: study.design."
+                         "DEFAULT_EVALUATIONS, within which the shipped configuration's search ends by itself)")
     common(de)
 
     rp = _command(sub, "reproduce", _cmd_reproduce,

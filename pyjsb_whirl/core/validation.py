@@ -253,6 +253,23 @@ def check_control_setting(name: str, value: float) -> None:
 RK4_REAL_AXIS_LIMIT = 2.785      # |lambda dt| where RK4's stability region meets the negative real axis
 
 
+def nacelle_rk4_ratio(p, speed_mps: float, dt: float) -> float:
+    """max |lambda dt| of the isolated nacelle's eigenvalues (eqs 5-18) at ``speed_mps``: RK4 is stable
+    while it stays below :data:`RK4_REAL_AXIS_LIMIT` (its forward whirl, ~600 1/s, is the fastest)."""
+    from .aero import hub_coefficients
+    from .nacelle import state_matrix
+    return float(np.max(np.abs(np.linalg.eigvals(state_matrix(p, hub_coefficients(p, speed_mps)))))) * dt
+
+
+def check_rk4_step(p, speed_mps: float, dt: float) -> None:
+    """:class:`UserError` when RK4 at ``dt`` cannot integrate the nacelle at ``speed_mps``."""
+    r = nacelle_rk4_ratio(p, speed_mps, dt)
+    if not r < RK4_REAL_AXIS_LIMIT:
+        raise UserError(f"dt = {dt:g} s is beyond the step RK4 can take on the nacelle at {speed_mps:g} m/s: "
+                        f"|lambda dt| = {r:.3g} > {RK4_REAL_AXIS_LIMIT:g}; use dt <= "
+                        f"{dt * RK4_REAL_AXIS_LIMIT / r:.3g} s")
+
+
 def unstable_step_message(p, speed_mps: float, dt: float, exc: Exception) -> str:
     """Why a coupled run's arithmetic failed: the nacelle's eigenvalues against RK4's stability at ``dt``."""
     from .aero import hub_coefficients

@@ -46,7 +46,6 @@ from __future__ import annotations
 import json
 import math
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,12 +53,14 @@ import control
 import numpy as np
 from scipy.optimize import minimize
 
+from ..core import outputs
 from ..core.errors import UserError
+from ..core.jsonout import jsonable
 from ..jsb import fcs
 from ..jsb.coupling import MODES
 from ..jsb.simulation import simulate_speed
 from ..ident.analysis import actuator_rate_deg_s, summarize
-from . import linear, per_side
+from . import linear, per_side, processes
 from .config import Config
 from .experiment import whirl_hint
 
@@ -378,24 +379,29 @@ def worst_real_ctrl(plant, ctrl_fn, x, target, lags):
     return out
 
 
-def rates_ok(plant: Plant, ctrl, speed: float, options) -> bool:
+def rates_ok(plant: Plant, ctrl, speed: float, options, rate_limit_deg_s: float = RATE_LIMIT_DEG_S) -> bool:
     """The linear doublet response's peak surface rates at the highest grid speed below ``speed``
     (where the loop is stable: above, the response grows and its peak says nothing) within
     RATE_FRACTION of the rate limit (the JSBSim check has the last word)."""
     below = np.nonzero(plant.speeds < speed)[0]
     k = int(below[-1]) if len(below) else 0
-    return bool(np.all(doublet_rates(plant, k, ctrl, options) <= RATE_FRACTION * RATE_LIMIT_DEG_S))
+    return bool(np.all(doublet_rates(plant, k, ctrl, options) <= RATE_FRACTION * rate_limit_deg_s))
 
 
 def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_S), reg: float = 1e-3,
              starts: int = 3, seed: int = 0, x0=None, log=None, options=None, step: float = 0.01,
-             maxiter: int = 150, time_budget_s: float | None = None):
+             maxiter: int = 150, max_evaluations: int | None = None, rate_limit_deg_s: float = RATE_LIMIT_DEG_S):
     """Variables of ``structure`` that keep every fast mode stable up to the highest target speed.
 
     For a target speed V*, minimise the largest real part over the grid speeds <= V* and the
     design lags (plus ``reg`` |x|^2, which keeps the surface activity down where it buys
     nothing); V* starts 10 % above the open loop and rises by 2 % of it while the minimum is
-    negative and the loop margins hold (:func:`loop_margins`). Returns (x, critical speed).
+    negative and the loop margins hold (:func:`loop_margins`). Returns (x, critical speed,
+    evaluations used).
+
+    ``max_evaluations`` bounds the objective's evaluations over the whole search (None: until a
+    target fails): no target starts once it is spent, and each Nelder-Mead run gets at most what
+    is left. A count, not a time, so that the same call gives the same gains on any machine.
     """
     ctrl_fn, n, _ = structure_fn(structure, len(plant.surfaces))
     rng = np.random.default_rng(seed)
@@ -403,23 +409,29 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
     x0 = np.zeros(n) if x0 is None else np.asarray(x0, float)
     target = 1.10 * v_open
     first = True
-    t0 = time.perf_counter()
+    used = 0
     while target <= plant.speeds[-1]:
-        if time_budget_s is not None and time.perf_counter() - t0 > time_budget_s:
+        left = None if max_evaluations is None else max_evaluations - used
+        if left is not None and left <= n:
             if log:
-                log(f"  time budget of {time_budget_s:g} s spent: stop at {best_v:.2f} m/s")
+                log(f"  budget of {max_evaluations} evaluations spent: stop at {best_v:.2f} m/s")
             break
+
         def f(x):
             return max(worst_real_ctrl(plant, ctrl_fn, x, target, lags),
                        margin_real(plant, ctrl_fn(x, 0.0), v_open)) + reg * float(x @ x)
         found = None
         for c in [x0] + [x0 + rng.normal(0, 0.15, n) for _ in range(starts - 1 if first else 0)]:
             simplex = np.vstack([c, c + 0.1 * np.eye(n)])          # 0.1 rad/(rad/s) steps (scipy's are 5 %)
+            left = None if max_evaluations is None else max_evaluations - used
+            if left is not None and left <= n:
+                break
             r = minimize(f, c, method="Nelder-Mead", options=dict(maxiter=maxiter * n, xatol=1e-4, fatol=1e-4,
-                                                                  initial_simplex=simplex))
+                                                                  initial_simplex=simplex, maxfev=left))
+            used += int(r.nfev)
             if worst_real_ctrl(plant, ctrl_fn, r.x, target, lags) < 0 and \
                     margins_ok(loop_margins(plant, ctrl_fn(r.x, 0.0), v_open)) and \
-                    (options is None or rates_ok(plant, ctrl_fn(r.x, 0.0), target, options)):
+                    (options is None or rates_ok(plant, ctrl_fn(r.x, 0.0), target, options, rate_limit_deg_s)):
                 if found is None or r.fun < found[1]:
                     found = (r.x, r.fun)
         if found is None:
@@ -433,14 +445,13 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
             best_x, best_v = x, v
         x0 = x
         target = max(target, v) + step * v_open
-    return best_x, best_v
+    return best_x, best_v, used
 
 
 # ---------------------------------------------------------------- JSBSim check
 
-def _run(args):
+def _run(cfg: Config, speed: float, settings: dict) -> dict:
     """One coupled run (a worker's job): identified damping per mode and the peak surface rates."""
-    cfg, speed, settings = args
     res = simulate_speed(speed, cfg.nacelle, cfg.options, settings, root=cfg.root)
     s = summarize(res, omega_hint=whirl_hint(cfg.nacelle))
     t = res.column("time_s")
@@ -458,41 +469,99 @@ def _run(args):
 
 def verify(cfg: Config, settings: dict, v_crit: float, bracket: float = 0.01, dt_factors=(1, 2, 4),
            workers: int = 2) -> list[dict]:
-    """JSBSim runs at (1 -+ bracket) v_crit at dt / f for f in ``dt_factors``, every mode excited."""
+    """JSBSim runs at (1 -+ bracket) v_crit at dt / f for f in ``dt_factors``, every mode excited
+    (in the package's worker pool, :func:`pyjsb_whirl.study.processes.worker_pool`)."""
     jobs = []
     for f in dt_factors:
         c = Config(cfg.nacelle, cfg.options.replace(control="on", excitation="all", dt=cfg.options.dt / f),
                    cfg.gains, cfg.root)
         for v in ((1 - bracket) * v_crit, (1 + bracket) * v_crit):
             jobs.append((c, v, {**cfg.gains, **settings}))
-    if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            return list(pool.map(_run, jobs))
-    return [_run(j) for j in jobs]
+    with processes.worker_pool(min(workers, len(jobs))) as pool:
+        return processes.ordered_map(pool, _run, jobs)
 
 
-def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Path | None = None,
-           write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None,
-           time_budget_s: float | None = 45.0) -> dict:
-    """Design ``structure`` on the linear model, check it in JSBSim; gains to ``out``/gains.json.
+#: the search's default budget of objective evaluations (``design --budget``): the unlimited search of the
+#: default configuration ends by itself within it (measured: docs/control.md)
+DEFAULT_EVALUATIONS = 60_000
+MAX_EVALUATIONS = 10_000_000
+GAINS_FILE, DESIGN_FILE = "gains.json", "design.json"
+DESIGN_FORMAT = "pyjsb_whirl design"
+#: what an earlier design wrote: gains.json a settings object with the structure first, design.json tagged
+GAINS_KIND = outputs.Kind("design gains file", lambda head: head.lstrip().startswith(b'{') and
+                          b'"structure"' in head[:64])
+DESIGN_KIND = outputs.Kind("design file", lambda head: f'"{DESIGN_FORMAT}"'.encode() in head)
 
-    ``cfg.gains`` carries the fixed settings (``use-elevator`` from ``surfaces``; a sensor model
-    there is ignored by the design, whose cases are set here: lag 0, DESIGN_LAG_S and one frame
-    of delay). With ``write`` the gains become the defaults of the system file. The search stops
-    raising its target once ``time_budget_s`` is spent (None: until a target fails).
-    """
-    t0 = time.perf_counter()
+
+def check_evaluations(n) -> int | None:
+    """A design budget: a whole number of evaluations from 1 to MAX_EVALUATIONS, or 0 (None: no limit)."""
+    if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= MAX_EVALUATIONS:
+        raise UserError(f"the design budget must be a whole number of evaluations from 1 to {MAX_EVALUATIONS} "
+                        f"(0: until a target fails), got {n!r}")
+    return n or None
+
+
+def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: int = 2,
+                 max_evaluations=DEFAULT_EVALUATIONS, check: bool = True) -> tuple:
+    """Everything :func:`design` could refuse, refused before the search (UserError, one line):
+    the structure and the surfaces, the base motion, the budget, the workers, a step RK4 cannot take
+    at the grid's top speed, settings the design does not use, and the output folder's files.
+    Returns (surfaces, speeds, budget or None, output targets or None)."""
+    from . import settings as policy
+    from ..core.validation import check_rk4_step
     if cfg.options.base_motion != "kinematic":
         raise UserError("design needs base_motion=kinematic (the paper's base motion is a descriptor "
                         "system with algebraic alpha', beta'; analyse a given controller instead)")
     surfaces = per_side.surfaces_of(cfg.gains)
+    structure_fn(structure, len(surfaces))
+    budget = check_evaluations(max_evaluations)
+    processes.check_workers(workers, "--workers")
     speeds = np.arange(34.0, 62.01, 2.0) if speeds is None else np.asarray(speeds, float)
+    if speeds.ndim != 1 or len(speeds) < 2 or not np.all(np.isfinite(speeds)) or np.any(np.diff(speeds) <= 0):
+        raise UserError("the design's speeds must be two or more increasing finite values, m/s")
+    check_rk4_step(cfg.nacelle, float(speeds[-1]), cfg.options.dt)
+    policy.for_design(cfg, check)
+    targets = None
+    if out is not None:
+        folder = Path(out)
+        if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
+            raise UserError(f"--out {folder} is {'a symbolic link' if folder.is_symlink() else 'a file'}; "
+                            f"give a folder (it is created if missing)")
+        targets = (folder / GAINS_FILE, folder / DESIGN_FILE)
+        if folder.is_dir():
+            for path, kind in zip(targets, (GAINS_KIND, DESIGN_KIND)):
+                outputs.check_target(path, kind, inputs)
+        elif not folder.parent.is_dir() and str(folder.parent):
+            # created with its parents at the end; refuse now what mkdir would refuse then
+            for up in folder.parents:
+                if up.exists():
+                    if not up.is_dir():
+                        raise UserError(f"cannot create --out {folder}: {up} is not a folder")
+                    break
+    return surfaces, speeds, budget, targets
+
+
+def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Path | None = None,
+           write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None,
+           max_evaluations: int = DEFAULT_EVALUATIONS, inputs=()) -> dict:
+    """Design ``structure`` on the linear model, check it in JSBSim; gains to ``out``/gains.json.
+
+    ``cfg.gains`` carries the fixed settings (``use-elevator`` from ``surfaces``, the rate limit the
+    linear doublet rates are held under); a sensor model is refused (:func:`check_design`): the
+    design's own cases are lag 0, DESIGN_LAG_S and one frame of delay. With ``write`` the gains
+    become the defaults of the system file. ``max_evaluations`` bounds the search (0: until a
+    target fails; :func:`optimise`); ``inputs`` are files the outputs must not replace.
+    """
+    t0 = time.perf_counter()
+    surfaces, speeds, budget, targets = check_design(cfg, structure, speeds, out, inputs, workers,
+                                                     max_evaluations, check)
     plant = plant_grid(cfg, speeds, surfaces)
     ctrl_fn, n, to_settings = structure_fn(structure, len(surfaces))
     v_open = critical_speed(plant, ctrl_fn(np.zeros(n), 0.0), fine=True)
     cases = (0.0, DESIGN_LAG_S, (0.0, cfg.options.dt))
-    x, _ = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log,
-                    time_budget_s=time_budget_s)
+    rate_limit = {**fcs.declared_defaults(cfg.root), **cfg.gains}.get("rate-limit-deg_s", RATE_LIMIT_DEG_S)
+    x, _, used = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log,
+                          max_evaluations=budget, rate_limit_deg_s=rate_limit)
     crit = {"lag 0": critical_speed(plant, ctrl_fn(x, 0.0), fine=True),
             f"lag {DESIGN_LAG_S * 1e3:g} ms": critical_speed(plant, ctrl_fn(x, DESIGN_LAG_S), fine=True),
             "delay 1 frame": critical_speed(plant, ctrl_fn(x, (0.0, cfg.options.dt)), fine=True)}
@@ -500,13 +569,14 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     settings = to_settings(x)
     below = np.nonzero(plant.speeds < v_crit)[0]
     k = int(below[-1]) if len(below) else 0
-    doc = {"structure": structure, "surfaces": list(surfaces), "settings": settings,
+    doc = {"format": DESIGN_FORMAT, "structure": structure, "surfaces": list(surfaces), "settings": settings,
            "open_loop_critical_speed_mps": v_open, "critical_speed_mps": crit,
            "increase_percent": {k_: 100 * (v / v_open - 1) for k_, v in crit.items()},
            "margins_at_open_loop_critical_speed": loop_margins(plant, ctrl_fn(x, 0.0), v_open),
            "linear_doublet_rates_at_mps": float(plant.speeds[k]),
            "linear_doublet_peak_rate_deg_s": dict(zip(surfaces, map(float, doublet_rates(
                plant, k, ctrl_fn(x, 0.0), cfg.options)))),
+           "evaluations": used, "budget_evaluations": budget or 0,
            "design_seconds": time.perf_counter() - t0}
     if check and math.isfinite(v_crit):
         runs = verify(cfg, settings, v_crit, workers=workers)
@@ -519,13 +589,12 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
         doc["jsbsim_peak_command_rate_below_boundary_deg_s"] = max(
             max(r["peak_command_rate_deg_s"].values()) for r in below)
     doc["seconds"] = time.perf_counter() - t0
-    if out is not None:
-        out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "gains.json").write_text(json.dumps(settings, indent=1) + "\n")
-        from ..core.jsonout import jsonable
-        (out / "design.json").write_text(json.dumps(jsonable(doc), indent=1, allow_nan=True) + "\n")
-        doc["out"] = str(out)
+    if targets is not None:
+        targets[0].parent.mkdir(parents=True, exist_ok=True)
+        outputs.write_text(targets[0], json.dumps(settings, indent=1) + "\n", GAINS_KIND, inputs)
+        outputs.write_text(targets[1], json.dumps(jsonable(doc), indent=1, allow_nan=True) + "\n",
+                           DESIGN_KIND, inputs)
+        doc["out"] = str(targets[0].parent)
     if write:
         fcs.write_defaults(settings, cfg.root)
         doc["written"] = str(fcs.system_file(cfg.root))

@@ -158,6 +158,30 @@ def for_tune(cfg, searched) -> None:
     refuse(cfg.given, searched, "tune", "it is one of the gains tune searches")
 
 
+#: the sensor, servo and backlash models: the design's linear model holds its own robustness cases instead
+SENSOR_AND_SERVO = ("sensor-model", "sensor.lag-s", "sensor.noise-rad_sec", "sensor.delay-frames",
+                    "sensor.quantum-rad_sec", "servo.bandwidth-hz", "aileron.backlash-deg", "rudder.backlash-deg",
+                    "sensor.lag_s", "sensor.delay_s", "sensor.noise", "actuator.backlash_deg", "actuator.bandwidth_hz")
+
+
+def for_design(cfg, check: bool = True) -> None:
+    """Refuse what ``design`` does not read: the loop and the structure it sets itself, the gains it searches,
+    the sensor and servo models (its cases are lag 0, 5 ms and one frame of delay), the disturbances but the
+    nacelle offset (its check excites every mode), and with ``check`` off the JSBSim runs' own options."""
+    refuse(cfg.given, ["control"], "design", "it closes the loop itself (the JSBSim check runs control on)")
+    refuse(cfg.given, ["structure"], "design", "the structure designed is --structure")
+    searched = [n for n in cfg.given if n in PAPER_ONLY or n.startswith(PER_SIDE_PREFIXES)]
+    refuse(cfg.given, searched, "design", "it is one of the settings the design searches")
+    refuse(cfg.given, SENSOR_AND_SERVO, "design", "its linear model holds its own cases (sensor lag 0 and 5 ms, "
+           "one frame of delay) and no servo or backlash; check a model of them with linear --control on")
+    refuse(cfg.given, [n for n in DISTURBANCE_OPTIONS if n != "offset_deg"], "design",
+           "its JSBSim check excites every mode (excitation=all) undisturbed; qualify the gains with "
+           "flutter --model coupled --control on --qualify moderate")
+    if not check:
+        refuse(cfg.given, ["t_end", "amplitude_bound_deg"], "design --no-check",
+               "only the JSBSim check runs in time; leave out --no-check")
+
+
 def for_reproduce(cfg) -> None:
     refuse(cfg.given, ["control"], "reproduce", "the experiment runs open and closed loop both")
 

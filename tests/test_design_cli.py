@@ -1,0 +1,112 @@
+"""`design` refuses every bad value before its search, writes its files safely, and counts its budget in
+evaluations, so that the same command gives the same gains on any machine (issue 18, items 4 and 5)."""
+import json
+import os
+
+import numpy as np
+import pytest
+
+from pyjsb_whirl.cli import main
+from pyjsb_whirl.study import design
+from pyjsb_whirl.study.config import build_config
+
+from test_bad_input import tree
+
+
+@pytest.fixture
+def files(tmp_path):
+    d = tmp_path
+    (d / "a_file").write_text("x")
+    (d / "real").mkdir()
+    (d / "linked").symlink_to(d / "real")
+    (d / "mine").mkdir()
+    (d / "mine" / "gains.json").write_text('{"my": "own notes"}\n')       # not a design's gains file
+    (d / "mine_design").mkdir()
+    (d / "mine_design" / "design.json").write_text("notes\n")
+    (d / "gains_link").mkdir()
+    (d / "gains_link" / "gains.json").symlink_to(d / "a_file")
+    return d
+
+
+CASES = [
+    ("budget nan", ["--budget", "nan"], "argument --budget: invalid int value"),
+    ("budget negative", ["--budget", "-5"], "the design budget must be a whole number of evaluations"),
+    ("budget fractional", ["--budget", "2.5"], "argument --budget: invalid int value"),
+    ("workers 0", ["--workers", "0"], "--workers must be a whole number"),
+    ("dt beyond RK4", ["--set", "dt=0.1"], "beyond the step RK4 can take"),
+    ("control given", ["--set", "control=on"], "--set control is not used by design"),
+    ("structure given", ["--set", "structure=paper"], "is not used by design: the structure designed is --structure"),
+    ("a searched gain", ["--set", "k.aileron.left-theta=1"], "one of the settings the design searches"),
+    ("a paper gain", ["--structure", "paper", "--set", "aileron.kp=1"], "one of the settings the design searches"),
+    ("sensor lag", ["--set", "sensor.lag_s=0.01"], "its linear model holds its own cases"),
+    ("servo", ["--set", "actuator.bandwidth_hz=20"], "its linear model holds its own cases"),
+    ("gust", ["--set", "gust_mps=2"], "its JSBSim check excites every mode"),
+    ("turbulence", ["--set", "turbulence=moderate"], "its JSBSim check excites every mode"),
+    ("no-check with t_end", ["--no-check", "--set", "t_end=20"], "is not used by design --no-check"),
+    ("out is a file", ["--out", "{d}/a_file"], "is a file; give a folder"),
+    ("out is a link", ["--out", "{d}/linked"], "is a symbolic link"),
+    ("out holds a user's gains.json", ["--out", "{d}/mine"], "exists and is not a design gains file"),
+    ("out holds a user's design.json", ["--out", "{d}/mine_design"], "exists and is not a design file"),
+    ("gains.json a link", ["--out", "{d}/gains_link"], "is a symbolic link"),
+    ("out under a file", ["--out", "{d}/a_file/sub/out"], "is not a folder"),
+    ("paper with the elevator", ["--structure", "paper", "--set", "surfaces=aileron,rudder,elevator"],
+     "aileron and the rudder only"),
+    ("paper base motion", ["--set", "base_motion=paper"], "design needs base_motion=kinematic"),
+]
+
+
+@pytest.mark.parametrize("argv, message", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+def test_bad_design_input_is_refused_before_the_search(files, capfd, monkeypatch, argv, message):
+    searched = []
+    monkeypatch.setattr(design, "plant_grid", lambda *a, **k: searched.append(1) or 1 / 0)
+    before = tree(files)
+    code = main(["design", *[a.format(d=files) for a in argv]])
+    out, err = capfd.readouterr()
+    assert code == 2, err
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("pyjsb-whirl: error:") and message in lines[0], err
+    assert not searched                     # refused before the linearisations, not after the search
+    assert tree(files) == before
+
+
+@pytest.fixture(scope="module")
+def small_plant():
+    cfg = build_config(controller="any")
+    return cfg, design.plant_grid(cfg, [36.0, 38.0, 40.0, 42.0, 44.0], ("aileron", "rudder"))
+
+
+def test_the_budget_counts_evaluations_and_repeats_exactly(small_plant):
+    """The same budget gives bit-identical gains; the search spends no more than it; a larger budget
+    can only go further (the first targets are the same computation)."""
+    cfg, plant = small_plant
+    v_open = design.critical_speed(plant, design.structure_fn("per-side", 2)[0](np.zeros(16), 0.0), fine=True)
+    runs = [design.optimise(plant, "per-side", v_open, lags=(0.0,), starts=1, max_evaluations=b, maxiter=20)
+            for b in (60, 60, 200)]
+    (x1, v1, n1), (x2, v2, n2), (x3, v3, n3) = runs
+    assert np.array_equal(x1, x2) and v1 == v2 and n1 == n2
+    assert 0 < n1 <= 60 and n3 <= 200 and n3 > n1
+    assert v3 >= v1
+
+
+def test_check_evaluations():
+    assert design.check_evaluations(0) is None
+    assert design.check_evaluations(5) == 5
+    for bad in (-1, 2.5, True, float("nan"), design.MAX_EVALUATIONS + 1):
+        with pytest.raises(Exception, match="whole number of evaluations"):
+            design.check_evaluations(bad)
+
+
+def test_out_files_are_written_atomically_and_replace_their_own_kind(tmp_path):
+    """A second design into the same folder replaces its own gains.json and design.json (they pass their
+    kinds' tests), through a temporary file: nothing else is left in the folder."""
+    cfg = build_config(controller="any")
+    out = tmp_path / "o" / "deeper"
+    docs = [design.design(cfg, out=out, check=False, speeds=[36.0, 38.0, 40.0], max_evaluations=40)
+            for _ in range(2)]
+    assert sorted(os.listdir(out)) == ["design.json", "gains.json"]
+    assert design.GAINS_KIND.test((out / "gains.json").read_bytes())
+    assert design.DESIGN_KIND.test((out / "design.json").read_bytes())
+    assert json.loads((out / "gains.json").read_text()) == docs[1]["settings"] == docs[0]["settings"]
+    saved = json.loads((out / "design.json").read_text())
+    assert saved["evaluations"] == docs[1]["evaluations"] <= 40 and saved["budget_evaluations"] == 40
