@@ -375,21 +375,32 @@ def _cmd_linear(args) -> int:
         _print_json(out)
         return 0
     print(f"linear model, control {cfg.options.control}, {len(speeds)} speeds {speeds[0]:g}-{speeds[-1]:g} m/s: "
-          + (f"whirl flutter at {out['critical_speed_mps']:.3f} m/s in the {out['critical_mode']} mode"
-             if out["critical_speed_mps"] is not None else "no whirl mode crosses zero in this range"))
+          + _critical_line(out))
     for mo in out["modes"]:
         if mo["name"].startswith("whirl") or mo["critical_speed_mps"] is not None:
             crit = "stable over the range" if mo["critical_speed_mps"] is None else \
                 f"critical {mo['critical_speed_mps']:.3f} m/s at {mo['frequency_rad_s']:.2f} rad/s"
             print(f"  {mo['name']:30s} {crit}")
     for o in out["other_instabilities"]:
-        print(f"  (not flutter) {o['name']} crosses zero at {o['critical_speed_mps']:.2f} m/s")
+        print(f"  ({'left to the pilot' if o['left_to_pilot'] else 'not whirl'}) {o['name']} crosses zero at "
+              f"{o['critical_speed_mps']:.2f} m/s, |lambda| {o['magnitude_1_s']:.2f} 1/s")
     if args.plot:
         for f in out["figures"]:
             print(f"  figure: {f}")
     if args.export:
         print(f"  model: {args.export} (E, A, B, C, D and the state space ss_A ... ss_D at {len(speeds)} speeds)")
     return 0
+
+
+def _critical_line(out: dict) -> str:
+    """The linear analysis's headline: the lowest instability the controller answers for, and the whirl's."""
+    v, mode, vw = out["critical_speed_mps"], out["critical_mode"], out["whirl_critical_speed_mps"]
+    if v is None:
+        return "no mode but the pilot's crosses zero in this range"
+    if v == vw:
+        return f"whirl flutter at {v:.3f} m/s in the {mode} mode"
+    whirl = f"whirl flutter at {vw:.3f} m/s" if vw is not None else "no whirl mode crosses zero"
+    return f"critical at {v:.3f} m/s: the {mode} becomes unstable ({whirl})"
 
 
 LINEAR_FIGURES = ("vg_vf.png", "loops.png", "root_locus.png")

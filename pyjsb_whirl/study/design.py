@@ -19,8 +19,9 @@ under three rules, then checks the result in the time domain:
 
 The critical speed of a design is where the first eigenvalue of the
 closed loop with |lambda| > ``SLOW_1_S`` crosses into the right half plane
-(flight-dynamics modes slower than that, phugoid and spiral, are left to the
-pilot, as in :func:`pyjsb_whirl.study.linear.analyse`); it is searched on a
+(flight-dynamics modes slower than that, a time constant above 2 s: phugoid,
+spiral and heading, are left to the pilot, as in
+:func:`pyjsb_whirl.study.linear.analyse`); it is searched on a
 1 m/s grid of exact linearisations and refined by linear interpolation of the
 closed-loop matrices between grid speeds (0.05 m/s), then checked on the
 exact model at the crossing.
@@ -64,8 +65,8 @@ from . import linear, per_side, processes
 from .config import Config
 from .experiment import whirl_hint
 
-#: eigenvalues slower than this (1/s) are flight dynamics (phugoid, spiral, heading), not flutter
-SLOW_1_S = 3.0
+#: eigenvalues slower than this (1/s) are the pilot's (phugoid, spiral, heading): the analysis's rule
+SLOW_1_S = linear.PILOT_1_S
 #: modes faster than this (1/s; the forward whirl, ~600 1/s) must keep a damping ratio of FAST_ZETA:
 #: the run's explicit coupling (one step of lag) and RK4 at dt = 1/400 s resolve them only while
 #: they stay well damped (open loop zeta ~0.46); a design that pulls them toward the axis is

@@ -346,6 +346,22 @@ def classify(model: LinearModel, states, lam, vec, controller_poles=()) -> dict:
 
 #: eigenvalues this small (1/s) are the neutral heading and position states
 NEUTRAL_1_S = 1e-3
+#: an instability slower than this (1/s; time constant above 2 s) is the pilot's to fly (phugoid, spiral,
+#: heading), not the controller's to avoid; anything faster sets the aircraft's critical speed (issue 18)
+PILOT_1_S = 0.5
+
+
+def _magnitude_at(mode: dict, speeds, tables) -> float:
+    """|eigenvalue| (1/s) of a tracked mode where its real part crosses zero (linear between grid speeds)."""
+    t, vc = mode["track"], mode["critical_speed_mps"]
+    k = next((i for i in range(1, len(speeds)) if speeds[i - 1] <= vc <= speeds[i]
+              and t[i] is not None and t[i - 1] is not None), None)
+    if k is None:
+        i = min(range(len(speeds)), key=lambda i: abs(speeds[i] - vc) if t[i] is not None else math.inf)
+        return abs(tables[i][t[i]]["eigenvalue"])
+    f = (vc - speeds[k - 1]) / (speeds[k] - speeds[k - 1]) if speeds[k] > speeds[k - 1] else 0.0
+    a, b = abs(tables[k - 1][t[k - 1]]["eigenvalue"]), abs(tables[k][t[k]]["eigenvalue"])
+    return float(a + f * (b - a))
 
 
 def mode_table(model: LinearModel, system: Descriptor, controller_poles=()) -> list[dict]:
@@ -518,9 +534,12 @@ def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = Tr
             workers: int | None = None) -> dict:
     """Eigenvalues of every mode against airspeed, tracked and named; each mode's critical speed.
 
-    The aircraft's critical speed is the lowest whirl mode's; other modes
-    whose real part crosses zero (the spiral, say) are listed apart
-    (``other_instabilities``): they are flight-dynamics, not flutter.
+    The aircraft's critical speed (``critical_speed_mps``, ``critical_mode``) is the lowest speed where
+    any mode becomes unstable, but for the slow flight-dynamics modes a pilot flies (phugoid, spiral,
+    heading): a mode whose eigenvalue is slower than :data:`PILOT_1_S` (a time constant above 2 s) where
+    it crosses zero is left to the pilot. Every non-whirl crossing is listed in ``other_instabilities``
+    with its magnitude and whether it was left to the pilot; the lowest whirl crossing alone is
+    ``whirl_critical_speed_mps`` (``whirl_critical_mode``).
 
     Each whirl mode's critical speed is refined, where its real part crosses
     zero between two grid speeds, by Brent's method on the real part of the
@@ -569,10 +588,18 @@ def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = Tr
                 freq = f0 + frac * (f1 - f0)
         modes.append({"name": base["name"], "symmetry": base.get("symmetry"), "kind": base["kind"],
                       "critical_speed_mps": vc, "frequency_rad_s": freq, "track": t})
-    crit = [m for m in modes if m["critical_speed_mps"] is not None and m["kind"] == "whirl"]
-    low = min(crit, key=lambda m: m["critical_speed_mps"]) if crit else None
-    others = [{"name": m["name"], "critical_speed_mps": m["critical_speed_mps"]} for m in modes
-              if m["critical_speed_mps"] is not None and m["kind"] != "whirl"]
+    whirl = [m for m in modes if m["critical_speed_mps"] is not None and m["kind"] == "whirl"]
+    low_whirl = min(whirl, key=lambda m: m["critical_speed_mps"]) if whirl else None
+    others, counted = [], list(whirl)
+    for m in modes:
+        if m["critical_speed_mps"] is None or m["kind"] == "whirl":
+            continue
+        mag = _magnitude_at(m, speeds, tables)
+        others.append({"name": m["name"], "critical_speed_mps": m["critical_speed_mps"], "magnitude_1_s": mag,
+                       "left_to_pilot": mag < PILOT_1_S})
+        if mag >= PILOT_1_S:
+            counted.append(m)
+    low = min(counted, key=lambda m: m["critical_speed_mps"]) if counted else None
     per_speed = []
     for k, v in enumerate(speeds):
         eig = []
@@ -588,7 +615,9 @@ def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = Tr
         "model": "linear",
         "control": cfg.options.control,
         "critical_speed_mps": low["critical_speed_mps"] if low else None,
-        "critical_mode": (low["symmetry"] or low["name"]) if low else None,
+        "critical_mode": ((low["symmetry"] if low["kind"] == "whirl" else None) or low["name"]) if low else None,
+        "whirl_critical_speed_mps": low_whirl["critical_speed_mps"] if low_whirl else None,
+        "whirl_critical_mode": low_whirl["symmetry"] or low_whirl["name"] if low_whirl else None,
         "modes": [{k: m[k] for k in ("name", "symmetry", "critical_speed_mps", "frequency_rad_s")} for m in modes],
         "other_instabilities": others,
         "speeds": per_speed,
