@@ -380,6 +380,71 @@ def worst_real_ctrl(plant, ctrl_fn, x, target, lags):
     return out
 
 
+@dataclass(frozen=True)
+class RealAir:
+    """The design's real-air rule (issue 18): in the spec's turbulence (the linear model's RMS response,
+    :mod:`pyjsb_whirl.study.gust_linear`) every surface's RMS rate stays below ``rate_limit / rate_factor``
+    and every nacelle angle's RMS below ``angle_deg / angle_factor``, at every grid speed up to the target.
+
+    ``rate_factor`` 3: the rate limit reached 0.3 % of the time (a Gaussian's 3 sigma); ``angle_factor`` 4.2:
+    the qualification's 3 deg small-angle bound over the ratio of peak to RMS measured in JSBSim's 60 s
+    records (docs/control.md)."""
+
+    turbulence: object
+    rate_limit_deg_s: float = RATE_LIMIT_DEG_S
+    rate_factor: float = 3.0
+    angle_deg: float = 3.0
+    angle_factor: float = 4.2
+
+    def excess(self, plant: "Plant", k: int, ctrl) -> float:
+        """max over surfaces and nacelle angles of (RMS / allowed RMS - 1); inf where the loop is unstable."""
+        rates, angles = turbulence_rms(plant, k, ctrl, self.turbulence)
+        if rates is None:
+            return math.inf
+        return max(float(np.max(rates)) * self.rate_factor / self.rate_limit_deg_s,
+                   float(np.max(angles)) * self.angle_factor / self.angle_deg) - 1.0
+
+
+def turbulence_rms(plant: "Plant", k: int, ctrl, turbulence):
+    """(RMS surface rates deg/s, RMS nacelle angles deg) of the closed loop at grid speed k in ``turbulence``
+    (:func:`pyjsb_whirl.study.gust_linear.response_rms`'s model on the design's plant); (None, None) if
+    unstable once the pilot's slow modes are held."""
+    from scipy.linalg import solve_continuous_lyapunov
+    from .gust_linear import gust_columns, pilot_held
+    v = float(plant.speeds[k])
+    M = pilot_held(closed_matrix(plant.A[k], plant.B[k], plant.Cy, ctrl))
+    if np.max(np.linalg.eigvals(M).real) >= 0.0:
+        return None, None
+    n, nx = M.shape[0], plant.A[k].shape[0]
+    Bg = np.zeros((n, 3))
+    Bg[:nx] = gust_columns((plant.A[k], plant.states), v)
+    Af, Bf, Cf = turbulence.filters(v)
+    Ma = np.block([[M, Bg @ Cf], [np.zeros((3, n)), Af]])
+    Ba = np.vstack([np.zeros((n, 3)), Bf])
+    P = solve_continuous_lyapunov(Ma, -Ba @ Ba.T)
+    Ac, Bc, Cc, Dc = ctrl
+    Cu = np.hstack([Dc @ plant.Cy, Cc, np.zeros((Cc.shape[0], 3))]) @ Ma
+    rates = np.degrees(np.sqrt(np.maximum(np.diag(Cu @ P @ Cu.T), 0.0)))
+    idx = [plant.states.index(f"{site}_{a}_rad") for site in ("left", "right") for a in ("theta", "psi")
+           if f"{site}_{a}_rad" in plant.states]
+    angles = np.degrees(np.sqrt(np.maximum(np.diag(P)[idx], 0.0)))
+    return rates, angles
+
+
+def real_air_speed(plant: "Plant", ctrl, rule: RealAir) -> float:
+    """The linear model's estimate of the qualified speed: where :meth:`RealAir.excess` first reaches 0
+    on the grid (linear between grid speeds; the first grid speed if it is exceeded there)."""
+    prev = None
+    for k, v in enumerate(plant.speeds):
+        e = rule.excess(plant, k, ctrl)
+        if e >= 0:
+            if prev is None or not math.isfinite(e):
+                return float(v) if prev is None else float(prev[0])
+            return float(prev[0] + (v - prev[0]) * (-prev[1]) / (e - prev[1]))
+        prev = (float(v), e)
+    return math.inf
+
+
 def rates_ok(plant: Plant, ctrl, speed: float, options, rate_limit_deg_s: float = RATE_LIMIT_DEG_S) -> bool:
     """The linear doublet response's peak surface rates at the highest grid speed below ``speed``
     (where the loop is stable: above, the response grows and its peak says nothing) within
@@ -391,7 +456,8 @@ def rates_ok(plant: Plant, ctrl, speed: float, options, rate_limit_deg_s: float 
 
 def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_S), reg: float = 1e-3,
              starts: int = 3, seed: int = 0, x0=None, log=None, options=None, step: float = 0.01,
-             maxiter: int = 150, max_evaluations: int | None = None, rate_limit_deg_s: float = RATE_LIMIT_DEG_S):
+             maxiter: int = 150, max_evaluations: int | None = None, rate_limit_deg_s: float = RATE_LIMIT_DEG_S,
+             real_air: "RealAir | None" = None, stable_to: float | None = None):
     """Variables of ``structure`` that keep every fast mode stable up to the highest target speed.
 
     For a target speed V*, minimise the largest real part over the grid speeds <= V* and the
@@ -403,12 +469,27 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
     ``max_evaluations`` bounds the objective's evaluations over the whole search (None: until a
     target fails): no target starts once it is spent, and each Nelder-Mead run gets at most what
     is left. A count, not a time, so that the same call gives the same gains on any machine.
+
+    With ``real_air`` (:class:`RealAir`) the target is the real-air speed: the rule's RMS limits hold at
+    every grid speed <= V*, the loop stable (with the lags and margins) up to max(V*, ``stable_to``); the
+    returned speed is then :func:`real_air_speed`'s.
     """
     ctrl_fn, n, _ = structure_fn(structure, len(plant.surfaces))
+    upto = (lambda t: max(t, stable_to or 0.0)) if real_air is not None else (lambda t: t)
+
+    def air_excess(x, t):
+        if real_air is None:
+            return -math.inf
+        ks = [k for k, v in enumerate(plant.speeds) if v <= t] or [0]
+        return real_air.excess(plant, ks[-1], ctrl_fn(x, 0.0))      # the RMS grows with speed: the top one binds
+
+    def speed_of(x):
+        v = min(critical_speed(plant, ctrl_fn(x, tau)) for tau in lags)
+        return v if real_air is None else min(v, real_air_speed(plant, ctrl_fn(x, 0.0), real_air))
     rng = np.random.default_rng(seed)
     best_x, best_v = np.zeros(n), v_open
     x0 = np.zeros(n) if x0 is None else np.asarray(x0, float)
-    target = 1.10 * v_open
+    target = 1.10 * v_open if real_air is None else v_open
     first = True
     used = 0
     while target <= plant.speeds[-1]:
@@ -419,8 +500,8 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
             break
 
         def f(x):
-            return max(worst_real_ctrl(plant, ctrl_fn, x, target, lags),
-                       margin_real(plant, ctrl_fn(x, 0.0), v_open)) + reg * float(x @ x)
+            return max(worst_real_ctrl(plant, ctrl_fn, x, upto(target), lags),
+                       margin_real(plant, ctrl_fn(x, 0.0), v_open), air_excess(x, target)) + reg * float(x @ x)
         found = None
         for c in [x0] + [x0 + rng.normal(0, 0.15, n) for _ in range(starts - 1 if first else 0)]:
             simplex = np.vstack([c, c + 0.1 * np.eye(n)])          # 0.1 rad/(rad/s) steps (scipy's are 5 %)
@@ -430,7 +511,7 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
             r = minimize(f, c, method="Nelder-Mead", options=dict(maxiter=maxiter * n, xatol=1e-4, fatol=1e-4,
                                                                   initial_simplex=simplex, maxfev=left))
             used += int(r.nfev)
-            if worst_real_ctrl(plant, ctrl_fn, r.x, target, lags) < 0 and \
+            if worst_real_ctrl(plant, ctrl_fn, r.x, upto(target), lags) < 0 and air_excess(r.x, target) < 0 and \
                     margins_ok(loop_margins(plant, ctrl_fn(r.x, 0.0), v_open)) and \
                     (options is None or rates_ok(plant, ctrl_fn(r.x, 0.0), target, options, rate_limit_deg_s)):
                 if found is None or r.fun < found[1]:
@@ -439,9 +520,9 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
             break
         first = False
         x = found[0]
-        v = min(critical_speed(plant, ctrl_fn(x, tau)) for tau in lags)
+        v = speed_of(x)
         if log:
-            log(f"  target {target:.2f} m/s met: critical speed {v:.2f} m/s")
+            log(f"  target {target:.2f} m/s met: {'real-air' if real_air else 'critical'} speed {v:.2f} m/s")
         if v > best_v:
             best_x, best_v = x, v
         x0 = x
