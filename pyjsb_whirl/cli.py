@@ -229,7 +229,7 @@ def _cmd_design(args) -> int:
     budget = {} if args.budget is None else {"max_evaluations": args.budget}
     doc = design(cfg, args.structure, out=args.out, write=args.write, check=not args.no_check,
                  workers=args.workers, log=None if args.json else say, inputs=[getattr(args, "params", None)],
-                 **budget)
+                 objective=args.objective, qualify=args.qualify, **budget)
     if args.json:
         _print_json(doc)
         return 0
@@ -248,6 +248,14 @@ def _cmd_design(args) -> int:
         print(f"  JSBSim {r['speed_mps']:.2f} m/s dt {r['dt_s']:.6f}: zeta {z}; peak rates {rt} deg/s")
     if "jsbsim" in doc:
         print(f"  JSBSim brackets the linear boundary: {'yes' if doc['jsbsim_brackets_boundary'] else 'NO'}")
+    if "linear_real_air_speed_mps" in doc:
+        print(f"  linear real-air speed {doc['linear_real_air_speed_mps']:.2f} m/s (the shipped gains "
+              f"{doc['linear_real_air_speed_shipped_mps']:.2f})")
+    if "qualification" in doc:
+        q = doc["qualification"]
+        v = q["qualified_critical_speed_mps"]
+        print(f"  qualified ({q['spec']}): " + (f"{v:.2f} m/s, set by {q['set_by']}: {q['why']}" if v is not None
+                                                 else f"no speed survived: {q['why']}"))
     for name, v in doc["settings"].items():
         print(f"  {name:28s} {v: .6g}")
     print(f"{doc['seconds']:.1f} s, {doc['evaluations']} evaluations"
@@ -721,6 +729,12 @@ def build_parser() -> argparse.ArgumentParser:
     de.add_argument("--out", metavar="DIR", help="folder for gains.json and design.json")
     de.add_argument("--write", action="store_true", help="write the gains as the defaults in systems/")
     de.add_argument("--no-check", action="store_true", help="skip the JSBSim check")
+    de.add_argument("--objective", choices=("small-signal", "real-air"), default="small-signal",
+                    help="what the search raises: the small-signal critical speed, or the speed up to which the "
+                         "RMS surface rates and nacelle angles in moderate turbulence stay within the rate limit "
+                         "and the small-angle range (linear model, from the shipped gains)")
+    de.add_argument("--qualify", metavar="SPEC", choices=("moderate", "light"),
+                    help="then qualify the designed loop in JSBSim against this disturbance spec (many runs)")
     de.add_argument("--workers", type=int, default=2, help="processes for the JSBSim check")
     de.add_argument("--budget", type=int, metavar="EVALUATIONS",
                     help="evaluations of the linear objective the search may spend (a count, not a time: the "

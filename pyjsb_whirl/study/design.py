@@ -380,6 +380,9 @@ def worst_real_ctrl(plant, ctrl_fn, x, target, lags):
     return out
 
 
+UNSTABLE_EXCESS = 1e3
+
+
 @dataclass(frozen=True)
 class RealAir:
     """The design's real-air rule (issue 18): in the spec's turbulence (the linear model's RMS response,
@@ -397,10 +400,11 @@ class RealAir:
     angle_factor: float = 4.2
 
     def excess(self, plant: "Plant", k: int, ctrl) -> float:
-        """max over surfaces and nacelle angles of (RMS / allowed RMS - 1); inf where the loop is unstable."""
+        """max over surfaces and nacelle angles of (RMS / allowed RMS - 1); UNSTABLE_EXCESS where the loop is
+        unstable (finite: Nelder-Mead's simplex cannot rank infinities)."""
         rates, angles = turbulence_rms(plant, k, ctrl, self.turbulence)
         if rates is None:
-            return math.inf
+            return UNSTABLE_EXCESS
         return max(float(np.max(rates)) * self.rate_factor / self.rate_limit_deg_s,
                    float(np.max(angles)) * self.angle_factor / self.angle_deg) - 1.0
 
@@ -438,7 +442,7 @@ def real_air_speed(plant: "Plant", ctrl, rule: RealAir) -> float:
     for k, v in enumerate(plant.speeds):
         e = rule.excess(plant, k, ctrl)
         if e >= 0:
-            if prev is None or not math.isfinite(e):
+            if prev is None or e >= UNSTABLE_EXCESS:
                 return float(v) if prev is None else float(prev[0])
             return float(prev[0] + (v - prev[0]) * (-prev[1]) / (e - prev[1]))
         prev = (float(v), e)
@@ -575,6 +579,22 @@ GAINS_KIND = outputs.Kind("design gains file", lambda head: head.lstrip().starts
 DESIGN_KIND = outputs.Kind("design file", lambda head: f'"{DESIGN_FORMAT}"'.encode() in head)
 
 
+OBJECTIVES = ("small-signal", "real-air")
+#: the real-air objective's grid (1 m/s: the RMS rule binds between the small-signal grid's 2 m/s points),
+#: its turbulence level, and how far up (times the open loop's speed) the loop must stay stable meanwhile
+REAL_AIR_SPEEDS = np.arange(34.0, 56.01, 1.0)
+REAL_AIR_LEVEL = "moderate"
+REAL_AIR_STABLE_TO = 1.25
+
+
+def shipped_variables(settings: dict, structure: str, surfaces) -> np.ndarray:
+    """The search variables of the gains ``settings`` hold for ``structure`` (the real-air search's start)."""
+    if structure == "per-side":
+        return (per_side.gain_matrix(settings, surfaces) / PER_SIDE_SCALE).ravel()
+    g = np.array([[settings[f"{s}.{k}"] for k in ("kp", "ki", "kd")] for s in ("aileron", "rudder")])
+    return (g / PAPER_SCALE).ravel()
+
+
 def check_evaluations(n) -> int | None:
     """A design budget: a whole number of evaluations from 1 to MAX_EVALUATIONS, or 0 (None: no limit)."""
     if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= MAX_EVALUATIONS:
@@ -625,8 +645,16 @@ def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: i
 
 def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Path | None = None,
            write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None,
-           max_evaluations: int = DEFAULT_EVALUATIONS, inputs=()) -> dict:
+           max_evaluations: int = DEFAULT_EVALUATIONS, inputs=(), objective: str = "small-signal",
+           qualify: str | None = None) -> dict:
     """Design ``structure`` on the linear model, check it in JSBSim; gains to ``out``/gains.json.
+
+    ``objective``: "small-signal" raises the critical speed (every mode stable, margins, lags);
+    "real-air" raises the speed up to which the loop also keeps its RMS surface rates and nacelle
+    angles in the spec's turbulence within :class:`RealAir`'s limits, stable up to
+    REAL_AIR_STABLE_TO x the open loop's critical speed, from the shipped gains of the structure.
+    ``qualify``: a disturbance spec (:data:`pyjsb_whirl.study.qualify.SPECS`) the designed loop is
+    then qualified against in JSBSim (:func:`pyjsb_whirl.study.qualify.qualified_speed`).
 
     ``cfg.gains`` carries the fixed settings (``use-elevator`` from ``surfaces``, the rate limit the
     linear doublet rates are held under); a sensor model is refused (:func:`check_design`): the
@@ -635,15 +663,30 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     target fails; :func:`optimise`); ``inputs`` are files the outputs must not replace.
     """
     t0 = time.perf_counter()
+    if objective not in OBJECTIVES:
+        raise UserError(f"unknown design objective '{objective}'; valid objectives: {', '.join(OBJECTIVES)}")
+    if qualify is not None:
+        from .qualify import spec_cases
+        spec_cases(qualify)
+    if speeds is None and objective == "real-air":
+        speeds = REAL_AIR_SPEEDS
     surfaces, speeds, budget, targets = check_design(cfg, structure, speeds, out, inputs, workers,
                                                      max_evaluations, check)
     plant = plant_grid(cfg, speeds, surfaces)
     ctrl_fn, n, to_settings = structure_fn(structure, len(surfaces))
     v_open = critical_speed(plant, ctrl_fn(np.zeros(n), 0.0), fine=True)
     cases = (0.0, DESIGN_LAG_S, (0.0, cfg.options.dt))
-    rate_limit = {**fcs.declared_defaults(cfg.root), **cfg.gains}.get("rate-limit-deg_s", RATE_LIMIT_DEG_S)
+    merged = {**fcs.declared_defaults(cfg.root), **cfg.gains}
+    rate_limit = merged.get("rate-limit-deg_s", RATE_LIMIT_DEG_S)
+    rule, x0 = None, None
+    if objective == "real-air":
+        from .gust_linear import Turbulence
+        from .qualify import TEST_ALTITUDE_M
+        rule = RealAir(Turbulence.of(REAL_AIR_LEVEL, TEST_ALTITUDE_M), rate_limit_deg_s=rate_limit)
+        x0 = shipped_variables(merged, structure, surfaces)
     x, _, used = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log,
-                          max_evaluations=budget, rate_limit_deg_s=rate_limit)
+                          max_evaluations=budget, rate_limit_deg_s=rate_limit, real_air=rule, x0=x0,
+                          stable_to=REAL_AIR_STABLE_TO * v_open, maxiter=60 if rule else 150)
     crit = {"lag 0": critical_speed(plant, ctrl_fn(x, 0.0), fine=True),
             f"lag {DESIGN_LAG_S * 1e3:g} ms": critical_speed(plant, ctrl_fn(x, DESIGN_LAG_S), fine=True),
             "delay 1 frame": critical_speed(plant, ctrl_fn(x, (0.0, cfg.options.dt)), fine=True)}
@@ -658,7 +701,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
            "linear_doublet_rates_at_mps": float(plant.speeds[k]),
            "linear_doublet_peak_rate_deg_s": dict(zip(surfaces, map(float, doublet_rates(
                plant, k, ctrl_fn(x, 0.0), cfg.options)))),
-           "evaluations": used, "budget_evaluations": budget or 0,
+           "objective": objective, "evaluations": used, "budget_evaluations": budget or 0,
            "design_seconds": time.perf_counter() - t0}
     if check and math.isfinite(v_crit):
         runs = verify(cfg, settings, v_crit, workers=workers)
@@ -670,6 +713,19 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
             max(r["peak_actuator_rate_deg_s"].values()) for r in below)
         doc["jsbsim_peak_command_rate_below_boundary_deg_s"] = max(
             max(r["peak_command_rate_deg_s"].values()) for r in below)
+    if rule is not None:
+        doc["real_air_rule"] = {"level": REAL_AIR_LEVEL, "rate_limit_deg_s": rule.rate_limit_deg_s,
+                                "rate_factor": rule.rate_factor, "angle_deg": rule.angle_deg,
+                                "angle_factor": rule.angle_factor}
+        doc["linear_real_air_speed_mps"] = real_air_speed(plant, ctrl_fn(x, 0.0), rule)
+        doc["linear_real_air_speed_shipped_mps"] = real_air_speed(plant, ctrl_fn(x0, 0.0), rule)
+    if qualify is not None and math.isfinite(v_crit):
+        from .qualify import qualified_speed
+        qcfg = Config(cfg.nacelle, cfg.options.replace(control="on"), {**cfg.gains, **settings}, cfg.root)
+        q = qualified_speed(qcfg, qualify, upper=v_crit, workers=workers)
+        q.pop("_verdicts", None)
+        doc["qualification"] = q
+        doc["qualified_critical_speed_mps"] = q["qualified_critical_speed_mps"]
     doc["seconds"] = time.perf_counter() - t0
     if targets is not None:
         targets[0].parent.mkdir(parents=True, exist_ok=True)
