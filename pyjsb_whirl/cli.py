@@ -347,7 +347,7 @@ def _cmd_linear(args) -> int:
         out["export"] = str(args.export)
     if args.plot:
         figures = []
-        plots.vg_vf_figure(doc, folder / "vg_vf.png", whirl_only=False)
+        plots.vg_vf_figure(doc, folder / "vg_vf.png", whirl_only=False, frequency_axis=args.frequency_axis)
         figures.append("vg_vf.png")
         # margins and root locus of the controller in force at the open-loop critical speed
         if cfg.options.control == "off":
@@ -732,6 +732,9 @@ def build_parser() -> argparse.ArgumentParser:
     li.add_argument("--control", choices=("off", "on"), default="off", help="close the loop")
     li.add_argument("--speeds", default="30:50:1", help="START:STOP:STEP or a list, m/s")
     li.add_argument("--plot", metavar="DIR", help="write V-g/V-f, root locus and loop (margins) figures")
+    li.add_argument("--frequency-axis", choices=("hz", "log"), default="hz",
+                    help="--plot: the V-f frequency axis, linear in Hz (the whirl band at full height) or "
+                         "logarithmic in rad/s (every mode)")
     li.add_argument("--export", metavar="FILE",
                     help="write every speed's model to FILE.mat (MATLAB) or FILE.npz (numpy): the descriptor "
                          "E, A, B, C, D, the state space ss_A ... ss_D, signal names and speeds (the closed loop "

@@ -132,3 +132,96 @@ def test_bad_input(tmp_path, runs):
         plots.figure11(sweep_table().assign(status="error: x"), tmp_path / "x.png")
     with pytest.raises(UserError, match="cannot write"):
         plots.time_response_figure(runs, tmp_path / "missing-dir" / "x.png")
+
+
+# ---------------------------------------------------------------- V-g and V-f
+
+def linear_doc(speeds=np.linspace(30.0, 50.0, 21)):
+    """An :func:`pyjsb_whirl.study.linear.analyse` document (modes, per-speed tables, tracks) shaped like
+    the closed loop's: a backward whirl mode crossing zero near another, a heavily damped antisymmetric
+    and forward whirl, an airframe mode whose damping leaves the whirl modes' range, a real root."""
+    v = np.asarray(speeds, float)
+    modes = {   # name: (symmetry, damping ratio, frequency rad/s, critical speed)
+        "whirl backward symmetric": ("symmetric", 0.02 * (38.3 - v), 55.0 - 0.2 * (v - 30), 38.3),
+        "whirl backward antisymmetric": ("antisymmetric", 0.021 * (38.2 - v), 54.0 + 0.1 * (v - 30), 38.2),
+        "whirl forward symmetric": ("symmetric", 0.46 + 0.001 * (v - 30), 540.0 + 0.1 * (v - 30), None),
+        "whirl forward antisymmetric": ("antisymmetric", 0.5 + 0.0 * v, 530.0 - 0.5 * (v - 30), None),
+        "Dutch roll": (None, 0.2 + 0.04 * (v - 30), 5.0 + 2.0 * (v - 30), None),
+        "roll": (None, 1.0 + 0.0 * v, 0.0 * v, None),
+    }
+    tables = [[{"damping_ratio": float(z[k]), "frequency_rad_s": float(f[k])} for _, z, f, _ in modes.values()]
+              for k in range(len(v))]
+    return {"control": "on", "speeds": [{"speed_mps": float(s)} for s in v],
+            "modes": [{"name": n, "symmetry": sym, "critical_speed_mps": vc} for n, (sym, _, _, vc) in modes.items()],
+            "_tables": tables, "_tracks": [[i] * len(v) for i in range(len(modes))], "_values": modes}
+
+
+def test_vg_damping_axis_holds_every_whirl_mode_and_marks_the_rest_at_the_edge(tmp_path):
+    doc = linear_doc()
+    fig = plots.vg_vf_figure(doc, tmp_path / "vg.png")
+    check_png(tmp_path / "vg.png")
+    ax_g, ax_f = fig.axes[:2]
+    lo, hi = ax_g.get_ylim()
+    for name, (_, z, _, _) in doc["_values"].items():
+        if name.startswith("whirl"):
+            assert lo <= z.min() and z.max() <= hi, name
+    # the Dutch roll's damping runs above the whirl modes' range: marked at the top edge with its value
+    z_dr = doc["_values"]["Dutch roll"][1]
+    assert z_dr.max() > hi
+    marks = [t.get_text() for t in ax_g.texts if t.get_gid() == "off-scale"]
+    assert marks == [f"\u03b6 {z_dr.max():.2f}"]
+    edge = [ln for ln in ax_g.lines if ln.get_gid() == "off-scale"]
+    assert [tuple(ln.get_xydata()[0]) for ln in edge] == [(50.0, hi)]
+    # every whirl mode in the legend, the legend outside the axes (it hides no mode)
+    legend = fig.legends[0]
+    assert {n for n in doc["_values"] if n.startswith("whirl")} <= {t.get_text() for t in legend.get_texts()}
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    assert not legend.get_window_extent(r).overlaps(ax_g.get_window_extent(r))
+
+
+def test_vg_crossing_labels_apart_and_beside_their_lines(tmp_path):
+    doc = linear_doc()
+    fig = plots.vg_vf_figure(doc, tmp_path / "vg.png")
+    ax_g = fig.axes[0]
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    labels = [t for t in ax_g.texts if t.get_gid() == "crossing"]
+    assert sorted(t.get_text() for t in labels) == ["antisymmetric 38.20 m/s", "symmetric 38.30 m/s"]
+    boxes = [t.get_bbox_patch().get_window_extent(r) for t in labels]        # the label's box, not its leader
+    assert not boxes[0].overlaps(boxes[1])
+    for t, box in zip(labels, boxes):
+        vc = float(t.get_text().split()[1])
+        x_line = ax_g.transData.transform((vc, 0.0))[0]
+        assert not box.x0 <= x_line <= box.x1, t.get_text()           # not struck through by its line
+        assert t.get_bbox_patch().get_facecolor()[:3] == (1.0, 1.0, 1.0)
+        assert ax_g.get_window_extent(r).contains(box.x0, box.y0) and ax_g.get_window_extent(r).contains(box.x1, box.y1)
+
+
+def test_vf_frequency_axis_linear_hz_by_default_log_rad_s_on_request(tmp_path):
+    doc = linear_doc()
+    fig = plots.vg_vf_figure(doc, tmp_path / "vg.png")
+    ax_f = fig.axes[1]
+    assert ax_f.get_yscale() == "linear" and "Hz" in ax_f.get_ylabel()
+    lo, hi = ax_f.get_ylim()
+    for name in ("whirl backward symmetric", "whirl backward antisymmetric", "Dutch roll"):
+        f_hz = doc["_values"][name][2] / (2 * math.pi)
+        assert lo <= f_hz.min() and f_hz.max() <= hi, name
+    marks = []
+    for name in ("whirl forward symmetric", "whirl forward antisymmetric"):
+        f_fw = doc["_values"][name][2] / (2 * math.pi)
+        assert f_fw.min() > hi
+        marks.append(f"{name}: {f_fw.min():.1f}-{f_fw.max():.1f} Hz")
+    assert sorted(t.get_text() for t in ax_f.texts if t.get_gid() == "off-scale") == sorted(marks)
+    # the backward whirl band fills a good part of the axis (on a log axis it had an eighth)
+    band = doc["_values"]["whirl backward symmetric"][2] / (2 * math.pi)
+    assert band.min() / hi > 0.25
+
+    fig = plots.vg_vf_figure(doc, tmp_path / "vg_log.png", frequency_axis="log")
+    ax_f = fig.axes[1]
+    assert ax_f.get_yscale() == "log" and "rad/s" in ax_f.get_ylabel()
+    lo, hi = ax_f.get_ylim()
+    assert lo <= 5.0 and 542.0 <= hi
+    assert not [t for t in ax_f.texts if t.get_gid() == "off-scale"]
+    with pytest.raises(UserError, match="frequency_axis"):
+        plots.vg_vf_figure(doc, tmp_path / "x.png", frequency_axis="linear")

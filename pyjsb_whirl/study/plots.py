@@ -12,7 +12,7 @@ from typing import Mapping
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.transforms import blended_transform_factory
+from matplotlib.transforms import blended_transform_factory, offset_copy
 
 from ..core import outputs
 from ..core.errors import UserError
@@ -22,8 +22,8 @@ DPI = 150
 LOOP_STYLE = {"off": ("open loop", "tab:red"), "on": ("closed loop", "tab:blue")}
 
 
-def _new_figure(width_in: float = 11.0, height_in: float = 7.5) -> Figure:
-    fig = Figure(figsize=(width_in, height_in))
+def _new_figure(width_in: float = 11.0, height_in: float = 7.5, layout: str | None = None) -> Figure:
+    fig = Figure(figsize=(width_in, height_in), layout=layout)
     FigureCanvasAgg(fig)
     return fig
 
@@ -208,55 +208,165 @@ def figure11(df, path, open_loop_critical: float | None = None,
 
 MODE_COLORS = {"whirl backward symmetric": "tab:blue", "whirl backward antisymmetric": "tab:red",
                "whirl forward symmetric": "tab:cyan", "whirl forward antisymmetric": "tab:pink"}
+#: the V-f panel's frequency axis: linear in Hz (default) or logarithmic in rad/s
+FREQUENCY_AXES = ("hz", "log")
+LABEL_BOX = {"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.7", "lw": 0.5, "alpha": 0.95}
 
 
-def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = False) -> Figure:
+def _stacked_offsets(xs, span: float, near: float = 0.08) -> list[int]:
+    """A stacking level per label at ``xs`` (data units, axis width ``span``): 0 unless the label
+    before it (in x order) is nearer than ``near`` of the axis width, then one level higher."""
+    order = sorted(range(len(xs)), key=lambda i: xs[i])
+    level = [0] * len(xs)
+    for a, b in zip(order, order[1:]):
+        if xs[b] - xs[a] < near * span:
+            level[b] = level[a] + 1
+    return level
+
+
+def _edge_marks(ax, marks, limits, span_x: float) -> None:
+    """Mark data that lie beyond ``limits`` (the y range of ``ax``) at the edge they leave by.
+
+    ``marks``: (x, y, color, text) per off-scale mode, ``y`` its most distant
+    value; a triangle on the edge (pointing out) and the value in a white
+    box inside the axes, stacked where marks are close in x.
+    """
+    lo, hi = limits
+    for side, sel in (("top", [m for m in marks if m[1] > hi]), ("bottom", [m for m in marks if m[1] < lo])):
+        levels = _stacked_offsets([m[0] for m in sel], span_x)
+        for (x, _, color, text), lev in zip(sel, levels):
+            edge, marker, dy, va = (hi, "^", -10 - 13 * lev, "top") if side == "top" else \
+                (lo, "v", 10 + 13 * lev, "bottom")
+            ax.plot([x], [edge], marker, color=color, ms=7, clip_on=False, zorder=5, gid="off-scale")
+            ax.annotate(text, (x, edge), xytext=(4, dy), textcoords="offset points", fontsize=7, color=color,
+                        va=va, ha="left", bbox=LABEL_BOX, zorder=6, gid="off-scale")
+
+
+def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = False,
+                 frequency_axis: str = "hz") -> Figure:
     """V-g and V-f diagrams of the linear model (:func:`pyjsb_whirl.study.linear.analyse`).
 
     Upper: damping ratio zeta of every tracked mode against airspeed (the
     structural-damping g of a V-g diagram is about 2 zeta); lower: its
     frequency. Modes are followed by eigenvector continuity, so a line is
     one mode; whirl modes solid and coloured, oscillatory airframe and
-    controller modes thin grey (real roots have no frequency to draw). Each
-    whirl mode's critical speed is marked.
+    controller modes thin grey (real roots have no frequency to draw).
+
+    The damping axis is chosen from the data so that every whirl mode is
+    on scale over the whole range; an airframe mode that leaves it is
+    marked at the edge, with its farthest value. Each whirl mode's critical
+    speed is marked by a dot on the zero line, a dashed line and a label
+    beside the line (offset from it, in a white box, stacked where
+    crossings are close), so no label is struck through by its own line.
+    Symmetric whirl modes are drawn wide and antisymmetric ones narrow on
+    top, so that modes which coincide (the open loop's pair) both show.
+
+    Parameters
+    ----------
+    doc : dict
+        An :func:`~pyjsb_whirl.study.linear.analyse` document (with its tables and tracks).
+    path : path
+        PNG file to write.
+    title : str, optional
+    whirl_only : bool
+        Draw the whirl modes alone.
+    frequency_axis : {"hz", "log"}
+        "hz" (default): a linear axis in Hz (rad/s on the right-hand
+        axis), from 0 to just above the backward whirl modes, where the
+        open- and closed-loop story lies (about 40-110 rad/s); the forward
+        whirl modes, about ten times higher, are marked at the top edge with
+        their frequency range. "log": a logarithmic axis in rad/s with every
+        mode on it (it squeezes the whirl band into a fraction of a decade).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
+    if frequency_axis not in FREQUENCY_AXES:
+        raise UserError(f"frequency_axis must be one of {', '.join(FREQUENCY_AXES)}, got {frequency_axis!r}")
+    hz = frequency_axis == "hz"
+    fscale = 1.0 / (2.0 * math.pi) if hz else 1.0
     speeds = [s["speed_mps"] for s in doc["speeds"]]
-    fig = _new_figure(9.0, 8.0)
-    ax_g, ax_f = fig.subplots(2, 1, sharex=True)
     tables, tracks = doc["_tables"], doc["_tracks"]
+    series = []
     for m, track in zip(doc["modes"], tracks):
         whirl = m["name"].startswith("whirl")
         if whirl_only and not whirl:
             continue
-        v = [speeds[k] for k, j in enumerate(track) if j is not None]
-        z = [tables[k][j]["damping_ratio"] for k, j in enumerate(track) if j is not None]
-        f = [tables[k][j]["frequency_rad_s"] for k, j in enumerate(track) if j is not None]
-        if min(f, default=0.0) < 1e-3:
+        v = np.array([speeds[k] for k, j in enumerate(track) if j is not None])
+        z = np.array([tables[k][j]["damping_ratio"] for k, j in enumerate(track) if j is not None])
+        f = np.array([tables[k][j]["frequency_rad_s"] for k, j in enumerate(track) if j is not None])
+        if not len(f) or f.min() < 1e-3:
             continue                 # real roots (roll, spiral, neutral states): no place on a V-g diagram
-        if whirl:
-            c = MODE_COLORS.get(m["name"], "black")
-            ax_g.plot(v, z, "-", color=c, lw=1.6, label=m["name"])
-            ax_f.plot(v, f, "-", color=c, lw=1.6, label=m["name"])
-            if m["critical_speed_mps"] is not None:
-                for ax in (ax_g, ax_f):
-                    ax.axvline(m["critical_speed_mps"], color=c, ls="--", lw=0.8)
-                ax_g.annotate(f"{m['critical_speed_mps']:.2f} m/s", (m["critical_speed_mps"], 0.0), color=c,
-                              fontsize=7, rotation=90, va="bottom", ha="right")
-        else:
-            ax_g.plot(v, z, "-", color="0.6", lw=0.7)
-            ax_f.plot(v, f, "-", color="0.6", lw=0.7)
+        series.append({"mode": m, "whirl": whirl, "v": v, "z": z, "f": f * fscale,
+                       "color": MODE_COLORS.get(m["name"], "black") if whirl else "0.6"})
+    whirls = [s for s in series if s["whirl"]] or series
+    span_x = (max(speeds) - min(speeds)) or 1.0
+
+    # damping: every whirl mode on scale, with room for the edge marks and the crossing labels
+    zs = np.concatenate([s["z"] for s in whirls] + [np.zeros(1)])
+    pad = 0.12 * max(float(np.ptp(zs)), 0.1)
+    zlim = (max(float(zs.min()) - pad, -1.05), min(float(zs.max()) + pad, 1.05))
+    # frequency: in Hz, from 0 to above the backward whirl modes (and everything below them)
+    band = [s for s in whirls if "backward" in s["mode"]["name"]] or whirls
+    flim = (0.0, 1.3 * max(float(s["f"].max()) for s in band)) if hz else None
+
+    fig = _new_figure(9.5, 9.0, layout="constrained")
+    ax_g, ax_f = fig.subplots(2, 1, sharex=True)
+    z_marks, f_marks = [], []
+    for s in series:
+        m, v, z, f = s["mode"], s["v"], s["z"], s["f"]
+        # symmetric whirl modes wide, antisymmetric ones narrow on top: where they coincide both show
+        anti = "antisymmetric" in m["name"]
+        lw, zo, label = ((1.3 if anti else 2.6), (3 if anti else 2), m["name"]) if s["whirl"] else (0.7, 1, None)
+        ax_g.plot(v, z, "-", color=s["color"], lw=lw, zorder=zo, label=label)
+        ax_f.plot(v, f, "-", color=s["color"], lw=lw, zorder=zo)
+        for far, beyond in ((int(np.argmax(z)), z.max() > zlim[1]), (int(np.argmin(z)), z.min() < zlim[0])):
+            if beyond:
+                z_marks.append((v[far], z[far], s["color"], f"\u03b6 {z[far]:.2f}"))
+        if flim is not None and f.max() > flim[1]:
+            unit = "Hz" if hz else "rad/s"
+            rng = f"{f.min():.1f}" if f.max() - f.min() < 0.05 else f"{f.min():.1f}-{f.max():.1f}"
+            name = m["name"] if s["whirl"] else "airframe mode"
+            f_marks.append((v[len(v) // 2], f.max(), s["color"], f"{name}: {rng} {unit}"))
     ax_g.plot([], [], "-", color="0.6", lw=0.7, label="airframe and controller modes (oscillatory)")
     ax_g.axhline(0.0, color="black", lw=0.9)
-    ax_g.set_ylim(-0.15, 0.35)
+    ax_g.set_ylim(*zlim)
+    _edge_marks(ax_g, z_marks, zlim, span_x)
+
+    crossings = sorted((s["mode"]["critical_speed_mps"], s) for s in series
+                       if s["whirl"] and s["mode"]["critical_speed_mps"] is not None)
+    levels = _stacked_offsets([vc for vc, _ in crossings], span_x)
+    x0 = min(speeds)
+    for (vc, s), lev in zip(crossings, levels):
+        for ax in (ax_g, ax_f):
+            ax.axvline(vc, color=s["color"], ls="--", lw=0.8)
+        ax_g.plot([vc], [0.0], "o", color=s["color"], ms=4, zorder=4)
+        # the label starts beside the outermost line of its cluster of close crossings (right of it,
+        # or left of it in the right third of the axes), so no line of the cluster runs through it
+        cluster = [c for c, _ in crossings if abs(c - vc) < 0.08 * span_x]
+        left = (vc - x0) > 0.7 * span_x
+        x_lab, dx, ha = (min(cluster), -6, "right") if left else (max(cluster), 6, "left")
+        sym = s["mode"].get("symmetry") or s["mode"]["name"]
+        ax_g.annotate(f"{sym} {vc:.2f} m/s", (vc, 0.0), xytext=(x_lab, 0.0), fontsize=7, color=s["color"],
+                      textcoords=offset_copy(ax_g.transData, fig=fig, x=dx, y=8 + 14 * lev, units="points"),
+                      ha=ha, va="bottom", bbox=LABEL_BOX, zorder=6, gid="crossing",
+                      arrowprops={"arrowstyle": "-", "color": s["color"], "lw": 0.6, "shrinkA": 0, "shrinkB": 2})
     ax_g.set_ylabel("damping ratio \u03b6 (g \u2248 2\u03b6), -")
-    ax_f.set_yscale("log")
-    ax_f.set_ylabel("frequency, rad/s")
+    if hz:
+        ax_f.set_ylim(*flim)
+        ax_f.set_ylabel("frequency, Hz")
+        sec = ax_f.secondary_yaxis("right", functions=(lambda x: x * 2 * math.pi, lambda x: x / (2 * math.pi)))
+        sec.set_ylabel("frequency, rad/s")
+        _edge_marks(ax_f, f_marks, flim, span_x)
+    else:
+        ax_f.set_yscale("log")
+        ax_f.set_ylabel("frequency, rad/s")
     ax_f.set_xlabel("airspeed, m/s")
     for ax in (ax_g, ax_f):
         ax.grid(True, which="both", alpha=0.4)
-    ax_g.legend(fontsize=7, loc="upper right")
+    fig.legend(*ax_g.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=8)
     fig.suptitle(title or f"V-g and V-f, linear model, control {doc.get('control')}")
-    fig.tight_layout()
     _save(fig, path)
     return fig
 
