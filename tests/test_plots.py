@@ -87,22 +87,36 @@ def test_time_response_figure(runs, tmp_path):
 
 def test_figure11(tmp_path):
     path = tmp_path / "figure11.png"
-    fig = plots.figure11(sweep_table(), path, open_loop_critical=58.3, closed_loop_critical=66.8)
+    df = sweep_table()
+    fig = plots.figure11(df, path, open_loop_critical=58.3, closed_loop_critical=66.8)
     check_png(path)
-    assert len(fig.axes) == 4
-    ax_pt, ax_pp, ax_zt, ax_zp = fig.axes
+    assert len(fig.axes) == 6
+    ax_pt, ax_pp, ax_zt, ax_zp, ax_dt, ax_dp = fig.axes
     assert "deg" in ax_pt.get_ylabel() and "deg" in ax_pp.get_ylabel()
     assert "damping" in ax_zt.get_ylabel() and "damping" in ax_zp.get_ylabel()
-    assert ax_zt.get_xlabel() == ax_zp.get_xlabel() == "airspeed, m/s"
+    assert ax_dt.get_xlabel() == ax_dp.get_xlabel() == "airspeed, m/s"
     assert ax_pt.get_yscale() == "log"
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert {"open loop", "closed loop", "open loop, diverged", "closed loop, diverged", "zero damping",
+            "open loop critical 58.3 m/s", "closed loop critical 66.8 m/s"} <= set(texts)
+    # the shaded speeds where each loop diverged have their legend entries
+    assert {"open loop: speeds where the runs diverged", "closed loop: speeds where the runs diverged"} <= set(texts)
     for ax in fig.axes:
-        texts = legend_texts(ax)
-        assert "open loop" in " ".join(texts) and "closed loop" in " ".join(texts)
-        assert "open loop, diverged" in texts
-        assert "open loop critical 58.3 m/s" in texts and "closed loop critical 66.8 m/s" in texts
         verticals = {line.get_xdata()[0] for line in ax.lines if line.get_linestyle() == "--"}
         assert {58.3, 66.8} <= verticals
-    assert "zero damping" in legend_texts(ax_zt)
+    # diverged cases have no damping: a row of their own under the damping panels, never a point
+    # on the damping axis (where a mark at the bottom edge read as a damping of -0.16)
+    diverged = {c: sorted(df[(df.status == "diverged") & (df.control == c)].speed_mps) for c in ("off", "on")}
+    for ax_z, ax_d in ((ax_zt, ax_dt), (ax_zp, ax_dp)):
+        marks = [ln for ln in ax_d.lines if ln.get_gid() == "diverged"]
+        assert sorted(sorted(ln.get_xdata()) for ln in marks) == sorted(diverged.values())
+        assert {ln.get_label() for ln in marks} == {"open loop, diverged", "closed loop, diverged"}
+        assert {float(y) for ln in marks for y in ln.get_ydata()} == {0.0, 1.0}       # one line per loop
+        assert [t.get_text() for t in ax_d.get_yticklabels()] == ["open loop", "closed loop"]
+        drawn = {c: {float(x) for ln in ax_z.lines if ln.get_label().startswith(f"{name} (") for x in ln.get_xdata()}
+                 for c, name in (("off", "open loop"), ("on", "closed loop"))}
+        for c in ("off", "on"):
+            assert drawn[c] and not drawn[c] & set(diverged[c])
     # the lost row is left out: 52 m/s appears in no line
     assert all(52.0 not in np.asarray(line.get_xdata(), float) for ax in fig.axes for line in ax.lines)
 
@@ -120,7 +134,7 @@ def test_figure11_from_real_sweep_frame(tmp_path):
     df = sweep(build_config(), [50.0, 60.0], ["off"], tmp_path, progress=False, case_runner=fake)
     fig = plots.figure11(df, tmp_path / "f.png")
     check_png(tmp_path / "f.png")
-    assert len(fig.axes) == 4
+    assert len(fig.axes) == 6
 
 
 def test_bad_input(tmp_path, runs):

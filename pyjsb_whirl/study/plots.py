@@ -122,19 +122,37 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
     return fig
 
 
+def _runs_of(values) -> list[tuple[float, float]]:
+    """Contiguous runs of ``True`` in a boolean sequence, as (first, last) index pairs."""
+    out, start = [], None
+    for i, on in enumerate(list(values) + [False]):
+        if on and start is None:
+            start = i
+        elif not on and start is not None:
+            out.append((start, i - 1))
+            start = None
+    return out
+
+
 def figure11(df, path, open_loop_critical: float | None = None,
              closed_loop_critical: float | None = None) -> Figure:
     """The paper's Figure 11 from a sweep DataFrame (:func:`pyjsb_whirl.sweep.sweep`).
 
     Upper row: peak nacelle pitch and yaw deviation, deg (log scale), against
-    airspeed; lower row: the damping ratio of each whirl mode (left
+    airspeed; middle row: the damping ratio of each whirl mode (left
     symmetric, right antisymmetric: the paper's figure has one, this aircraft
-    two), by the matrix pencil of both modes' coordinates together (line)
-    and the oscillation peaks of the mode's pitch coordinate (the paper's
-    method, dots), with the zero-damping line. Open loop red, closed loop blue; diverged cases are crosses (in the
-    damping panels, along the bottom: a diverged run has no damping estimate);
-    rows with an error or lost status are left out. Dashed vertical lines
-    mark the critical speeds when given.
+    two): the headline damping of the sweep (``zeta_<mode>``: both modes'
+    coordinates by the modal matrix pencil, line) and the oscillation peaks
+    of the mode's pitch coordinate (the paper's method, dots), with the
+    zero-damping line. Open loop red, closed loop blue.
+
+    A diverged run has no damping estimate: its case is a cross in the
+    "diverged" row under the damping panels (one line per loop), not a
+    point on the damping axis, and the speeds where a loop's runs diverged
+    are shaded (a legend entry per loop). In the peak panels a diverged
+    case is a cross at the peak it reached (the amplitude bound). Rows with
+    an error or lost status are left out. Dashed vertical lines mark the
+    critical speeds when given. One legend for the figure, below it.
 
     Returns
     -------
@@ -147,39 +165,49 @@ def figure11(df, path, open_loop_critical: float | None = None,
     rows = df[df["status"].isin(("ok", "diverged"))].sort_values("speed_mps")
     if rows.empty:
         raise UserError("no finished sweep cases to plot")
-    fig = _new_figure()
-    (ax_pt, ax_pp), (ax_zt, ax_zp) = fig.subplots(2, 2, sharex=True)
+    fig = _new_figure(11.0, 9.0, layout="constrained")
+    grid = fig.add_gridspec(3, 2, height_ratios=[3.0, 3.0, 0.55])
+    ax_pt = fig.add_subplot(grid[0, 0])
+    ax_pp = fig.add_subplot(grid[0, 1], sharex=ax_pt)
+    ax_zt = fig.add_subplot(grid[1, 0], sharex=ax_pt)
+    ax_zp = fig.add_subplot(grid[1, 1], sharex=ax_pt)
+    ax_dt = fig.add_subplot(grid[2, 0], sharex=ax_pt)
+    ax_dp = fig.add_subplot(grid[2, 1], sharex=ax_pt)
+    loops = [c for c in LOOP_STYLE if (rows["control"] == c).any()]
     for control, (label, color) in LOOP_STYLE.items():
         sel = rows[rows["control"] == control]
         if sel.empty:
             continue
-        div = sel["status"] == "diverged"
+        div = (sel["status"] == "diverged").to_numpy()
         v = sel["speed_mps"].to_numpy(float)
         for ax, col in ((ax_pt, "peak_theta_deg"), (ax_pp, "peak_psi_deg")):
-            ax.plot(v[~div.to_numpy()], sel.loc[~div, col], "o-", color=color, ms=3, lw=1.2, label=label)
+            y = sel[col].to_numpy(float)
+            ax.plot(v[~div], y[~div], "o-", color=color, ms=3, lw=1.2, label=label)
             if div.any():
-                ax.plot(v[div.to_numpy()], sel.loc[div, col], "x", color=color, ms=7, mew=1.5,
-                        label=f"{label}, diverged")
-        for ax, prefix in ((ax_zt, "zeta_symmetric"), (ax_zp, "zeta_antisymmetric")):
+                ax.plot(v[div], y[div], "x", color=color, ms=7, mew=1.5, label=f"{label}, diverged")
+        row_y = loops.index(control)
+        for ax, ax_d, prefix in ((ax_zt, ax_dt, "zeta_symmetric"), (ax_zp, ax_dp, "zeta_antisymmetric")):
             pk = sel[f"{prefix}_peak"].to_numpy(float)
             pc = (sel[prefix] if prefix in sel else sel[f"{prefix}_pencil"]).to_numpy(float)
-            ok_pk, ok_pc = ~np.isnan(pk), ~np.isnan(pc)
-            failed = int(np.sum(~ok_pk & ~ok_pc & ~div.to_numpy()))
+            ok_pk, ok_pc = ~np.isnan(pk) & ~div, ~np.isnan(pc) & ~div
+            failed = int(np.sum(~ok_pk & ~ok_pc & ~div))
             note = f", {failed} not identified" if failed else ""
             ax.plot(v[ok_pc], pc[ok_pc], "-", color=color, lw=1.4, label=f"{label} (matrix pencil{note})")
             ax.plot(v[ok_pk], pk[ok_pk], "o", color=color, ms=3, label=f"{label} (peaks)")
             if div.any():
-                trans = blended_transform_factory(ax.transData, ax.transAxes)
-                ax.plot(v[div.to_numpy()], np.full(int(div.sum()), 0.04), "x", color=color, ms=7, mew=1.5,
-                        transform=trans, label=f"{label}, diverged")
-                ax.axvspan(float(v[div.to_numpy()].min()) - 0.5, float(v[div.to_numpy()].max()) + 0.5,
-                           color=color, alpha=0.07, lw=0)
+                ax_d.plot(v[div], np.full(int(div.sum()), row_y), "x", color=color, ms=7, mew=1.5,
+                          gid="diverged", label=f"{label}, diverged")
+                step = float(np.min(np.diff(v))) if len(v) > 1 else 1.0
+                for k, (a, b) in enumerate(_runs_of(div)):
+                    for axs in (ax, ax_d):
+                        axs.axvspan(v[a] - step / 2, v[b] + step / 2, color=color, alpha=0.12, lw=0,
+                                    label=f"{label}: speeds where the runs diverged" if k == 0 else None)
     for ax in (ax_pt, ax_pp):
         if all(line.get_ydata().size == 0 or np.all(np.asarray(line.get_ydata(), float) > 0) for line in ax.lines):
             ax.set_yscale("log")
     for crit, (label, color) in ((open_loop_critical, LOOP_STYLE["off"]), (closed_loop_critical, LOOP_STYLE["on"])):
         if crit is not None and math.isfinite(crit):
-            for ax in (ax_pt, ax_pp, ax_zt, ax_zp):
+            for ax in (ax_pt, ax_pp, ax_zt, ax_zp, ax_dt, ax_dp):
                 ax.axvline(crit, color=color, ls="--", lw=0.9,
                            label=f"{label} critical {crit:.1f} m/s")
     for ax in (ax_zt, ax_zp):
@@ -194,16 +222,21 @@ def figure11(df, path, open_loop_critical: float | None = None,
     ax_zp.set_ylabel("damping ratio \u03b6, -")
     for ax in (ax_pt, ax_pp, ax_zt, ax_zp):
         ax.grid(True, which="both", alpha=0.4)
-        handles, labels = ax.get_legend_handles_labels()
-        uniq = dict(zip(labels, handles))
-        ax.legend(uniq.values(), uniq.keys(), fontsize=7, loc="best")
-    for ax in (ax_zt, ax_zp):
+        ax.tick_params(labelbottom=False)
+    for ax in (ax_dt, ax_dp):
+        ax.set_ylim(-0.6, len(loops) - 0.4)
+        ax.set_yticks(range(len(loops)), [LOOP_STYLE[c][0] for c in loops], fontsize=7)
+        ax.set_ylabel("diverged\n(no \u03b6)", fontsize=8)
+        ax.grid(True, axis="x", alpha=0.4)
         ax.set_xlabel("airspeed, m/s")
+    handles = {}
+    for ax in (ax_pt, ax_zt, ax_dt, ax_pp, ax_zp, ax_dp):
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    fig.legend(handles.values(), handles.keys(), loc="outside lower center", ncol=3, fontsize=7)
     fig.suptitle("Whirl flutter: peak response and damping against airspeed")
-    fig.tight_layout()
     _save(fig, path)
     return fig
-
 
 
 MODE_COLORS = {"whirl backward symmetric": "tab:blue", "whirl backward antisymmetric": "tab:red",
