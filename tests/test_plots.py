@@ -83,6 +83,45 @@ def test_time_response_figure(runs, tmp_path):
     # theta is drawn as the deviation from trim: starts at zero
     first = ax_th.lines[0].get_ydata()
     assert first[0] == 0.0 and np.max(np.abs(first)) > 0
+    # one time axis for every panel, side by side too
+    assert len({ax.get_xlim() for ax in fig.axes}) == 1
+    assert all(fig.axes[0].get_shared_x_axes().joined(fig.axes[0], ax) for ax in fig.axes)
+    # the open loop diverged after the doublet: its title says when it stopped
+    t_stop = runs["open loop"].column("time_s")[-1]
+    assert t_stop > runs["open loop"].options.doublet_start_s
+    assert f"diverged\n(stopped at {t_stop:.2f} s" in col["open loop"][0].get_title()
+
+
+@pytest.fixture(scope="module")
+def early_divergence():
+    """Open loop at 59 m/s, far above its boundary: it grows from the trim alone and stops at the
+    amplitude bound before the doublet at 1 s."""
+    cfg = build_config(sets=["t_end=1.5"])
+    return simulate_speed(59.0, cfg.nacelle, cfg.options, cfg.gains)
+
+
+def test_time_response_flags_a_run_that_diverged_before_the_doublet(runs, early_divergence, tmp_path):
+    res = early_divergence
+    t = res.column("time_s")
+    assert res.diverged and t[-1] < res.options.doublet_start_s
+    fig = plots.time_response_figure({"open loop": res, "closed loop": runs["closed loop"]}, tmp_path / "r.png")
+    early, late = fig.axes[0::2], fig.axes[1::2]
+    assert "open loop: diverged before the doublet" in early[0].get_title()
+    assert "before the" not in late[0].get_title()
+    # not drawn as a response to the doublet: no excitation shaded where the run never reached it
+    for ax in early:
+        assert "excitation" not in legend_texts(ax) and not ax.patches
+    for ax in late:
+        assert "excitation" in legend_texts(ax)
+    assert len({ax.get_xlim() for ax in fig.axes}) == 1                      # still one time axis
+
+
+def test_reproduce_response_titles_name_the_speed_once():
+    from pyjsb_whirl.study.reproduce import PAPER_SPEEDS, response_cases
+    cases = response_cases(38.158, 49.0781)
+    assert [v for _, v, _ in cases] == [*(round(v, 2) for v in PAPER_SPEEDS), 38.16, 49.08]
+    for label, v, title in cases:
+        assert title.count(f"{v:g} m/s") == 1 and title.count("m/s") == 1, title
 
 
 def test_figure11(tmp_path):

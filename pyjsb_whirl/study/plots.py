@@ -34,6 +34,12 @@ def _save(fig: Figure, path) -> None:
         fig.savefig(fh, dpi=DPI, format="png")
 
 
+def _excitation_name(opt) -> str:
+    """What starts a run's response at ``doublet_start_s``, in words: "doublet" when the elevator
+    doublet is part of it (excitation "all" or "elevator"), else "excitation"."""
+    return "doublet" if getattr(opt, "excitation", "all") in ("all", "elevator") else "excitation"
+
+
 def time_response_figure(results: Mapping[str, object], path, title: str | None = None,
                          side: str | None = None) -> Figure:
     """The paper's time response (Figs 5-10), one column per run, each on its own scale.
@@ -43,10 +49,14 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
     where they differ); the surface deflections (aileron, rudder, elevator,
     deg, deviation from trim); their actuator rates (deg/s, backward
     differences of the logged positions), with the rate limit drawn where it
-    is within reach of the data and stated in the title otherwise. The
-    excitation window (doublet, antisymmetric offset) is shaded in every
-    panel. A diverged run says so in its column title. Each run has its own
-    axes: a diverging open loop does not set the scale of a 0.2 deg
+    is within reach of the data and stated in the title otherwise. Every
+    panel shares one time axis. The excitation window (doublet,
+    antisymmetric offset) is shaded in the columns whose run reached it. A
+    diverged run says so in its column title, with the time it stopped; a
+    run that diverged before the excitation began (it grew from the trim
+    alone) is flagged "diverged before the doublet" and gets no shading: it
+    is not a response to the excitation. Each run has its own vertical
+    scale: a diverging open loop does not set the scale of a 0.2 deg
     closed-loop response.
 
     Parameters
@@ -71,13 +81,15 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
         if s_ not in first.sites:
             raise UserError(f"side must be one of {', '.join(first.sites)}, got {s_!r}")
     n = len(results)
-    fig = _new_figure(5.5 * n + 1.0, 10.0)
-    axes = np.array(fig.subplots(4, n, sharex="col", squeeze=False))
+    fig = _new_figure(5.5 * n + 1.0, 10.0, layout="constrained")
+    axes = np.array(fig.subplots(4, n, sharex=True, squeeze=False))
     for c, (label, res) in enumerate(results.items()):
         ax_th, ax_ps, ax_def, ax_rate = axes[:, c]
         t = res.column("time_s")
         opt = res.options
         t0, t1 = opt.doublet_start_s, opt.doublet_start_s + 2 * opt.doublet_step_s
+        t_stop = float(t[-1]) if len(t) else 0.0
+        before = res.diverged and t_stop < t0            # grew from the trim alone: no response to the excitation
         for k, s_ in enumerate(sites):
             ls = "-" if k == 0 else "--"
             for ax, ang in ((ax_th, "theta"), (ax_ps, "psi")):
@@ -99,12 +111,20 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
             ax_rate.set_title("actuator rate")
         else:
             ax_rate.set_title(f"actuator rate (limit \u00b1{limit:g} deg/s, off scale)")
-        state = f"{label} (diverged: {res.reason})" if res.diverged else label
-        ax_th.set_title(f"{state}\nnacelle pitch \u03b8", fontsize=9)
+        what = _excitation_name(opt)
+        if before:
+            state = (f"{label}: diverged before the {what}\n(stopped at {t_stop:.2f} s, {res.reason}; "
+                     f"the {what} was due at {t0:g} s)")
+        elif res.diverged:
+            state = f"{label}: diverged\n(stopped at {t_stop:.2f} s, {res.reason})"
+        else:
+            state = label
+        ax_th.set_title(f"{state}\nnacelle pitch \u03b8", fontsize=9, color="tab:red" if before else "black")
         ax_ps.set_title("nacelle yaw \u03c8")
         ax_def.set_title("surface deflection from trim")
         for ax in axes[:, c]:
-            ax.axvspan(t0, t1, color="0.85", lw=0, label="excitation")
+            if not before:
+                ax.axvspan(t0, t1, color="0.85", lw=0, label="excitation")
             ax.grid(True, alpha=0.4)
             handles, labels = ax.get_legend_handles_labels()
             uniq = dict(zip(labels, handles))
@@ -117,7 +137,6 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
             ax_rate.set_ylabel("rate, deg/s")
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     _save(fig, path)
     return fig
 

@@ -63,6 +63,17 @@ def _with_control(cfg: Config, control: str) -> Config:
     return replace(cfg, options=cfg.options.replace(control=control))
 
 
+def response_cases(open_loop_mps: float, closed_loop_mps: float) -> list[tuple[str, float, str]]:
+    """The time responses ``reproduce`` draws: (label in summary.json, speed rounded to 0.01 m/s, figure
+    title) at the paper's speeds and at this model's open- and closed-loop boundaries; each title names
+    its speed once."""
+    cases = [(f"{v:g} m/s (paper)", round(v, 2), f"{round(v, 2):g} m/s, a speed of the paper's time responses")
+             for v in PAPER_SPEEDS]
+    for label, v in (("open-loop boundary", open_loop_mps), ("closed-loop boundary", closed_loop_mps)):
+        cases.append((label, round(v, 2), f"{label}: {round(v, 2):g} m/s"))
+    return cases
+
+
 def _response_entry(res, omega_hint: float) -> dict:
     from ..ident.analysis import summarize
     s = summarize(res, omega_hint)
@@ -130,14 +141,11 @@ def _reproduce(cfg: Config, out: Path, speeds, workers: int, log) -> dict:
     plots.figure11(df, out / "figure11.png", ol["critical_speed_mps"], cl["critical_speed_mps"])
 
     figures, responses = [], []
-    own = {"open-loop boundary": ol["critical_speed_mps"], "closed-loop boundary": cl["critical_speed_mps"]}
-    for label, v in [*((f"{v:g} m/s (paper)", v) for v in PAPER_SPEEDS), *own.items()]:
-        v = round(v, 2)
+    for label, v, title in response_cases(ol["critical_speed_mps"], cl["critical_speed_mps"]):
         runs = {c: simulate_speed(v, cfg.nacelle, cfg.options.replace(control=c), cfg.gains, root=cfg.root)
                 for c in ("off", "on")}
         name = f"response_{v:g}".replace(".", "_") + ".png"
-        plots.time_response_figure({"open loop": runs["off"], "closed loop": runs["on"]}, out / name,
-                                   title=f"{label}: {v:g} m/s")
+        plots.time_response_figure({"open loop": runs["off"], "closed loop": runs["on"]}, out / name, title=title)
         figures.append(name)
         responses += [dict(_response_entry(r, iso.frequency_rad_s), label=label) for r in runs.values()]
 
