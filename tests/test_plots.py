@@ -278,3 +278,56 @@ def test_vf_frequency_axis_linear_hz_by_default_log_rad_s_on_request(tmp_path):
     assert not [t for t in ax_f.texts if t.get_gid() == "off-scale"]
     with pytest.raises(UserError, match="frequency_axis"):
         plots.vg_vf_figure(doc, tmp_path / "x.png", frequency_axis="linear")
+
+
+# ---------------------------------------------------------------- root locus
+
+def locus_doc(scales=np.linspace(0.0, 3.0, 13)):
+    """A :func:`pyjsb_whirl.study.linear.root_locus` list: two backward whirl branches leaving the
+    imaginary axis with the gains (one far up), an airframe mode pulled into the band, and modes
+    outside it (the forward whirl, a real root)."""
+    out = []
+    for k in scales:
+        eig = {"whirl backward symmetric": complex(-0.1 - 12 * k, 55 + 1.0 * k),
+               "whirl backward antisymmetric": complex(-20 * k, 54.7 + 30 * k),
+               "Dutch roll": complex(-14 + 3 * k, 10 + 4 * k),
+               "whirl forward symmetric": complex(-280, 540), "roll": complex(-56, 0.0)}
+        out.append({"scale": float(k), "eigenvalues": [{"mode": n, "real": z.real, "imag": z.imag}
+                                                       for n, z in eig.items()]})
+    return out
+
+
+def in_window(ax, z):
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    return x0 <= z.real <= x1 and y0 <= z.imag <= y1
+
+
+def test_root_locus_colour_bar_marks_rays_and_branches(tmp_path):
+    locus = locus_doc()
+    fig = plots.root_locus_figure(locus, tmp_path / "rl.png", 38.2)
+    check_png(tmp_path / "rl.png")
+    ax, cbar = fig.axes
+    assert "scale" in cbar.get_ylabel() and cbar.get_ylim() == (0.0, 3.0)          # the colour bar of the gains
+    eig = {p["scale"]: {e["mode"]: complex(e["real"], e["imag"]) for e in p["eigenvalues"]} for p in locus}
+    whirl = [z for p in eig.values() for n, z in p.items() if n.startswith("whirl backward")]
+    assert all(in_window(ax, z) for z in whirl)                  # every backward whirl point, at every scale
+    assert not in_window(ax, eig[0.0]["whirl forward symmetric"])
+    lines = {ln.get_label(): ln for ln in ax.lines}
+    for label, scale in (("open-loop poles (scale 0)", 0.0), ("nominal gains (scale 1)", 1.0)):
+        marked = {complex(x, y) for x, y in lines[label].get_xydata()}
+        assert marked == {z for z in eig[scale].values() if in_window(ax, z)}, label
+        assert marked >= {eig[scale]["whirl backward symmetric"], eig[scale]["whirl backward antisymmetric"]}
+    # one labelled line per branch, through its points at every scale
+    for name in ("whirl backward symmetric", "whirl backward antisymmetric"):
+        branch = lines[name]
+        assert branch.get_gid() == "branch"
+        assert [complex(x, y) for x, y in branch.get_xydata()] == [eig[s][name] for s in sorted(eig)]
+    assert {"whirl backward symmetric", "whirl backward antisymmetric", "Dutch roll", "open-loop poles (scale 0)",
+            "nominal gains (scale 1)"} <= set(legend_texts(ax))
+    # constant-damping rays, each label on its ray: zeta = -Re / |lambda| there
+    rays = [t for t in ax.texts if t.get_gid() == "zeta-ray"]
+    assert len(rays) >= 3
+    for t in rays:
+        x, y = t.xy
+        assert -x / math.hypot(x, y) == pytest.approx(float(t.get_text().split("=")[1]), rel=1e-9)
+    assert len([ln for ln in ax.lines if ln.get_gid() == "zeta-ray"]) == len(plots.ZETA_RAYS)

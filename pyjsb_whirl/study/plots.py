@@ -423,30 +423,133 @@ def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = F
     return fig
 
 
-def root_locus_figure(locus: list[dict], path, speed: float) -> Figure:
-    """Closed-loop eigenvalues against a common scale on the controller gains (0 = open loop)."""
-    fig = _new_figure(9.0, 7.0)
+def _branches(points_per_scale) -> list[dict]:
+    """Join each scale's eigenvalues into branches: a point continues the branch of the same mode name
+    whose last point is nearest (an assignment problem per step); a point that continues none starts
+    a branch. ``points_per_scale``: per scale, its (mode name, eigenvalue) pairs. Returns a list of
+    {"name", "scale_index", "values"} with the name most of the branch's points have."""
+    from scipy.optimize import linear_sum_assignment
+    live, done = [], []
+    for k, pts in enumerate(points_per_scale):
+        cost = np.full((len(live), len(pts)), 1e6)
+        for a, b in enumerate(live):
+            for c, (name, lam) in enumerate(pts):
+                near = abs(lam - b["values"][-1]) / (abs(b["values"][-1]) + 1.0)
+                cost[a, c] = near + (0.0 if name == b["names"][-1] else 1.0)
+        rows, cols = linear_sum_assignment(cost) if cost.size else ((), ())
+        taken, nxt = set(), []
+        for a, c in zip(rows, cols):
+            if cost[a, c] < 1.3:              # another mode's point, far off: not this branch
+                live[a]["names"].append(pts[c][0])
+                live[a]["values"].append(pts[c][1])
+                live[a]["scale_index"].append(k)
+                taken.add(c)
+                nxt.append(live[a])
+        done += [b for b in live if b not in nxt]
+        for c, (name, lam) in enumerate(pts):
+            if c not in taken:
+                nxt.append({"names": [name], "values": [lam], "scale_index": [k]})
+        live = nxt
+    out = []
+    for b in done + live:
+        names = b.pop("names")
+        out.append({**b, "name": max(set(names), key=names.count), "values": np.array(b["values"])})
+    return out
+
+
+#: constant-damping rays of the root locus
+ZETA_RAYS = (0.05, 0.1, 0.2, 0.3, 0.5, 0.7)
+
+
+def root_locus_figure(locus: list[dict], path, speed: float, nominal_scale: float = 1.0) -> Figure:
+    """Closed-loop eigenvalues against a common scale on the controller gains (0 = open loop).
+
+    The window is the whirl band: the backward whirl modes at every scale
+    (however far the gains take them), with every other mode that falls
+    in it. Points are coloured by the scale (colour bar); each branch is
+    joined by a line and labelled by its mode; the open-loop poles (scale
+    0) are crosses and the nominal gains (``nominal_scale``, 1: the
+    controller as designed) filled diamonds; dashed rays from the origin are
+    lines of constant damping ratio, labelled at the window's edge.
+
+    Parameters
+    ----------
+    locus : list of dict
+        :func:`pyjsb_whirl.study.linear.root_locus`: per scale, its ``scale``
+        and ``eigenvalues`` (``mode``, ``real`` 1/s, ``imag`` rad/s).
+    path : path
+        PNG file to write.
+    speed : float
+        Airspeed of the locus, m/s (for the title).
+    nominal_scale : float
+        The scale of the gains as designed (default 1).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.colors import Normalize
+    scales = np.array([p["scale"] for p in locus], float)
+    norm = Normalize(float(scales.min()), float(scales.max()) if np.ptp(scales) else float(scales.min()) + 1.0)
+    cmap = "viridis"
+    whirl = [complex(e["real"], e["imag"]) for p in locus for e in p["eigenvalues"]
+             if e["mode"].startswith("whirl backward") and e["imag"] > 0]
+    if whirl:
+        im = np.imag(whirl)
+        band = (0.35 * float(im.min()), 1.08 * float(im.max()))
+    else:
+        band = (20.0, 150.0)                   # no whirl mode named: the band of this aircraft's whirl modes
+    per_scale = [[(e["mode"], complex(e["real"], e["imag"])) for e in p["eigenvalues"]
+                  if band[0] <= e["imag"] <= band[1]] for p in locus]
+    fig = _new_figure(9.5, 7.0, layout="constrained")
     ax = fig.subplots()
-    scales = np.array([p["scale"] for p in locus])
-    norm = (scales - scales.min()) / (np.ptp(scales) or 1.0)
-    for p, c in zip(locus, norm):
-        pts = [(e["real"], e["imag"]) for e in p["eigenvalues"] if 20 < e["imag"] < 150]
-        if pts:
-            x, y = zip(*pts)
-            ax.plot(x, y, "o", ms=3, color=(c, 0.2, 1 - c))
-    for p, label in ((locus[0], f"scale {locus[0]['scale']:g}"), (locus[-1], f"scale {locus[-1]['scale']:g}")):
-        pts = [(e["real"], e["imag"]) for e in p["eigenvalues"] if 20 < e["imag"] < 150]
-        if pts:
-            x, y = zip(*pts)
-            ax.plot(x, y, "s", ms=6, mfc="none", color="black" if p is locus[0] else "tab:green", label=label)
+    named = set()
+    greys = iter(("0.35", "0.55", "0.7", "0.45", "0.6"))
+    for b in sorted(_branches(per_scale), key=lambda b: b["name"]):
+        color = MODE_COLORS.get(b["name"]) or next(greys, "0.6")
+        label = None if b["name"] in named else b["name"]
+        named.add(b["name"])
+        ax.plot(b["values"].real, b["values"].imag, "-", color=color, lw=1.4 if label else 1.0, label=label,
+                zorder=2, gid="branch")
+    pts = [(lam, s) for p, s, row in zip(locus, scales, per_scale) for _, lam in row]
+    if pts:
+        lam = np.array([q for q, _ in pts])
+        sc = ax.scatter(lam.real, lam.imag, c=[s for _, s in pts], cmap=cmap, norm=norm, s=14, zorder=3,
+                        edgecolors="none")
+    else:
+        from matplotlib.cm import ScalarMappable
+        sc = ScalarMappable(norm=norm, cmap=cmap)
+    fig.colorbar(sc, ax=ax, label="scale on every controller gain (0: open loop)")
+    for target, style, text in ((0.0, dict(marker="x", ms=10, mew=2.0, color="black", ls="none"),
+                                 "open-loop poles (scale 0)"),
+                                (nominal_scale, dict(marker="D", ms=8, mfc="gold", mec="black", ls="none"),
+                                 f"nominal gains (scale {nominal_scale:g})")):
+        k = int(np.argmin(np.abs(scales - target)))
+        if abs(scales[k] - target) < 1e-6 and per_scale[k]:
+            lam = np.array([q for _, q in per_scale[k]])
+            ax.plot(lam.real, lam.imag, zorder=4, label=text, **style)
     ax.axvline(0.0, color="black", lw=0.9)
+    x_lo = min([float(np.real(q)) for q, _ in pts] or [-1.0])
+    x_hi = max([float(np.real(q)) for q, _ in pts] or [0.0] + [0.0])
+    pad = 0.06 * ((x_hi - x_lo) or 1.0)
+    ax.set_xlim(x_lo - pad, max(x_hi, 0.0) + pad)
+    ax.set_ylim(*band)
+    (x0, _), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    for z in ZETA_RAYS:
+        slope = -math.sqrt(1.0 - z * z) / z            # imag / real along the ray
+        ax.axline((0.0, 0.0), slope=slope, color="0.5", ls=":", lw=0.8, zorder=1, gid="zeta-ray")
+        x, y = y1 / slope, y1                          # where the ray leaves the window: top edge ...
+        if x < x0:
+            x, y = x0, slope * x0                      # ... or the left edge
+        if y0 <= y <= y1:
+            ax.annotate(f"\u03b6 = {z:g}", (x, y), fontsize=7, color="0.35", ha="left", va="top",
+                        xytext=(2, -2), textcoords="offset points", bbox=LABEL_BOX, zorder=5, gid="zeta-ray")
     ax.set_xlabel("real part, 1/s")
     ax.set_ylabel("imaginary part, rad/s")
-    ax.set_title(f"Root locus of the whirl band at {speed:.2f} m/s: every controller gain times the scale "
-                 f"(blue {scales.min():g} \u2192 red {scales.max():g})")
+    ax.set_title(f"Root locus of the whirl band at {speed:.2f} m/s: every controller gain times a common scale "
+                 f"({scales.min():g} to {scales.max():g})", fontsize=10)
     ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.legend(fontsize=8, loc="best")
     _save(fig, path)
     return fig
 
