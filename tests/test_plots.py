@@ -331,3 +331,73 @@ def test_root_locus_colour_bar_marks_rays_and_branches(tmp_path):
         x, y = t.xy
         assert -x / math.hypot(x, y) == pytest.approx(float(t.get_text().split("=")[1]), rel=1e-9)
     assert len([ln for ln in ax.lines if ln.get_gid() == "zeta-ray"]) == len(plots.ZETA_RAYS)
+
+
+# ---------------------------------------------------------------- loop plots
+
+def loop_case():
+    """Two loops like the whirl loops (a lightly damped resonance near 55 rad/s, four lags: the
+    unwrapped phase runs far past -360 deg), their responses and python-control's margins, in the
+    form :func:`pyjsb_whirl.study.linear.margins` gives them."""
+    import control
+    omega = np.logspace(-1, 3.5, 1500)
+    s = control.tf("s")
+    lags = (1 / (s / 40 + 1)) ** 4
+    loops = {"aileron_rad": 0.6 * 55**2 / (s**2 + 1.1 * s + 55**2) * lags * (s + 2) / (s + 1),
+             "rudder_rad": 0.3 * 55**2 / (s**2 + 0.6 * s + 55**2) * lags * (s + 3) / (s + 1)}
+    resp, margins = {}, {}
+    for name, sys in loops.items():
+        r = sys(1j * omega)
+        gm, pm, _, wpc, wgc, _ = control.stability_margins(control.frd(r, omega), returnall=False)
+        resp[name] = r
+        margins[name] = {"gain_margin_db": 20 * math.log10(gm), "phase_margin_deg": pm,
+                         "gain_crossover_rad_s": wgc, "phase_crossover_rad_s": wpc}
+    return resp, margins, omega
+
+
+def test_loop_figure_wraps_the_phase_marks_the_margins_and_adds_nyquist(tmp_path):
+    resp, margins, omega = loop_case()
+    for r in resp.values():
+        assert np.ptp(np.degrees(np.unwrap(np.angle(r)))) > 400           # unwrapped, it would run off the axis
+    # python-control may sign a stable loop's phase margin negative (the rudder loop's -72.1 at 38 m/s)
+    margins["rudder_rad"]["phase_margin_deg"] = -abs(margins["rudder_rad"]["phase_margin_deg"])
+    fig = plots.loop_figure(resp, margins, omega, tmp_path / "loops.png", 38.16)
+    check_png(tmp_path / "loops.png")
+    ax_m, ax_p, ax_n = fig.axes
+    for ln in (ln for ln in ax_p.lines if ln.get_gid() == "phase"):
+        y = np.asarray(ln.get_ydata(), float)
+        assert np.all((y[~np.isnan(y)] <= 0.0) & (y[~np.isnan(y)] > -360.0))
+    assert ax_p.get_ylim() == (-360.0, 0.0)
+    texts = legend_texts(ax_m)
+    for (name, m), r in zip(margins.items(), resp.values()):
+        pm = abs(m["phase_margin_deg"])
+        surf = name.replace("_rad", "")
+        entry = next(t for t in texts if t.startswith(f"{surf} loop"))
+        assert f"|PM| {pm:.1f} deg" in entry and f"GM {m['gain_margin_db']:.1f} dB" in entry
+        assert f"-{pm:.1f}" not in entry
+        # the margins drawn on the curves: GM a bar from |L| to 0 dB at the phase crossover,
+        # |PM| a bar from the phase to -180 deg at the gain crossover, |PM| long
+        gm_bar = next(ln for ln in ax_m.lines if ln.get_gid() == "gain-margin" and ln.get_color() == entry_color(ax_m, entry))
+        assert gm_bar.get_xdata()[0] == pytest.approx(m["phase_crossover_rad_s"])
+        assert gm_bar.get_ydata()[1] == 0.0 and gm_bar.get_ydata()[0] == pytest.approx(-m["gain_margin_db"], abs=0.05)
+        pm_bar = next(ln for ln in ax_p.lines if ln.get_gid() == "phase-margin" and ln.get_color() == entry_color(ax_m, entry))
+        assert pm_bar.get_xdata()[0] == pytest.approx(m["gain_crossover_rad_s"])
+        assert pm_bar.get_ydata()[1] == -180.0 and abs(np.ptp(pm_bar.get_ydata())) == pytest.approx(pm, abs=0.5)
+        assert f"|PM| {pm:.1f} deg" in [t.get_text() for t in ax_p.texts]
+    assert "python-control" in fig.get_suptitle() and "rudder -" in fig.get_suptitle()
+    # the Nyquist panel: each loop's L(j w), the critical point, the unit circle, an equal aspect
+    assert ax_n.get_label() == "nyquist" and ax_n.get_xlabel().startswith("Re")
+    crit = next(ln for ln in ax_n.lines if ln.get_gid() == "critical")
+    assert tuple(crit.get_xydata()[0]) == (-1.0, 0.0)
+    for name, r in resp.items():
+        curve = next(ln for ln in ax_n.lines if ln.get_label() == f"{name.replace('_rad', '')} loop")
+        np.testing.assert_allclose(curve.get_xdata(), r.real)
+        np.testing.assert_allclose(curve.get_ydata(), r.imag)
+    assert ax_n.get_aspect() == 1.0
+    assert {"unit circle", "-1 (critical point)"} <= set(legend_texts(ax_n))
+
+
+def entry_color(ax, text):
+    """The colour of the legend entry ``text`` of ``ax``."""
+    leg = ax.get_legend()
+    return next(h.get_color() for h, t in zip(leg.legend_handles, leg.get_texts()) if t.get_text() == text)

@@ -554,28 +554,146 @@ def root_locus_figure(locus: list[dict], path, speed: float, nominal_scale: floa
     return fig
 
 
+def _wrapped_phase_deg(resp) -> np.ndarray:
+    """Phase of ``resp`` in deg, wrapped into (-360, 0] so that -180 lies mid-axis, with NaN where it
+    wraps (so that no line runs across the axis)."""
+    ph = -np.mod(-np.degrees(np.angle(resp)), 360.0)
+    out = ph.astype(float).copy()
+    jumps = np.nonzero(np.abs(np.diff(ph)) > 180.0)[0]
+    return np.insert(out, jumps + 1, np.nan)
+
+
+def _with_breaks(x, resp) -> np.ndarray:
+    """``x`` with NaN where :func:`_wrapped_phase_deg` of ``resp`` breaks its line."""
+    ph = -np.mod(-np.degrees(np.angle(resp)), 360.0)
+    jumps = np.nonzero(np.abs(np.diff(ph)) > 180.0)[0]
+    return np.insert(np.asarray(x, float), jumps + 1, np.nan)
+
+
+def _at(omega, resp, w) -> complex:
+    """L(j w) between the grid's frequencies (magnitude and unwrapped phase interpolated in log w)."""
+    lw = np.log(np.asarray(omega, float))
+    mag = np.interp(math.log(w), lw, np.log(np.abs(resp)))
+    ph = np.interp(math.log(w), lw, np.unwrap(np.angle(resp)))
+    return complex(np.exp(mag) * np.exp(1j * ph))
+
+
+#: the Nyquist panel's view: the unit circle and -1 with room around them, |L| up to this
+NYQUIST_VIEW = 2.5
+
+
 def loop_figure(responses: dict, margins: dict, omega, path, speed: float) -> Figure:
-    """Bode plots of each surface's loop (loop at a time) with its gain and phase margins."""
-    fig = _new_figure(10.0, 7.5)
-    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
-    for (surf, resp), color in zip(responses.items(), ("tab:blue", "tab:orange", "tab:green")):
+    """Bode and Nyquist plots of each surface's loop (loop at a time) with its gain and phase margins.
+
+    Left: |L(j w)| in dB and its phase in deg against frequency, the phase
+    wrapped into (-360, 0] so that the -180 deg line lies mid-axis (the
+    unwrapped phase of these loops runs to -900 deg through the
+    actuators' and sensors' lags); the gain margin is drawn on the
+    magnitude curve at the phase crossover (a bar from |L| to 0 dB), the
+    phase margin on the phase curve at the gain crossover (a bar to
+    -180 deg). Right: the Nyquist plot (L for w > 0 solid, its mirror for
+    w < 0 dashed), zoomed on the unit circle and -1 (the whirl resonance
+    takes |L| far out: the title says how far); the margins' points are
+    marked on it.
+
+    The phase margin is reported as |PM|, the angle between L and -1 on
+    the unit circle at the gain crossover: python-control's
+    ``stability_margins`` gives it a sign by the side of -1 the curve
+    passes (e.g. -72 deg for a loop whose curve passes 72 deg above -1,
+    a stable loop here); the figure says so when it flips one.
+
+    Parameters
+    ----------
+    responses : dict
+        Surface input name -> L(j w) on ``omega``
+        (:func:`pyjsb_whirl.study.linear.loop_gain`).
+    margins : dict
+        Surface input name -> :func:`pyjsb_whirl.study.linear.margins` entry
+        (gain_margin_db, phase_margin_deg, phase_crossover_rad_s, gain_crossover_rad_s).
+    omega : array
+        Frequencies, rad/s.
+    path : path
+        PNG file to write.
+    speed : float
+        Airspeed, m/s (for the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    omega = np.asarray(omega, float)
+    fig = _new_figure(14.0, 7.5, layout="constrained")
+    grid = fig.add_gridspec(2, 2, width_ratios=[1.45, 1.0])
+    ax_m = fig.add_subplot(grid[0, 0])
+    ax_p = fig.add_subplot(grid[1, 0], sharex=ax_m)
+    ax_n = fig.add_subplot(grid[:, 1])
+    ax_n.set_label("nyquist")
+    flipped = []
+    for k, ((surf, resp), color) in enumerate(zip(responses.items(), ("tab:blue", "tab:orange", "tab:green"))):
+        resp = np.asarray(resp, complex)
         m = margins[surf]
-        gm = "inf" if m["gain_margin_db"] is None else f"{m['gain_margin_db']:.1f} dB"
-        pm = "inf" if m["phase_margin_deg"] is None else f"{m['phase_margin_deg']:.0f} deg"
-        label = f"{surf.replace('_rad', '')} loop: GM {gm}, PM {pm}"
+        name = surf.replace("_rad", "")
+        gm_db, pm = m["gain_margin_db"], m["phase_margin_deg"]
+        w_pc, w_gc = m.get("phase_crossover_rad_s"), m.get("gain_crossover_rad_s")
+        gm = "inf" if gm_db is None else f"{gm_db:.1f} dB" + (f" at {w_pc:.3g} rad/s" if w_pc else "")
+        pm_txt = "inf" if pm is None else f"{abs(pm):.1f} deg" + (f" at {w_gc:.3g} rad/s" if w_gc else "")
+        if pm is not None and pm < 0:
+            flipped.append(f"{name} {pm:.1f}")
+        label = f"{name} loop: GM {gm}, |PM| {pm_txt}"
         ax_m.semilogx(omega, 20 * np.log10(np.abs(resp)), color=color, label=label)
-        ax_p.semilogx(omega, np.degrees(np.unwrap(np.angle(resp))), color=color)
+        ax_p.semilogx(_with_breaks(omega, resp), _wrapped_phase_deg(resp), color=color, gid="phase")
+        ax_n.plot(resp.real, resp.imag, "-", color=color, lw=1.3, label=f"{name} loop")
+        ax_n.plot(resp.real, -resp.imag, "--", color=color, lw=0.7)
+        if gm_db is not None and w_pc:
+            lam = _at(omega, resp, w_pc)
+            level = 20 * math.log10(abs(lam))
+            ax_m.plot([w_pc, w_pc], [level, 0.0], "-", color=color, lw=2.5, alpha=0.8, gid="gain-margin")
+            ax_m.annotate(f"GM {gm_db:.1f} dB", (w_pc, level / 2), xytext=(6, -14 * k), textcoords="offset points",
+                          fontsize=7, color=color, va="center", bbox=LABEL_BOX, gid="gain-margin")
+            ax_p.plot([w_pc], [-180.0], "o", color=color, ms=5)
+            ax_n.plot([lam.real], [lam.imag], "s", color=color, ms=6, gid="gain-margin")
+        if pm is not None and w_gc:
+            lam = _at(omega, resp, w_gc)
+            ph = float(-np.mod(-math.degrees(np.angle(lam)), 360.0))
+            ax_p.plot([w_gc, w_gc], [ph, -180.0], "-", color=color, lw=2.5, alpha=0.8, gid="phase-margin")
+            ax_p.annotate(f"|PM| {abs(pm):.1f} deg", (w_gc, (ph - 180.0) / 2), xytext=(6, -14 * k),
+                          textcoords="offset points", fontsize=7, color=color, va="center", bbox=LABEL_BOX,
+                          gid="phase-margin")
+            ax_m.plot([w_gc], [0.0], "o", color=color, ms=5)
+            ax_n.plot([lam.real], [lam.imag], "o", color=color, ms=6, gid="phase-margin")
     ax_m.axhline(0.0, color="black", lw=0.8)
-    for k in range(-3, 3):
-        ax_p.axhline(-180.0 + 360.0 * k, color="black", lw=0.6, ls=":")
+    ax_p.axhline(-180.0, color="black", lw=0.8)
+    ax_p.set_ylim(-360.0, 0.0)
+    ax_p.set_yticks(np.arange(-360.0, 1.0, 90.0))
     ax_m.set_ylabel("|L(j\u03c9)|, dB")
-    ax_p.set_ylabel("phase of L, deg")
+    ax_p.set_ylabel("phase of L, deg (wrapped to -360...0)")
     ax_p.set_xlabel("frequency, rad/s")
-    ax_m.set_title(f"Loop at a time at {speed:.2f} m/s (broken at the surface, the other loop closed)")
+    ax_m.set_title("Bode: margins marked at their crossovers", fontsize=10)
     for ax in (ax_m, ax_p):
         ax.grid(True, which="both", alpha=0.4)
-    ax_m.legend(fontsize=8)
-    fig.tight_layout()
+    ax_m.legend(fontsize=8, loc="lower left")
+    t = np.linspace(0.0, 2 * math.pi, 361)
+    ax_n.plot(np.cos(t), np.sin(t), ":", color="0.4", lw=0.8, label="unit circle")
+    ax_n.plot([-1.0], [0.0], "+", color="red", ms=14, mew=2.0, label="-1 (critical point)", gid="critical")
+    ax_n.axhline(0.0, color="black", lw=0.6)
+    ax_n.axvline(0.0, color="black", lw=0.6)
+    ax_n.set_xlim(-NYQUIST_VIEW, NYQUIST_VIEW)
+    ax_n.set_ylim(-NYQUIST_VIEW, NYQUIST_VIEW)
+    ax_n.set_aspect("equal")
+    ax_n.set_xlabel("Re L(j\u03c9)")
+    ax_n.set_ylabel("Im L(j\u03c9)")
+    ax_n.plot([], [], "o", color="0.3", label="gain crossover (|PM|)")
+    ax_n.plot([], [], "s", color="0.3", label="phase crossover (GM)")
+    peak, w_peak = max((float(np.max(np.abs(r))), float(omega[int(np.argmax(np.abs(r)))])) for r in responses.values())
+    note = f"zoomed on -1: |L| reaches {peak:.3g} at {w_peak:.3g} rad/s" if peak > NYQUIST_VIEW else ""
+    ax_n.set_title("Nyquist (solid \u03c9 > 0, dashed \u03c9 < 0)" + (f"\n{note}" if note else ""), fontsize=10)
+    ax_n.grid(True, alpha=0.4)
+    ax_n.legend(fontsize=7, loc="upper left")
+    foot = "|PM|: the angle between L and -1 on the unit circle"
+    if flipped:
+        foot += f" (python-control's signed value: {', '.join(flipped)} deg; the sign tells the side of -1)"
+    fig.suptitle(f"Loop at a time at {speed:.2f} m/s (broken at the surface, the other loop closed)\n{foot}",
+                 fontsize=10)
     _save(fig, path)
     return fig
 
