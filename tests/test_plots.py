@@ -401,3 +401,38 @@ def entry_color(ax, text):
     """The colour of the legend entry ``text`` of ``ax``."""
     leg = ax.get_legend()
     return next(h.get_color() for h, t in zip(leg.legend_handles, leg.get_texts()) if t.get_text() == text)
+
+
+# ---------------------------------------------------------------- robustness
+
+def robustness_rows():
+    """:func:`pyjsb_whirl.study.robustness.linear_rows`'s shape: the paper's PID a few hundredths of a
+    m/s under the open loop at every lag (as the linear model has it), the per-side law above."""
+    rows = [{"case": "nominal", "lag_ms": lag, "open_mps": 38.16, "paper_mps": 38.16 - 0.03 + 0.001 * lag,
+             "per_side_mps": 48.8 + 0.2 * lag - 0.02 * lag**2} for lag in (0.0, 2.5, 5.0, 10.0, 20.0)]
+    for case, f in (("k_theta+k_psi x0.8", 0.8), ("k_theta+k_psi x1.2", 1.2)):
+        rows.append({"case": case, "lag_ms": 0.0, "open_mps": 38.16 * f, "paper_mps": 38.14 * f,
+                     "per_side_mps": 48.8 * f})
+    return rows
+
+
+def test_robustness_title_whole_and_the_paper_pid_above_the_open_loop(tmp_path):
+    rows = robustness_rows()
+    fig = plots.robustness_figure(rows, tmp_path / "rob.png")
+    check_png(tmp_path / "rob.png")
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    title = ax.title.get_window_extent(r)
+    assert fig.bbox.x0 <= title.x0 and title.x1 <= fig.bbox.x1 and title.y1 <= fig.bbox.y1   # not cut off
+    assert ax.get_title().startswith("Robustness of the whirl suppression")
+    lines = {ln.get_gid(): ln for ln in ax.lines if ln.get_gid()}
+    open_, paper = lines["open_mps"], lines["paper_mps"]
+    # nearly the same curve: the paper's PID on top, in another style, the open loop wide beneath it
+    np.testing.assert_allclose(paper.get_ydata(), [r["paper_mps"] for r in rows if r["case"] == "nominal"])
+    assert paper.get_zorder() > open_.get_zorder()
+    assert paper.get_linestyle() != open_.get_linestyle() and paper.get_marker() != open_.get_marker()
+    assert open_.get_linewidth() > 2 * paper.get_linewidth()
+    gap = max(abs(r["paper_mps"] - r["open_mps"]) for r in rows if r["case"] == "nominal")
+    assert f"paper's PID within {gap:.2f} m/s of the open loop" in [t.get_text() for t in ax.texts]
+    assert {"open loop", "paper's PID", "per-side design"} <= set(legend_texts(ax))

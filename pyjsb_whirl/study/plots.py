@@ -703,25 +703,44 @@ def robustness_figure(rows: list[dict], path) -> Figure:
 
     ``rows`` as :func:`pyjsb_whirl.study.robustness.linear_rows` gives them;
     the nominal rows give the curves, the mount-parameter rows (no lag) the
-    markers at 0 ms.
+    per-side design's markers at 0 ms (down triangles x0.8, up x1.2). The
+    open loop is a wide pale band under the paper's PID (dashed, squares),
+    so that the two show where they coincide (the paper's PID lies within a
+    few hundredths of a m/s of the open loop); the figure says by how much.
+    The title is wrapped to the figure's width.
     """
-    fig = _new_figure(8.0, 5.5)
+    import textwrap
+    fig = _new_figure(8.0, 5.8, layout="constrained")
     ax = fig.subplots()
     nominal = [r for r in rows if r["case"] == "nominal"]
     lag = [r["lag_ms"] for r in nominal]
-    for key, label, color in (("per_side_mps", "per-side design", "tab:blue"), ("paper_mps", "paper's PID", "tab:red"),
-                              ("open_mps", "open loop", "black")):
-        ax.plot(lag, [r[key] for r in nominal], "o-", color=color, label=label)
+    styles = (("open_mps", "open loop", dict(color="black", lw=5.0, alpha=0.3, zorder=2, marker="o", ms=9)),
+              ("paper_mps", "paper's PID", dict(color="tab:red", lw=1.6, ls="--", zorder=4, marker="s", ms=5)),
+              ("per_side_mps", "per-side design", dict(color="tab:blue", lw=1.6, zorder=3, marker="o", ms=6)))
+    for key, label, style in styles:
+        ax.plot(lag, [r[key] for r in nominal], label=label, gid=key, **style)
+    gap = [abs(r["paper_mps"] - r["open_mps"]) for r in nominal
+           if math.isfinite(r["paper_mps"]) and math.isfinite(r["open_mps"])]
+    if gap and max(gap) < 0.5:
+        ax.annotate(f"paper's PID within {max(gap):.2f} m/s of the open loop", (lag[-1], nominal[-1]["paper_mps"]),
+                    xytext=(0, 10), textcoords="offset points", ha="right", va="bottom", fontsize=8,
+                    color="tab:red", bbox=LABEL_BOX)
     for r in rows:
         if r["case"] != "nominal":
-            ax.plot([0.0], [r["per_side_mps"]], "v" if "x0.8" in r["case"] else "^", color="tab:blue", alpha=0.6)
-            ax.annotate(r["case"], (0.0, r["per_side_mps"]), fontsize=7, xytext=(4, 0), textcoords="offset points")
+            ax.plot([0.0], [r["per_side_mps"]], "v" if "x0.8" in r["case"] else "^", color="tab:blue", alpha=0.6,
+                    zorder=3)
+            ax.annotate(r["case"], (0.0, r["per_side_mps"]), fontsize=7, xytext=(6, 0), textcoords="offset points",
+                        va="center")
+    if any(r["case"] != "nominal" for r in rows):
+        ax.plot([], [], "v", color="tab:blue", alpha=0.6, label="per-side, mount parameter x0.8 (no lag)")
+        ax.plot([], [], "^", color="tab:blue", alpha=0.6, label="per-side, mount parameter x1.2 (no lag)")
     ax.set_xlabel("sensor lag, ms (a first-order servo of bandwidth f is the same loop: lag 1/(2 pi f))")
     ax.set_ylabel("critical speed (lowest whirl mode), m/s")
-    ax.set_title("Robustness of the whirl suppression (linear model; markers: mount stiffness, damping x0.8, x1.2)")
+    ax.set_title(textwrap.fill("Robustness of the whirl suppression (linear model): critical speed against "
+                               "sensor lag; markers at 0 ms: mount stiffness and damping x0.8, x1.2", 80),
+                 fontsize=10)
     ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.legend(fontsize=8, loc="upper right")
     _save(fig, path)
     return fig
 
