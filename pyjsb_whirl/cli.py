@@ -539,6 +539,25 @@ def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
     return sp
 
 
+#: the sweep's terminal table: sweep.csv's own columns, by their names there: the headline damping
+#: ``zeta`` (the least damped whirl mode's, ``critical_mode``) and each mode's (``zeta_<mode>``, the
+#: same estimate), the peaks, the status; every other column is in the file (docs/usage.md)
+SWEEP_TABLE = (("speed_mps", ".3f"), ("control", ""), ("zeta", ".4f"), ("critical_mode", ""),
+               ("zeta_symmetric", ".4f"), ("zeta_antisymmetric", ".4f"), ("peak_theta_deg", ".4f"),
+               ("peak_psi_deg", ".4f"), ("status", ""))
+
+
+def sweep_table(df) -> str:
+    """The rows of a sweep as the terminal shows them: :data:`SWEEP_TABLE`'s columns of ``sweep.csv``,
+    headed by their names in the file."""
+    cells = [[c for c, _ in SWEEP_TABLE]]
+    for r in df.to_dict("records"):
+        cells.append([format(r[c], f) for c, f in SWEEP_TABLE])
+    widths = [max(len(row[k]) for row in cells) for k in range(len(SWEEP_TABLE))]
+    return "\n".join(" ".join(v.rjust(w) if k < len(widths) - 1 else v for k, (v, w) in enumerate(zip(row, widths)))
+                     for row in cells)
+
+
 def _register_sweep(sub, common) -> None:
     """``pyjsb-whirl sweep`` (``common`` adds --params/--set/--json/--root)."""
     from .study.sweep import START_METHODS
@@ -579,12 +598,7 @@ def _cmd_sweep(args) -> int:
     if args.json:
         _print_json(info)
         return 0
-    print(f"{'V m/s':>8} {'control':>7} {'zeta sym':>9} {'zeta anti':>9} {'w rad/s':>8} {'theta deg':>10} "
-          f"{'psi deg':>9} {'ail deg/s':>9} {'rud deg/s':>9}  status")
-    for r in df.itertuples(index=False):
-        print(f"{r.speed_mps:8.3f} {r.control:>7} {r.zeta_symmetric_pencil:9.4f} {r.zeta_antisymmetric_pencil:9.4f} "
-              f"{r.frequency_symmetric_rad_s:8.2f} {r.peak_theta_deg:10.4f} {r.peak_psi_deg:9.4f} "
-              f"{r.peak_aileron_rate_deg_s:9.1f} {r.peak_rudder_rate_deg_s:9.1f}  {r.status}")
+    print(sweep_table(df))
     print(f"{info['n_cases']} cases: {info['n_done']} run, {info['n_skipped']} reused, "
           f"{info['n_error']} failed; written {info['path']}")
     return 0

@@ -433,3 +433,31 @@ def test_progress_bar_on_a_terminal_only():
         bar.close()
     assert "3/3" in tty.getvalue() and "38 m/s off: ok" in tty.getvalue()
     assert pipe.getvalue() == ""
+
+
+def modal_apart(cfg, speed):
+    """fake_summary with each mode's headline damping (the modal pencil's) far from its single-channel
+    pencil's, as at 36 m/s (0.44 in the file against 0.22 on the screen before)."""
+    doc = fake_summary(cfg, speed)
+    sym = {**doc["modes"]["symmetric"], "zeta": 0.44, "zeta_pencil": 0.22}
+    anti = {**doc["modes"]["antisymmetric"], "zeta": 0.31, "zeta_pencil": 0.05}
+    return {**doc, "modes": {"symmetric": sym, "antisymmetric": anti}, "zeta": 0.31, "critical_mode": "antisymmetric"}
+
+
+def test_cli_sweep_table_shows_the_files_headline_damping(tmp_path, capsys, monkeypatch):
+    """The terminal table's damping columns are sweep.csv's, by name and value: one headline damping."""
+    monkeypatch.setattr(sw, "_default_runner", modal_apart)
+    code, out, err = _cli(["sweep", "--speeds", "36,38", "--control", "off", "--out", tmp_path], capsys)
+    assert code == 0, err
+    lines = out.strip().splitlines()
+    header = lines[0].split()
+    assert {"zeta", "critical_mode", "zeta_symmetric", "zeta_antisymmetric"} <= set(header)
+    assert set(header) <= set(sw.COLUMNS)                      # every column named as in the file
+    df = pd.read_csv(tmp_path / "sweep.csv")
+    shown = [dict(zip(header, ln.split())) for ln in lines[1:1 + len(df)]]
+    for row, (_, csv_row) in zip(shown, df.iterrows()):
+        for col in ("zeta", "zeta_symmetric", "zeta_antisymmetric"):
+            assert float(row[col]) == pytest.approx(csv_row[col], abs=5e-5), col
+        assert row["critical_mode"] == csv_row["critical_mode"]
+        assert float(row["zeta_symmetric"]) != pytest.approx(csv_row["zeta_symmetric_pencil"], abs=1e-3)
+
