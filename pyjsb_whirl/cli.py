@@ -573,7 +573,8 @@ def _register_sweep(sub, common) -> None:
     sw.add_argument("--workers", type=int, default=1, help="worker processes")
     sw.add_argument("--start-method", choices=START_METHODS, default="auto",
                     help="how worker processes start (auto: fork on Linux when safe, else spawn)")
-    sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
+    sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler, or 'local': on a Dask "
+                    "cluster of --workers processes started here (pip install .[dask])")
     sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
     common(sw)
 
@@ -639,7 +640,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "disturbance of SPEC is survived (moderate: 60 s of moderate turbulence at seeds 1-3, "
                          "3 m/s 1-cosine gusts vertical and lateral at H = 10 and 30 m; or light)")
     fl.add_argument("--workers", type=int, default=1, help="coupled --qualify: worker processes")
-    fl.add_argument("--dask", metavar="ADDRESS", help="coupled --qualify: run the cases on this Dask scheduler")
+    fl.add_argument("--dask", metavar="ADDRESS", help="coupled --qualify: run the cases on this Dask scheduler, or "
+                    "'local': a local Dask cluster of --workers processes")
     common(fl)
 
     ev = _command(sub, "envelope", _cmd_envelope,
@@ -660,7 +662,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="compare controllers, a comma list of off (open loop), paper (the paper's PID), "
                          "per-side (the default controller): one envelope each, drawn in one figure")
     ev.add_argument("--workers", type=int, default=1, help="worker processes (one speed each)")
-    ev.add_argument("--dask", metavar="ADDRESS", help="run the speeds on this Dask scheduler (pip install .[dask])")
+    ev.add_argument("--dask", metavar="ADDRESS", help="run the speeds on this Dask scheduler, or 'local': a local "
+                    "Dask cluster of --workers processes (pip install .[dask])")
     ev.add_argument("--plot", metavar="DIR", help="write DIR/envelope_<disturbance>.png")
     common(ev)
 
@@ -675,7 +678,8 @@ def build_parser() -> argparse.ArgumentParser:
     lc.add_argument("--backlash", default="0.1,0.5", metavar="LIST", help="backlash widths, deg (full width)")
     lc.add_argument("--rate-limit", default="460,200", metavar="LIST", help="actuator rate limits, deg/s")
     lc.add_argument("--workers", type=int, default=1, help="worker processes")
-    lc.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
+    lc.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler, or 'local': a local "
+                    "Dask cluster of --workers processes (pip install .[dask])")
     lc.add_argument("--plot", metavar="DIR", help="write DIR/limit_cycles.png")
     common(lc)
 

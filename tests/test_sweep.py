@@ -461,3 +461,34 @@ def test_cli_sweep_table_shows_the_files_headline_damping(tmp_path, capsys, monk
         assert row["critical_mode"] == csv_row["critical_mode"]
         assert float(row["zeta_symmetric"]) != pytest.approx(csv_row["zeta_symmetric_pencil"], abs=1e-3)
 
+
+def test_dask_local_cluster_gives_the_same_rows(tmp_path, cfg):
+    """``dask_address="local"`` (``sweep --dask local``) starts a Dask cluster of ``workers`` processes
+    here: the same file as the sweep in this process."""
+    pytest.importorskip("distributed")
+    sw.sweep(cfg, SPEEDS, ("off", "on"), tmp_path / "here", progress=False, case_runner=fake_summary)
+    df = sw.sweep(cfg, SPEEDS, ("off", "on"), tmp_path / "dask", workers=2, dask_address="local",
+                  progress=False, case_runner=fake_summary)
+    assert df.attrs["sweep"]["n_done"] == 6 and df.attrs["sweep"]["n_error"] == 0
+    assert (tmp_path / "dask" / "sweep.csv").read_bytes() == (tmp_path / "here" / "sweep.csv").read_bytes()
+    assert not (tmp_path / "dask" / ".sweep.lock").exists()
+
+
+def test_dask_local_cluster_has_the_workers_asked_for(monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    from pyjsb_whirl.study import processes
+    with processes.dask_client("local", workers=2) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        assert client.submit(sum, [1, 2]).result() == 3
+        assert all(n == 1 for n in client.nthreads().values())
+        cluster = client.cluster
+    assert cluster.status.name == "closed"
+
+
+def test_cli_sweep_dask_local(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("distributed")
+    monkeypatch.setattr(sw, "_default_runner", fake_summary)
+    code, out, err = _cli(["sweep", "--speeds", "36,38", "--control", "off", "--out", tmp_path, "--dask", "local",
+                           "--workers", "2", "--json"], capsys)
+    assert code == 0, err
+    assert json.loads(out)["n_done"] == 2

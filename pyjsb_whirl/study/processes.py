@@ -311,29 +311,66 @@ def worker_pool(workers: int, start_method: str = "auto"):
 
 
 DASK_TIMEOUT_S = 5.0
+#: the ``--dask`` value that starts a Dask cluster on this machine instead of joining one
+LOCAL_DASK = "local"
 
 
-@contextlib.contextmanager
-def task_pool(workers: int = 1, dask_address: str | None = None, start_method: str = "auto"):
-    """Where independent tasks run: a Dask cluster at ``dask_address`` (its :class:`distributed.Client`,
-    whose ``submit`` :func:`ordered_map` uses alike), else :func:`worker_pool` of ``workers``."""
-    if not dask_address:
-        with worker_pool(workers, start_method) as pool:
-            yield pool
-        return
+def require_distributed():
+    """The :mod:`distributed` module, or :class:`~pyjsb_whirl.core.errors.UserError` naming the extra."""
     from ..core.errors import UserError
     try:
         import distributed
     except ImportError:
         raise UserError("Dask is not installed; install the optional extra with: pip install .[dask]") from None
+    return distributed
+
+
+@contextlib.contextmanager
+def dask_client(address: str, workers: int = 1, timeout_s: float = DASK_TIMEOUT_S):
+    """A :class:`distributed.Client` for the block: of the Dask scheduler at ``address``
+    (``tcp://host:8786``), or, with ``address`` "local" (:data:`LOCAL_DASK`), of a
+    :class:`distributed.LocalCluster` started here for the block and closed after it: ``workers``
+    worker processes of one thread each, one BLAS thread each (:func:`single_threaded_blas`, as the
+    sweep's own workers), no dashboard."""
+    from ..core.errors import UserError
+    distributed = require_distributed()
+    if address == LOCAL_DASK:
+        with single_threaded_blas():
+            try:
+                cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                   dashboard_address=None)
+            except (OSError, RuntimeError, TimeoutError) as exc:
+                raise UserError(f"cannot start a local Dask cluster ({type(exc).__name__}: {exc})") from None
+        try:
+            client = distributed.Client(cluster)
+            try:
+                yield client
+            finally:
+                client.close()
+        finally:
+            cluster.close()
+        return
     try:
-        client = distributed.Client(dask_address, timeout=DASK_TIMEOUT_S)
+        client = distributed.Client(address, timeout=timeout_s)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        raise UserError(f"cannot reach Dask scheduler at {dask_address} ({type(exc).__name__})") from None
+        raise UserError(f"cannot reach Dask scheduler at {address} ({type(exc).__name__})") from None
     try:
         yield client
     finally:
         client.close()
+
+
+@contextlib.contextmanager
+def task_pool(workers: int = 1, dask_address: str | None = None, start_method: str = "auto"):
+    """Where independent tasks run: a Dask cluster at ``dask_address`` (its :class:`distributed.Client`,
+    whose ``submit`` :func:`ordered_map` uses alike; "local": a local cluster of ``workers``
+    processes, :func:`dask_client`), else :func:`worker_pool` of ``workers``."""
+    if not dask_address:
+        with worker_pool(workers, start_method) as pool:
+            yield pool
+        return
+    with dask_client(dask_address, workers) as client:
+        yield client
 
 
 def ordered_map(pool, fn, tasks) -> list:

@@ -7,7 +7,8 @@ sorted by (control, speed). A sweep killed halfway and rerun therefore leaves
 the same file, byte for byte, as one that ran through.
 
 Cases run in worker processes (:class:`concurrent.futures.ProcessPoolExecutor`)
-or on a Dask cluster (optional extra ``dask``). Worker processes start by
+or on a Dask cluster (optional extra ``dask``): a scheduler's, or one started here
+(``dask_address="local"``). Worker processes start by
 ``fork`` where that is safe (Linux, this process running one thread, one BLAS
 thread): they then inherit the imported modules, where a spawned worker first
 spends about 0.8 s importing scipy; elsewhere by ``spawn`` (option
@@ -39,7 +40,8 @@ from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
 from . import store
 from .config import Config
 from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # noqa: F401 (re-exported)
-from .processes import check_workers, new_pool, starting_workers, stop_workers
+from .processes import DASK_TIMEOUT_S, LOCAL_DASK, check_workers, dask_client, new_pool, require_distributed
+from .processes import starting_workers, stop_workers
 from .processes import START_METHODS, resolve_start_method  # noqa: F401 (re-exported)
 
 CSV_NAME = "sweep.csv"
@@ -81,7 +83,6 @@ UNITS = {c: column_unit(c) for c in COLUMNS}
 DONE_STATUSES = ("ok", "diverged")     # rows a rerun keeps; "error: ..." and "lost: ..." are retried
 LOST_STATUS = "lost: worker died"
 FLOAT_FORMAT = "%.10g"
-DASK_TIMEOUT_S = 5.0
 
 
 # ---------------------------------------------------------------- speeds
@@ -383,21 +384,9 @@ def _run_pool(cases, cfg, runner, workers, record, start_method="spawn") -> None
             pool.shutdown(wait=not inflight, cancel_futures=True)
 
 
-def _dask_client(address, timeout_s):
-    try:
-        import distributed
-    except ImportError:
-        raise UserError("Dask is not installed; install the optional extra with: pip install .[dask]") from None
-    try:
-        return distributed.Client(address, timeout=timeout_s)
-    except (OSError, TimeoutError, ValueError, TypeError) as exc:
-        raise UserError(f"cannot reach Dask scheduler at {address} ({type(exc).__name__})") from None
-
-
-def _run_dask(cases, cfg, runner, address, timeout_s, record) -> None:
+def _run_dask(cases, cfg, runner, address, timeout_s, record, workers=1) -> None:
     import distributed
-    client = _dask_client(address, timeout_s)
-    try:
+    with dask_client(address, workers, timeout_s) as client:
         futs = {client.submit(run_case, runner, cfg, speed, control, pure=False): (speed, control)
                 for speed, control in cases}
         for fut in distributed.as_completed(futs):
@@ -407,8 +396,6 @@ def _run_dask(cases, cfg, runner, address, timeout_s, record) -> None:
                 record(failed_row(*futs[fut], LOST_STATUS))
             except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot travel back
                 record(failed_row(*futs[fut], f"error: {exc}"))
-    finally:
-        client.close()
 
 
 # ---------------------------------------------------------------- the sweep
@@ -434,7 +421,9 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         process takes the sweep down; finished rows are kept all the same).
         Workers run one BLAS thread each.
     dask_address : str, optional
-        Scheduler address (``tcp://host:8786``); cases go to that cluster instead.
+        Scheduler address (``tcp://host:8786``); cases go to that cluster
+        instead. "local": a Dask cluster of ``workers`` processes started on
+        this machine for the sweep (:func:`pyjsb_whirl.study.processes.dask_client`).
     progress : bool
         One progress line on stderr (a rewritten line on a terminal).
     case_runner : callable, optional
@@ -475,8 +464,11 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         raise UserError("empty speed list")
     check_workers(workers)
     start_method = resolve_start_method(start_method)
-    if dask_address:
-        _dask_client(dask_address, dask_timeout_s).close()     # the scheduler answers: before anything is written
+    if dask_address == LOCAL_DASK:
+        require_distributed()                                   # before anything is written
+    elif dask_address:
+        with dask_client(dask_address, timeout_s=dask_timeout_s):    # the scheduler answers: before anything is written
+            pass
     out_dir = Path(out_dir)
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -508,7 +500,7 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
 
     try:
         if todo and dask_address:
-            _run_dask(todo, cfg, runner, dask_address, dask_timeout_s, record)
+            _run_dask(todo, cfg, runner, dask_address, dask_timeout_s, record, workers)
         elif todo:
             _run_local(todo, cfg, runner, workers, record, start_method)
     finally:
