@@ -116,6 +116,23 @@ def test_time_response_flags_a_run_that_diverged_before_the_doublet(runs, early_
     assert len({ax.get_xlim() for ax in fig.axes}) == 1                      # still one time axis
 
 
+def test_time_response_says_a_run_grew_from_the_trim_before_the_doublet(runs, tmp_path):
+    """Open loop at 50 m/s: it grows from the trim and reaches the bound during the doublet."""
+    cfg = build_config(sets=["t_end=1.5"])
+    res = simulate_speed(50.0, cfg.nacelle, cfg.options, cfg.gains)
+    t = res.column("time_s")
+    t0 = res.options.doublet_start_s
+    assert res.diverged and t0 < t[-1]
+    early = max(np.max(np.abs(np.degrees(res.column(f"{s}_{a}_rad")[t < t0] - res.column(f"{s}_{a}_rad")[0])))
+                for s in res.sites for a in ("theta", "psi"))
+    assert early > plots.EARLY_GROWTH * res.options.amplitude_bound_deg
+    fig = plots.time_response_figure({"open loop": res, "closed loop": runs["closed loop"]}, tmp_path / "r.png")
+    title = fig.axes[0].get_title()
+    assert "growing from the trim before the doublet" in title and f"already {early:.2g} deg" in title
+    assert "excitation" in legend_texts(fig.axes[0])                   # it did reach the doublet
+    assert "growing" not in fig.axes[1].get_title()
+
+
 def test_reproduce_response_titles_name_the_speed_once():
     from pyjsb_whirl.study.reproduce import PAPER_SPEEDS, response_cases
     cases = response_cases(38.158, 49.0781)

@@ -34,6 +34,11 @@ def _save(fig: Figure, path) -> None:
         fig.savefig(fh, dpi=DPI, format="png")
 
 
+#: a diverged run whose nacelles moved by this share of the amplitude bound before the excitation
+#: began grew from the trim: its title says so
+EARLY_GROWTH = 0.01
+
+
 def _excitation_name(opt) -> str:
     """What starts a run's response at ``doublet_start_s``, in words: "doublet" when the elevator
     doublet is part of it (excitation "all" or "elevator"), else "excitation"."""
@@ -55,7 +60,9 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
     diverged run says so in its column title, with the time it stopped; a
     run that diverged before the excitation began (it grew from the trim
     alone) is flagged "diverged before the doublet" and gets no shading: it
-    is not a response to the excitation. Each run has its own vertical
+    is not a response to the excitation; one that had already moved by
+    :data:`EARLY_GROWTH` of the amplitude bound before it is flagged
+    "growing from the trim before the doublet", with that amplitude. Each run has its own vertical
     scale: a diverging open loop does not set the scale of a 0.2 deg
     closed-loop response.
 
@@ -112,9 +119,16 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
         else:
             ax_rate.set_title(f"actuator rate (limit \u00b1{limit:g} deg/s, off scale)")
         what = _excitation_name(opt)
+        ahead = t < t0
+        early = max((float(np.max(np.abs(np.degrees(res.column(f"{s_}_{ang}_rad")[ahead]
+                                                    - res.column(f"{s_}_{ang}_rad")[0]))))
+                     for s_ in sites for ang in ("theta", "psi")), default=0.0) if ahead.any() else 0.0
         if before:
             state = (f"{label}: diverged before the {what}\n(stopped at {t_stop:.2f} s, {res.reason}; "
                      f"the {what} was due at {t0:g} s)")
+        elif res.diverged and early >= EARLY_GROWTH * opt.amplitude_bound_deg:
+            state = (f"{label}: diverged, growing from the trim before the {what}\n(already {early:.2g} deg "
+                     f"at {t0:g} s; stopped at {t_stop:.2f} s, {res.reason})")
         elif res.diverged:
             state = f"{label}: diverged\n(stopped at {t_stop:.2f} s, {res.reason})"
         else:
@@ -165,9 +179,9 @@ def figure11(df, path, open_loop_critical: float | None = None,
     of the mode's pitch coordinate (the paper's method, dots), with the
     zero-damping line. Open loop red, closed loop blue.
 
-    A diverged run has no damping estimate: its case is a cross in the
-    "diverged" row under the damping panels (one line per loop), not a
-    point on the damping axis, and the speeds where a loop's runs diverged
+    A diverged run's record is cut at the amplitude bound, so its damping
+    fit is not drawn: its case is a cross in the "diverged" row under the
+    damping panels (one line per loop), not a point on the damping axis, and the speeds where a loop's runs diverged
     are shaded (a legend entry per loop). In the peak panels a diverged
     case is a cross at the peak it reached (the amplitude bound). Rows with
     an error or lost status are left out. Dashed vertical lines mark the
@@ -245,7 +259,7 @@ def figure11(df, path, open_loop_critical: float | None = None,
     for ax in (ax_dt, ax_dp):
         ax.set_ylim(-0.6, len(loops) - 0.4)
         ax.set_yticks(range(len(loops)), [LOOP_STYLE[c][0] for c in loops], fontsize=7)
-        ax.set_ylabel("diverged\n(no \u03b6)", fontsize=8)
+        ax.set_ylabel("diverged\n(\u03b6 not drawn)", fontsize=7)
         ax.grid(True, axis="x", alpha=0.4)
         ax.set_xlabel("airspeed, m/s")
     handles = {}
