@@ -453,3 +453,9 @@ def test_robustness_title_whole_and_the_paper_pid_above_the_open_loop(tmp_path):
     gap = max(abs(r["paper_mps"] - r["open_mps"]) for r in rows if r["case"] == "nominal")
     assert f"paper's PID within {gap:.2f} m/s of the open loop" in [t.get_text() for t in ax.texts]
     assert {"open loop", "paper's PID", "per-side design"} <= set(legend_texts(ax))
+    mounts = [ln for ln in ax.lines if ln.get_gid() == "mount"]
+    cases = [r for r in rows if r["case"] != "nominal"]
+    assert len({ln.get_marker() for ln in mounts}) == len(mounts) == len(cases)       # one shape per case
+    for ln, r in zip(mounts, cases):
+        assert tuple(ln.get_xydata()[0]) == (0.0, r["per_side_mps"])
+        assert ln.get_label() in legend_texts(ax) and r["case"] in ln.get_label()

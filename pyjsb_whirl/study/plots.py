@@ -717,7 +717,8 @@ def robustness_figure(rows: list[dict], path) -> Figure:
 
     ``rows`` as :func:`pyjsb_whirl.study.robustness.linear_rows` gives them;
     the nominal rows give the curves, the mount-parameter rows (no lag) the
-    per-side design's markers at 0 ms (down triangles x0.8, up x1.2). The
+    per-side design's hollow markers at 0 ms, one shape per case, named
+    with their speed in the legend. The
     open loop is a wide pale band under the paper's PID (dashed, squares),
     so that the two show where they coincide (the paper's PID lies within a
     few hundredths of a m/s of the open loop); the figure says by how much.
@@ -739,22 +740,21 @@ def robustness_figure(rows: list[dict], path) -> Figure:
         ax.annotate(f"paper's PID within {max(gap):.2f} m/s of the open loop", (lag[-1], nominal[-1]["paper_mps"]),
                     xytext=(0, 10), textcoords="offset points", ha="right", va="bottom", fontsize=8,
                     color="tab:red", bbox=LABEL_BOX)
+    # the mount variants (no lag): hollow markers at 0 ms, one shape each, named in the legend (labels
+    # beside them ran into each other and into the nominal point)
+    shapes = iter("v^<>dph8")
     for r in rows:
         if r["case"] != "nominal":
-            ax.plot([0.0], [r["per_side_mps"]], "v" if "x0.8" in r["case"] else "^", color="tab:blue", alpha=0.6,
-                    zorder=3)
-            ax.annotate(r["case"], (0.0, r["per_side_mps"]), fontsize=7, xytext=(6, 0), textcoords="offset points",
-                        va="center")
-    if any(r["case"] != "nominal" for r in rows):
-        ax.plot([], [], "v", color="tab:blue", alpha=0.6, label="per-side, mount parameter x0.8 (no lag)")
-        ax.plot([], [], "^", color="tab:blue", alpha=0.6, label="per-side, mount parameter x1.2 (no lag)")
+            ax.plot([0.0], [r["per_side_mps"]], next(shapes, "o"), ms=9, mfc="none", mew=1.4, color="tab:blue",
+                    zorder=5, ls="none", label=f"per-side, {r['case']} (no lag): {r['per_side_mps']:.2f} m/s",
+                    gid="mount")
     ax.set_xlabel("sensor lag, ms (a first-order servo of bandwidth f is the same loop: lag 1/(2 pi f))")
     ax.set_ylabel("critical speed (lowest whirl mode), m/s")
     ax.set_title(textwrap.fill("Robustness of the whirl suppression (linear model): critical speed against "
                                "sensor lag; markers at 0 ms: mount stiffness and damping x0.8, x1.2", 80),
                  fontsize=10)
     ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=7.5, loc="upper right")
     _save(fig, path)
     return fig
 
