@@ -451,7 +451,9 @@ def test_robustness_title_whole_and_the_paper_pid_above_the_open_loop(tmp_path):
     assert paper.get_linestyle() != open_.get_linestyle() and paper.get_marker() != open_.get_marker()
     assert open_.get_linewidth() > 2 * paper.get_linewidth()
     gap = max(abs(r["paper_mps"] - r["open_mps"]) for r in rows if r["case"] == "nominal")
-    assert f"paper's PID within {gap:.2f} m/s of the open loop" in [t.get_text() for t in ax.texts]
+    note = next(t.get_text() for t in ax.texts if t.get_text().startswith("paper's PID within"))
+    within = float(note.split()[3])
+    assert gap - 1e-9 <= within < gap + 0.01                             # rounded up to the hundredth
     assert {"open loop", "paper's PID", "per-side design"} <= set(legend_texts(ax))
     mounts = [ln for ln in ax.lines if ln.get_gid() == "mount"]
     cases = [r for r in rows if r["case"] != "nominal"]

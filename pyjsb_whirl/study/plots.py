@@ -737,7 +737,8 @@ def robustness_figure(rows: list[dict], path) -> Figure:
     gap = [abs(r["paper_mps"] - r["open_mps"]) for r in nominal
            if math.isfinite(r["paper_mps"]) and math.isfinite(r["open_mps"])]
     if gap and max(gap) < 0.5:
-        ax.annotate(f"paper's PID within {max(gap):.2f} m/s of the open loop", (lag[-1], nominal[-1]["paper_mps"]),
+        within = math.ceil(max(gap) * 100.0 - 1e-9) / 100.0       # rounded up: "within" holds
+        ax.annotate(f"paper's PID within {within:.2f} m/s of the open loop", (lag[-1], nominal[-1]["paper_mps"]),
                     xytext=(0, 10), textcoords="offset points", ha="right", va="bottom", fontsize=8,
                     color="tab:red", bbox=LABEL_BOX)
     # the mount variants (no lag): hollow markers at 0 ms, one shape each, named in the legend (labels
