@@ -357,7 +357,7 @@ def _cmd_linear(args) -> int:
         out["export"] = str(args.export)
     if args.plot:
         figures = []
-        plots.vg_vf_figure(doc, folder / "vg_vf.png", whirl_only=False)
+        plots.vg_vf_figure(doc, folder / "vg_vf.png", whirl_only=False, frequency_axis=args.frequency_axis)
         figures.append("vg_vf.png")
         # margins and root locus of the controller in force at the open-loop critical speed
         if cfg.options.control == "off":
@@ -560,6 +560,25 @@ def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
     return sp
 
 
+#: the sweep's terminal table: sweep.csv's own columns, by their names there: the headline damping
+#: ``zeta`` (the least damped whirl mode's, ``critical_mode``) and each mode's (``zeta_<mode>``, the
+#: same estimate), the peaks, the status; every other column is in the file (docs/usage.md)
+SWEEP_TABLE = (("speed_mps", ".3f"), ("control", ""), ("zeta", ".4f"), ("critical_mode", ""),
+               ("zeta_symmetric", ".4f"), ("zeta_antisymmetric", ".4f"), ("peak_theta_deg", ".4f"),
+               ("peak_psi_deg", ".4f"), ("status", ""))
+
+
+def sweep_table(df) -> str:
+    """The rows of a sweep as the terminal shows them: :data:`SWEEP_TABLE`'s columns of ``sweep.csv``,
+    headed by their names in the file."""
+    cells = [[c for c, _ in SWEEP_TABLE]]
+    for r in df.to_dict("records"):
+        cells.append([format(r[c], f) for c, f in SWEEP_TABLE])
+    widths = [max(len(row[k]) for row in cells) for k in range(len(SWEEP_TABLE))]
+    return "\n".join(" ".join(v.rjust(w) if k < len(widths) - 1 else v for k, (v, w) in enumerate(zip(row, widths)))
+                     for row in cells)
+
+
 def _register_sweep(sub, common) -> None:
     """``pyjsb-whirl sweep`` (``common`` adds --params/--set/--json/--root)."""
     from .study.sweep import START_METHODS
@@ -575,7 +594,8 @@ def _register_sweep(sub, common) -> None:
     sw.add_argument("--workers", type=int, default=1, help="worker processes")
     sw.add_argument("--start-method", choices=START_METHODS, default="auto",
                     help="how worker processes start (auto: fork on Linux when safe, else spawn)")
-    sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
+    sw.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler, or 'local': on a Dask "
+                    "cluster of --workers processes started here (pip install .[dask])")
     sw.add_argument("--out", required=True, metavar="DIR", help="output directory; sweep.csv is kept there")
     common(sw)
 
@@ -600,12 +620,7 @@ def _cmd_sweep(args) -> int:
     if args.json:
         _print_json(info)
         return 0
-    print(f"{'V m/s':>8} {'control':>7} {'zeta sym':>9} {'zeta anti':>9} {'w rad/s':>8} {'theta deg':>10} "
-          f"{'psi deg':>9} {'ail deg/s':>9} {'rud deg/s':>9}  status")
-    for r in df.itertuples(index=False):
-        print(f"{r.speed_mps:8.3f} {r.control:>7} {r.zeta_symmetric_pencil:9.4f} {r.zeta_antisymmetric_pencil:9.4f} "
-              f"{r.frequency_symmetric_rad_s:8.2f} {r.peak_theta_deg:10.4f} {r.peak_psi_deg:9.4f} "
-              f"{r.peak_aileron_rate_deg_s:9.1f} {r.peak_rudder_rate_deg_s:9.1f}  {r.status}")
+    print(sweep_table(df))
     print(f"{info['n_cases']} cases: {info['n_done']} run, {info['n_skipped']} reused, "
           f"{info['n_error']} failed; written {info['path']}")
     return 0
@@ -646,7 +661,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "disturbance of SPEC is survived (moderate: 60 s of moderate turbulence at seeds 1-3, "
                          "3 m/s 1-cosine gusts vertical and lateral at H = 10 and 30 m; or light)")
     fl.add_argument("--workers", type=int, default=1, help="coupled --qualify: worker processes")
-    fl.add_argument("--dask", metavar="ADDRESS", help="coupled --qualify: run the cases on this Dask scheduler")
+    fl.add_argument("--dask", metavar="ADDRESS", help="coupled --qualify: run the cases on this Dask scheduler, or "
+                    "'local': a local Dask cluster of --workers processes")
     common(fl)
 
     ev = _command(sub, "envelope", _cmd_envelope,
@@ -667,7 +683,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="compare controllers, a comma list of off (open loop), paper (the paper's PID), "
                          "per-side (the default controller): one envelope each, drawn in one figure")
     ev.add_argument("--workers", type=int, default=1, help="worker processes (one speed each)")
-    ev.add_argument("--dask", metavar="ADDRESS", help="run the speeds on this Dask scheduler (pip install .[dask])")
+    ev.add_argument("--dask", metavar="ADDRESS", help="run the speeds on this Dask scheduler, or 'local': a local "
+                    "Dask cluster of --workers processes (pip install .[dask])")
     ev.add_argument("--plot", metavar="DIR", help="write DIR/envelope_<disturbance>.png")
     common(ev)
 
@@ -682,7 +699,8 @@ def build_parser() -> argparse.ArgumentParser:
     lc.add_argument("--backlash", default="0.1,0.5", metavar="LIST", help="backlash widths, deg (full width)")
     lc.add_argument("--rate-limit", default="460,200", metavar="LIST", help="actuator rate limits, deg/s")
     lc.add_argument("--workers", type=int, default=1, help="worker processes")
-    lc.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler (pip install .[dask])")
+    lc.add_argument("--dask", metavar="ADDRESS", help="run the cases on this Dask scheduler, or 'local': a local "
+                    "Dask cluster of --workers processes (pip install .[dask])")
     lc.add_argument("--plot", metavar="DIR", help="write DIR/limit_cycles.png")
     common(lc)
 
@@ -761,6 +779,9 @@ def build_parser() -> argparse.ArgumentParser:
     li.add_argument("--control", choices=("off", "on"), default="off", help="close the loop")
     li.add_argument("--speeds", default="30:50:1", help="START:STOP:STEP or a list, m/s")
     li.add_argument("--plot", metavar="DIR", help="write V-g/V-f, root locus and loop (margins) figures")
+    li.add_argument("--frequency-axis", choices=("hz", "log"), default="hz",
+                    help="--plot: the V-f frequency axis, linear in Hz (the whirl band at full height) or "
+                         "logarithmic in rad/s (every mode)")
     li.add_argument("--export", metavar="FILE",
                     help="write every speed's model to FILE.mat (MATLAB) or FILE.npz (numpy): the descriptor "
                          "E, A, B, C, D, the state space ss_A ... ss_D, signal names and speeds (the closed loop "

@@ -12,7 +12,7 @@ from typing import Mapping
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.transforms import blended_transform_factory
+from matplotlib.transforms import blended_transform_factory, offset_copy
 
 from ..core import outputs
 from ..core.errors import UserError
@@ -22,8 +22,8 @@ DPI = 150
 LOOP_STYLE = {"off": ("open loop", "tab:red"), "on": ("closed loop", "tab:blue")}
 
 
-def _new_figure(width_in: float = 11.0, height_in: float = 7.5) -> Figure:
-    fig = Figure(figsize=(width_in, height_in))
+def _new_figure(width_in: float = 11.0, height_in: float = 7.5, layout: str | None = None) -> Figure:
+    fig = Figure(figsize=(width_in, height_in), layout=layout)
     FigureCanvasAgg(fig)
     return fig
 
@@ -32,6 +32,17 @@ def _save(fig: Figure, path) -> None:
     """Write the PNG atomically, never over another kind of file (:mod:`pyjsb_whirl.core.outputs`)."""
     with outputs.atomic_output(path, outputs.PNG, binary=True) as fh:
         fig.savefig(fh, dpi=DPI, format="png")
+
+
+#: a diverged run whose nacelles moved by this share of the amplitude bound before the excitation
+#: began grew from the trim: its title says so
+EARLY_GROWTH = 0.01
+
+
+def _excitation_name(opt) -> str:
+    """What starts a run's response at ``doublet_start_s``, in words: "doublet" when the elevator
+    doublet is part of it (excitation "all" or "elevator"), else "excitation"."""
+    return "doublet" if getattr(opt, "excitation", "all") in ("all", "elevator") else "excitation"
 
 
 def time_response_figure(results: Mapping[str, object], path, title: str | None = None,
@@ -43,10 +54,16 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
     where they differ); the surface deflections (aileron, rudder, elevator,
     deg, deviation from trim); their actuator rates (deg/s, backward
     differences of the logged positions), with the rate limit drawn where it
-    is within reach of the data and stated in the title otherwise. The
-    excitation window (doublet, antisymmetric offset) is shaded in every
-    panel. A diverged run says so in its column title. Each run has its own
-    axes: a diverging open loop does not set the scale of a 0.2 deg
+    is within reach of the data and stated in the title otherwise. Every
+    panel shares one time axis. The excitation window (doublet,
+    antisymmetric offset) is shaded in the columns whose run reached it. A
+    diverged run says so in its column title, with the time it stopped; a
+    run that diverged before the excitation began (it grew from the trim
+    alone) is flagged "diverged before the doublet" and gets no shading: it
+    is not a response to the excitation; one that had already moved by
+    :data:`EARLY_GROWTH` of the amplitude bound before it is flagged
+    "growing from the trim before the doublet", with that amplitude. Each run has its own vertical
+    scale: a diverging open loop does not set the scale of a 0.2 deg
     closed-loop response.
 
     Parameters
@@ -71,13 +88,15 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
         if s_ not in first.sites:
             raise UserError(f"side must be one of {', '.join(first.sites)}, got {s_!r}")
     n = len(results)
-    fig = _new_figure(5.5 * n + 1.0, 10.0)
-    axes = np.array(fig.subplots(4, n, sharex="col", squeeze=False))
+    fig = _new_figure(5.5 * n + 1.0, 10.0, layout="constrained")
+    axes = np.array(fig.subplots(4, n, sharex=True, squeeze=False))
     for c, (label, res) in enumerate(results.items()):
         ax_th, ax_ps, ax_def, ax_rate = axes[:, c]
         t = res.column("time_s")
         opt = res.options
         t0, t1 = opt.doublet_start_s, opt.doublet_start_s + 2 * opt.doublet_step_s
+        t_stop = float(t[-1]) if len(t) else 0.0
+        before = res.diverged and t_stop < t0            # grew from the trim alone: no response to the excitation
         for k, s_ in enumerate(sites):
             ls = "-" if k == 0 else "--"
             for ax, ang in ((ax_th, "theta"), (ax_ps, "psi")):
@@ -99,12 +118,27 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
             ax_rate.set_title("actuator rate")
         else:
             ax_rate.set_title(f"actuator rate (limit \u00b1{limit:g} deg/s, off scale)")
-        state = f"{label} (diverged: {res.reason})" if res.diverged else label
-        ax_th.set_title(f"{state}\nnacelle pitch \u03b8", fontsize=9)
+        what = _excitation_name(opt)
+        ahead = t < t0
+        early = max((float(np.max(np.abs(np.degrees(res.column(f"{s_}_{ang}_rad")[ahead]
+                                                    - res.column(f"{s_}_{ang}_rad")[0]))))
+                     for s_ in sites for ang in ("theta", "psi")), default=0.0) if ahead.any() else 0.0
+        if before:
+            state = (f"{label}: diverged before the {what}\n(stopped at {t_stop:.2f} s, {res.reason}; "
+                     f"the {what} was due at {t0:g} s)")
+        elif res.diverged and early >= EARLY_GROWTH * opt.amplitude_bound_deg:
+            state = (f"{label}: diverged, growing from the trim before the {what}\n(already {early:.2g} deg "
+                     f"at {t0:g} s; stopped at {t_stop:.2f} s, {res.reason})")
+        elif res.diverged:
+            state = f"{label}: diverged\n(stopped at {t_stop:.2f} s, {res.reason})"
+        else:
+            state = label
+        ax_th.set_title(f"{state}\nnacelle pitch \u03b8", fontsize=9, color="tab:red" if before else "black")
         ax_ps.set_title("nacelle yaw \u03c8")
         ax_def.set_title("surface deflection from trim")
         for ax in axes[:, c]:
-            ax.axvspan(t0, t1, color="0.85", lw=0, label="excitation")
+            if not before:
+                ax.axvspan(t0, t1, color="0.85", lw=0, label="excitation")
             ax.grid(True, alpha=0.4)
             handles, labels = ax.get_legend_handles_labels()
             uniq = dict(zip(labels, handles))
@@ -117,9 +151,20 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
             ax_rate.set_ylabel("rate, deg/s")
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     _save(fig, path)
     return fig
+
+
+def _runs_of(values) -> list[tuple[float, float]]:
+    """Contiguous runs of ``True`` in a boolean sequence, as (first, last) index pairs."""
+    out, start = [], None
+    for i, on in enumerate(list(values) + [False]):
+        if on and start is None:
+            start = i
+        elif not on and start is not None:
+            out.append((start, i - 1))
+            start = None
+    return out
 
 
 def figure11(df, path, open_loop_critical: float | None = None,
@@ -127,14 +172,20 @@ def figure11(df, path, open_loop_critical: float | None = None,
     """The paper's Figure 11 from a sweep DataFrame (:func:`pyjsb_whirl.sweep.sweep`).
 
     Upper row: peak nacelle pitch and yaw deviation, deg (log scale), against
-    airspeed; lower row: the damping ratio of each whirl mode (left
+    airspeed; middle row: the damping ratio of each whirl mode (left
     symmetric, right antisymmetric: the paper's figure has one, this aircraft
-    two), by the matrix pencil of both modes' coordinates together (line)
-    and the oscillation peaks of the mode's pitch coordinate (the paper's
-    method, dots), with the zero-damping line. Open loop red, closed loop blue; diverged cases are crosses (in the
-    damping panels, along the bottom: a diverged run has no damping estimate);
-    rows with an error or lost status are left out. Dashed vertical lines
-    mark the critical speeds when given.
+    two): the headline damping of the sweep (``zeta_<mode>``: both modes'
+    coordinates by the modal matrix pencil, line) and the oscillation peaks
+    of the mode's pitch coordinate (the paper's method, dots), with the
+    zero-damping line. Open loop red, closed loop blue.
+
+    A diverged run's record is cut at the amplitude bound, so its damping
+    fit is not drawn: its case is a cross in the "diverged" row under the
+    damping panels (one line per loop), not a point on the damping axis, and the speeds where a loop's runs diverged
+    are shaded (a legend entry per loop). In the peak panels a diverged
+    case is a cross at the peak it reached (the amplitude bound). Rows with
+    an error or lost status are left out. Dashed vertical lines mark the
+    critical speeds when given. One legend for the figure, below it.
 
     Returns
     -------
@@ -147,39 +198,49 @@ def figure11(df, path, open_loop_critical: float | None = None,
     rows = df[df["status"].isin(("ok", "diverged"))].sort_values("speed_mps")
     if rows.empty:
         raise UserError("no finished sweep cases to plot")
-    fig = _new_figure()
-    (ax_pt, ax_pp), (ax_zt, ax_zp) = fig.subplots(2, 2, sharex=True)
+    fig = _new_figure(11.0, 9.0, layout="constrained")
+    grid = fig.add_gridspec(3, 2, height_ratios=[3.0, 3.0, 0.55])
+    ax_pt = fig.add_subplot(grid[0, 0])
+    ax_pp = fig.add_subplot(grid[0, 1], sharex=ax_pt)
+    ax_zt = fig.add_subplot(grid[1, 0], sharex=ax_pt)
+    ax_zp = fig.add_subplot(grid[1, 1], sharex=ax_pt)
+    ax_dt = fig.add_subplot(grid[2, 0], sharex=ax_pt)
+    ax_dp = fig.add_subplot(grid[2, 1], sharex=ax_pt)
+    loops = [c for c in LOOP_STYLE if (rows["control"] == c).any()]
     for control, (label, color) in LOOP_STYLE.items():
         sel = rows[rows["control"] == control]
         if sel.empty:
             continue
-        div = sel["status"] == "diverged"
+        div = (sel["status"] == "diverged").to_numpy()
         v = sel["speed_mps"].to_numpy(float)
         for ax, col in ((ax_pt, "peak_theta_deg"), (ax_pp, "peak_psi_deg")):
-            ax.plot(v[~div.to_numpy()], sel.loc[~div, col], "o-", color=color, ms=3, lw=1.2, label=label)
+            y = sel[col].to_numpy(float)
+            ax.plot(v[~div], y[~div], "o-", color=color, ms=3, lw=1.2, label=label)
             if div.any():
-                ax.plot(v[div.to_numpy()], sel.loc[div, col], "x", color=color, ms=7, mew=1.5,
-                        label=f"{label}, diverged")
-        for ax, prefix in ((ax_zt, "zeta_symmetric"), (ax_zp, "zeta_antisymmetric")):
+                ax.plot(v[div], y[div], "x", color=color, ms=7, mew=1.5, label=f"{label}, diverged")
+        row_y = loops.index(control)
+        for ax, ax_d, prefix in ((ax_zt, ax_dt, "zeta_symmetric"), (ax_zp, ax_dp, "zeta_antisymmetric")):
             pk = sel[f"{prefix}_peak"].to_numpy(float)
             pc = (sel[prefix] if prefix in sel else sel[f"{prefix}_pencil"]).to_numpy(float)
-            ok_pk, ok_pc = ~np.isnan(pk), ~np.isnan(pc)
-            failed = int(np.sum(~ok_pk & ~ok_pc & ~div.to_numpy()))
+            ok_pk, ok_pc = ~np.isnan(pk) & ~div, ~np.isnan(pc) & ~div
+            failed = int(np.sum(~ok_pk & ~ok_pc & ~div))
             note = f", {failed} not identified" if failed else ""
             ax.plot(v[ok_pc], pc[ok_pc], "-", color=color, lw=1.4, label=f"{label} (matrix pencil{note})")
             ax.plot(v[ok_pk], pk[ok_pk], "o", color=color, ms=3, label=f"{label} (peaks)")
             if div.any():
-                trans = blended_transform_factory(ax.transData, ax.transAxes)
-                ax.plot(v[div.to_numpy()], np.full(int(div.sum()), 0.04), "x", color=color, ms=7, mew=1.5,
-                        transform=trans, label=f"{label}, diverged")
-                ax.axvspan(float(v[div.to_numpy()].min()) - 0.5, float(v[div.to_numpy()].max()) + 0.5,
-                           color=color, alpha=0.07, lw=0)
+                ax_d.plot(v[div], np.full(int(div.sum()), row_y), "x", color=color, ms=7, mew=1.5,
+                          gid="diverged", label=f"{label}, diverged")
+                step = float(np.min(np.diff(v))) if len(v) > 1 else 1.0
+                for k, (a, b) in enumerate(_runs_of(div)):
+                    for axs in (ax, ax_d):
+                        axs.axvspan(v[a] - step / 2, v[b] + step / 2, color=color, alpha=0.12, lw=0,
+                                    label=f"{label}: speeds where the runs diverged" if k == 0 else None)
     for ax in (ax_pt, ax_pp):
         if all(line.get_ydata().size == 0 or np.all(np.asarray(line.get_ydata(), float) > 0) for line in ax.lines):
             ax.set_yscale("log")
     for crit, (label, color) in ((open_loop_critical, LOOP_STYLE["off"]), (closed_loop_critical, LOOP_STYLE["on"])):
         if crit is not None and math.isfinite(crit):
-            for ax in (ax_pt, ax_pp, ax_zt, ax_zp):
+            for ax in (ax_pt, ax_pp, ax_zt, ax_zp, ax_dt, ax_dp):
                 ax.axvline(crit, color=color, ls="--", lw=0.9,
                            label=f"{label} critical {crit:.1f} m/s")
     for ax in (ax_zt, ax_zp):
@@ -194,123 +255,459 @@ def figure11(df, path, open_loop_critical: float | None = None,
     ax_zp.set_ylabel("damping ratio \u03b6, -")
     for ax in (ax_pt, ax_pp, ax_zt, ax_zp):
         ax.grid(True, which="both", alpha=0.4)
-        handles, labels = ax.get_legend_handles_labels()
-        uniq = dict(zip(labels, handles))
-        ax.legend(uniq.values(), uniq.keys(), fontsize=7, loc="best")
-    for ax in (ax_zt, ax_zp):
+        ax.tick_params(labelbottom=False)
+    for ax in (ax_dt, ax_dp):
+        ax.set_ylim(-0.6, len(loops) - 0.4)
+        ax.set_yticks(range(len(loops)), [LOOP_STYLE[c][0] for c in loops], fontsize=7)
+        ax.set_ylabel("diverged\n(\u03b6 not drawn)", fontsize=7)
+        ax.grid(True, axis="x", alpha=0.4)
         ax.set_xlabel("airspeed, m/s")
+    handles = {}
+    for ax in (ax_pt, ax_zt, ax_dt, ax_pp, ax_zp, ax_dp):
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    fig.legend(handles.values(), handles.keys(), loc="outside lower center", ncol=3, fontsize=7)
     fig.suptitle("Whirl flutter: peak response and damping against airspeed")
-    fig.tight_layout()
     _save(fig, path)
     return fig
 
 
-
 MODE_COLORS = {"whirl backward symmetric": "tab:blue", "whirl backward antisymmetric": "tab:red",
                "whirl forward symmetric": "tab:cyan", "whirl forward antisymmetric": "tab:pink"}
+#: the V-f panel's frequency axis: linear in Hz (default) or logarithmic in rad/s
+FREQUENCY_AXES = ("hz", "log")
+LABEL_BOX = {"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.7", "lw": 0.5, "alpha": 0.95}
 
 
-def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = False) -> Figure:
+def _stacked_offsets(xs, span: float, near: float = 0.08) -> list[int]:
+    """A stacking level per label at ``xs`` (data units, axis width ``span``): 0 unless the label
+    before it (in x order) is nearer than ``near`` of the axis width, then one level higher."""
+    order = sorted(range(len(xs)), key=lambda i: xs[i])
+    level = [0] * len(xs)
+    for a, b in zip(order, order[1:]):
+        if xs[b] - xs[a] < near * span:
+            level[b] = level[a] + 1
+    return level
+
+
+def _edge_marks(ax, marks, limits, span_x: float) -> None:
+    """Mark data that lie beyond ``limits`` (the y range of ``ax``) at the edge they leave by.
+
+    ``marks``: (x, y, color, text) per off-scale mode, ``y`` its most distant
+    value; a triangle on the edge (pointing out) and the value in a white
+    box inside the axes, stacked where marks are close in x.
+    """
+    lo, hi = limits
+    for side, sel in (("top", [m for m in marks if m[1] > hi]), ("bottom", [m for m in marks if m[1] < lo])):
+        levels = _stacked_offsets([m[0] for m in sel], span_x)
+        for (x, _, color, text), lev in zip(sel, levels):
+            edge, marker, dy, va = (hi, "^", -10 - 13 * lev, "top") if side == "top" else \
+                (lo, "v", 10 + 13 * lev, "bottom")
+            ax.plot([x], [edge], marker, color=color, ms=7, clip_on=False, zorder=5, gid="off-scale")
+            ax.annotate(text, (x, edge), xytext=(4, dy), textcoords="offset points", fontsize=7, color=color,
+                        va=va, ha="left", bbox=LABEL_BOX, zorder=6, gid="off-scale")
+
+
+def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = False,
+                 frequency_axis: str = "hz") -> Figure:
     """V-g and V-f diagrams of the linear model (:func:`pyjsb_whirl.study.linear.analyse`).
 
     Upper: damping ratio zeta of every tracked mode against airspeed (the
     structural-damping g of a V-g diagram is about 2 zeta); lower: its
     frequency. Modes are followed by eigenvector continuity, so a line is
     one mode; whirl modes solid and coloured, oscillatory airframe and
-    controller modes thin grey (real roots have no frequency to draw). Each
-    whirl mode's critical speed is marked.
+    controller modes thin grey (real roots have no frequency to draw).
+
+    The damping axis is chosen from the data so that every whirl mode is
+    on scale over the whole range; an airframe mode that leaves it is
+    marked at the edge, with its farthest value. Each whirl mode's critical
+    speed is marked by a dot on the zero line, a dashed line and a label
+    beside the line (offset from it, in a white box, stacked where
+    crossings are close), so no label is struck through by its own line.
+    Symmetric whirl modes are drawn wide and antisymmetric ones narrow on
+    top, so that modes which coincide (the open loop's pair) both show.
+
+    Parameters
+    ----------
+    doc : dict
+        An :func:`~pyjsb_whirl.study.linear.analyse` document (with its tables and tracks).
+    path : path
+        PNG file to write.
+    title : str, optional
+    whirl_only : bool
+        Draw the whirl modes alone.
+    frequency_axis : {"hz", "log"}
+        "hz" (default): a linear axis in Hz (rad/s on the right-hand
+        axis), from 0 to just above the backward whirl modes, where the
+        open- and closed-loop story lies (about 40-110 rad/s); the forward
+        whirl modes, about ten times higher, are marked at the top edge with
+        their frequency range. "log": a logarithmic axis in rad/s with every
+        mode on it (it squeezes the whirl band into a fraction of a decade).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
+    if frequency_axis not in FREQUENCY_AXES:
+        raise UserError(f"frequency_axis must be one of {', '.join(FREQUENCY_AXES)}, got {frequency_axis!r}")
+    hz = frequency_axis == "hz"
+    fscale = 1.0 / (2.0 * math.pi) if hz else 1.0
     speeds = [s["speed_mps"] for s in doc["speeds"]]
-    fig = _new_figure(9.0, 8.0)
-    ax_g, ax_f = fig.subplots(2, 1, sharex=True)
     tables, tracks = doc["_tables"], doc["_tracks"]
+    series = []
     for m, track in zip(doc["modes"], tracks):
         whirl = m["name"].startswith("whirl")
         if whirl_only and not whirl:
             continue
-        v = [speeds[k] for k, j in enumerate(track) if j is not None]
-        z = [tables[k][j]["damping_ratio"] for k, j in enumerate(track) if j is not None]
-        f = [tables[k][j]["frequency_rad_s"] for k, j in enumerate(track) if j is not None]
-        if min(f, default=0.0) < 1e-3:
+        v = np.array([speeds[k] for k, j in enumerate(track) if j is not None])
+        z = np.array([tables[k][j]["damping_ratio"] for k, j in enumerate(track) if j is not None])
+        f = np.array([tables[k][j]["frequency_rad_s"] for k, j in enumerate(track) if j is not None])
+        if not len(f) or f.min() < 1e-3:
             continue                 # real roots (roll, spiral, neutral states): no place on a V-g diagram
-        if whirl:
-            c = MODE_COLORS.get(m["name"], "black")
-            ax_g.plot(v, z, "-", color=c, lw=1.6, label=m["name"])
-            ax_f.plot(v, f, "-", color=c, lw=1.6, label=m["name"])
-            if m["critical_speed_mps"] is not None:
-                for ax in (ax_g, ax_f):
-                    ax.axvline(m["critical_speed_mps"], color=c, ls="--", lw=0.8)
-                ax_g.annotate(f"{m['critical_speed_mps']:.2f} m/s", (m["critical_speed_mps"], 0.0), color=c,
-                              fontsize=7, rotation=90, va="bottom", ha="right")
-        else:
-            ax_g.plot(v, z, "-", color="0.6", lw=0.7)
-            ax_f.plot(v, f, "-", color="0.6", lw=0.7)
+        series.append({"mode": m, "whirl": whirl, "v": v, "z": z, "f": f * fscale,
+                       "color": MODE_COLORS.get(m["name"], "black") if whirl else "0.6"})
+    whirls = [s for s in series if s["whirl"]] or series
+    span_x = (max(speeds) - min(speeds)) or 1.0
+
+    # damping: every whirl mode on scale, with room for the edge marks and the crossing labels
+    zs = np.concatenate([s["z"] for s in whirls] + [np.zeros(1)])
+    pad = 0.12 * max(float(np.ptp(zs)), 0.1)
+    zlim = (max(float(zs.min()) - pad, -1.05), min(float(zs.max()) + pad, 1.05))
+    # frequency: in Hz, from 0 to above the backward whirl modes (and everything below them)
+    band = [s for s in whirls if "backward" in s["mode"]["name"]] or whirls
+    flim = (0.0, 1.3 * max(float(s["f"].max()) for s in band)) if hz else None
+
+    fig = _new_figure(9.5, 9.0, layout="constrained")
+    ax_g, ax_f = fig.subplots(2, 1, sharex=True)
+    z_marks, f_marks = [], []
+    for s in series:
+        m, v, z, f = s["mode"], s["v"], s["z"], s["f"]
+        # symmetric whirl modes wide, antisymmetric ones narrow on top: where they coincide both show
+        anti = "antisymmetric" in m["name"]
+        lw, zo, label = ((1.3 if anti else 2.6), (3 if anti else 2), m["name"]) if s["whirl"] else (0.7, 1, None)
+        ax_g.plot(v, z, "-", color=s["color"], lw=lw, zorder=zo, label=label)
+        ax_f.plot(v, f, "-", color=s["color"], lw=lw, zorder=zo)
+        for far, beyond in ((int(np.argmax(z)), z.max() > zlim[1]), (int(np.argmin(z)), z.min() < zlim[0])):
+            if beyond:
+                z_marks.append((v[far], z[far], s["color"], f"\u03b6 {z[far]:.2f}"))
+        if flim is not None and f.max() > flim[1]:
+            unit = "Hz" if hz else "rad/s"
+            rng = f"{f.min():.1f}" if f.max() - f.min() < 0.05 else f"{f.min():.1f}-{f.max():.1f}"
+            name = m["name"] if s["whirl"] else "airframe mode"
+            f_marks.append((v[len(v) // 2], f.max(), s["color"], f"{name}: {rng} {unit}"))
     ax_g.plot([], [], "-", color="0.6", lw=0.7, label="airframe and controller modes (oscillatory)")
     ax_g.axhline(0.0, color="black", lw=0.9)
-    ax_g.set_ylim(-0.15, 0.35)
+    ax_g.set_ylim(*zlim)
+    _edge_marks(ax_g, z_marks, zlim, span_x)
+
+    crossings = sorted((s["mode"]["critical_speed_mps"], s) for s in series
+                       if s["whirl"] and s["mode"]["critical_speed_mps"] is not None)
+    levels = _stacked_offsets([vc for vc, _ in crossings], span_x)
+    x0 = min(speeds)
+    for (vc, s), lev in zip(crossings, levels):
+        for ax in (ax_g, ax_f):
+            ax.axvline(vc, color=s["color"], ls="--", lw=0.8)
+        ax_g.plot([vc], [0.0], "o", color=s["color"], ms=4, zorder=4)
+        # the label starts beside the outermost line of its cluster of close crossings (right of it,
+        # or left of it in the right third of the axes), so no line of the cluster runs through it
+        cluster = [c for c, _ in crossings if abs(c - vc) < 0.08 * span_x]
+        left = (vc - x0) > 0.7 * span_x
+        x_lab, dx, ha = (min(cluster), -6, "right") if left else (max(cluster), 6, "left")
+        sym = s["mode"].get("symmetry") or s["mode"]["name"]
+        ax_g.annotate(f"{sym} {vc:.2f} m/s", (vc, 0.0), xytext=(x_lab, 0.0), fontsize=7, color=s["color"],
+                      textcoords=offset_copy(ax_g.transData, fig=fig, x=dx, y=8 + 14 * lev, units="points"),
+                      ha=ha, va="bottom", bbox=LABEL_BOX, zorder=6, gid="crossing",
+                      arrowprops={"arrowstyle": "-", "color": s["color"], "lw": 0.6, "shrinkA": 0, "shrinkB": 2})
     ax_g.set_ylabel("damping ratio \u03b6 (g \u2248 2\u03b6), -")
-    ax_f.set_yscale("log")
-    ax_f.set_ylabel("frequency, rad/s")
+    if hz:
+        ax_f.set_ylim(*flim)
+        ax_f.set_ylabel("frequency, Hz")
+        sec = ax_f.secondary_yaxis("right", functions=(lambda x: x * 2 * math.pi, lambda x: x / (2 * math.pi)))
+        sec.set_ylabel("frequency, rad/s")
+        _edge_marks(ax_f, f_marks, flim, span_x)
+    else:
+        ax_f.set_yscale("log")
+        ax_f.set_ylabel("frequency, rad/s")
     ax_f.set_xlabel("airspeed, m/s")
     for ax in (ax_g, ax_f):
         ax.grid(True, which="both", alpha=0.4)
-    ax_g.legend(fontsize=7, loc="upper right")
+    fig.legend(*ax_g.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=8)
     fig.suptitle(title or f"V-g and V-f, linear model, control {doc.get('control')}")
-    fig.tight_layout()
     _save(fig, path)
     return fig
 
 
-def root_locus_figure(locus: list[dict], path, speed: float) -> Figure:
-    """Closed-loop eigenvalues against a common scale on the controller gains (0 = open loop)."""
-    fig = _new_figure(9.0, 7.0)
+def _branches(points_per_scale) -> list[dict]:
+    """Join each scale's eigenvalues into branches: a point continues the branch of the same mode name
+    whose last point is nearest (an assignment problem per step); a point that continues none starts
+    a branch. ``points_per_scale``: per scale, its (mode name, eigenvalue) pairs. Returns a list of
+    {"name", "scale_index", "values"} with the name most of the branch's points have."""
+    from scipy.optimize import linear_sum_assignment
+    live, done = [], []
+    for k, pts in enumerate(points_per_scale):
+        cost = np.full((len(live), len(pts)), 1e6)
+        for a, b in enumerate(live):
+            for c, (name, lam) in enumerate(pts):
+                near = abs(lam - b["values"][-1]) / (abs(b["values"][-1]) + 1.0)
+                cost[a, c] = near + (0.0 if name == b["names"][-1] else 1.0)
+        rows, cols = linear_sum_assignment(cost) if cost.size else ((), ())
+        taken, nxt = set(), []
+        for a, c in zip(rows, cols):
+            if cost[a, c] < 1.3:              # another mode's point, far off: not this branch
+                live[a]["names"].append(pts[c][0])
+                live[a]["values"].append(pts[c][1])
+                live[a]["scale_index"].append(k)
+                taken.add(c)
+                nxt.append(live[a])
+        done += [b for b in live if b not in nxt]
+        for c, (name, lam) in enumerate(pts):
+            if c not in taken:
+                nxt.append({"names": [name], "values": [lam], "scale_index": [k]})
+        live = nxt
+    out = []
+    for b in done + live:
+        names = b.pop("names")
+        out.append({**b, "name": max(set(names), key=names.count), "values": np.array(b["values"])})
+    return out
+
+
+#: constant-damping rays of the root locus
+ZETA_RAYS = (0.05, 0.1, 0.2, 0.3, 0.5, 0.7)
+
+
+def root_locus_figure(locus: list[dict], path, speed: float, nominal_scale: float = 1.0) -> Figure:
+    """Closed-loop eigenvalues against a common scale on the controller gains (0 = open loop).
+
+    The window is the whirl band: the backward whirl modes at every scale
+    (however far the gains take them), with every other mode that falls
+    in it. Points are coloured by the scale (colour bar); each branch is
+    joined by a line and labelled by its mode; the open-loop poles (scale
+    0) are crosses and the nominal gains (``nominal_scale``, 1: the
+    controller as designed) filled diamonds; dashed rays from the origin are
+    lines of constant damping ratio, labelled at the window's edge.
+
+    Parameters
+    ----------
+    locus : list of dict
+        :func:`pyjsb_whirl.study.linear.root_locus`: per scale, its ``scale``
+        and ``eigenvalues`` (``mode``, ``real`` 1/s, ``imag`` rad/s).
+    path : path
+        PNG file to write.
+    speed : float
+        Airspeed of the locus, m/s (for the title).
+    nominal_scale : float
+        The scale of the gains as designed (default 1).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from matplotlib.colors import Normalize
+    scales = np.array([p["scale"] for p in locus], float)
+    norm = Normalize(float(scales.min()), float(scales.max()) if np.ptp(scales) else float(scales.min()) + 1.0)
+    cmap = "viridis"
+    whirl = [complex(e["real"], e["imag"]) for p in locus for e in p["eigenvalues"]
+             if e["mode"].startswith("whirl backward") and e["imag"] > 0]
+    if whirl:
+        im = np.imag(whirl)
+        band = (0.35 * float(im.min()), 1.08 * float(im.max()))
+    else:
+        band = (20.0, 150.0)                   # no whirl mode named: the band of this aircraft's whirl modes
+    per_scale = [[(e["mode"], complex(e["real"], e["imag"])) for e in p["eigenvalues"]
+                  if band[0] <= e["imag"] <= band[1]] for p in locus]
+    fig = _new_figure(9.5, 7.0, layout="constrained")
     ax = fig.subplots()
-    scales = np.array([p["scale"] for p in locus])
-    norm = (scales - scales.min()) / (np.ptp(scales) or 1.0)
-    for p, c in zip(locus, norm):
-        pts = [(e["real"], e["imag"]) for e in p["eigenvalues"] if 20 < e["imag"] < 150]
-        if pts:
-            x, y = zip(*pts)
-            ax.plot(x, y, "o", ms=3, color=(c, 0.2, 1 - c))
-    for p, label in ((locus[0], f"scale {locus[0]['scale']:g}"), (locus[-1], f"scale {locus[-1]['scale']:g}")):
-        pts = [(e["real"], e["imag"]) for e in p["eigenvalues"] if 20 < e["imag"] < 150]
-        if pts:
-            x, y = zip(*pts)
-            ax.plot(x, y, "s", ms=6, mfc="none", color="black" if p is locus[0] else "tab:green", label=label)
+    named = set()
+    greys = iter(("0.35", "0.55", "0.7", "0.45", "0.6"))
+    for b in sorted(_branches(per_scale), key=lambda b: b["name"]):
+        color = MODE_COLORS.get(b["name"]) or next(greys, "0.6")
+        label = None if b["name"] in named else b["name"]
+        named.add(b["name"])
+        ax.plot(b["values"].real, b["values"].imag, "-", color=color, lw=1.4 if label else 1.0, label=label,
+                zorder=2, gid="branch")
+    pts = [(lam, s) for p, s, row in zip(locus, scales, per_scale) for _, lam in row]
+    if pts:
+        lam = np.array([q for q, _ in pts])
+        sc = ax.scatter(lam.real, lam.imag, c=[s for _, s in pts], cmap=cmap, norm=norm, s=14, zorder=3,
+                        edgecolors="none")
+    else:
+        from matplotlib.cm import ScalarMappable
+        sc = ScalarMappable(norm=norm, cmap=cmap)
+    fig.colorbar(sc, ax=ax, label="scale on every controller gain (0: open loop)")
+    for target, style, text in ((0.0, dict(marker="x", ms=10, mew=2.0, color="black", ls="none"),
+                                 "open-loop poles (scale 0)"),
+                                (nominal_scale, dict(marker="D", ms=8, mfc="gold", mec="black", ls="none"),
+                                 f"nominal gains (scale {nominal_scale:g})")):
+        k = int(np.argmin(np.abs(scales - target)))
+        if abs(scales[k] - target) < 1e-6 and per_scale[k]:
+            lam = np.array([q for _, q in per_scale[k]])
+            ax.plot(lam.real, lam.imag, zorder=4, label=text, **style)
     ax.axvline(0.0, color="black", lw=0.9)
+    x_lo = min([float(np.real(q)) for q, _ in pts] or [-1.0])
+    x_hi = max([float(np.real(q)) for q, _ in pts] or [0.0] + [0.0])
+    pad = 0.06 * ((x_hi - x_lo) or 1.0)
+    ax.set_xlim(x_lo - pad, max(x_hi, 0.0) + pad)
+    ax.set_ylim(*band)
+    (x0, _), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    for z in ZETA_RAYS:
+        slope = -math.sqrt(1.0 - z * z) / z            # imag / real along the ray
+        ax.axline((0.0, 0.0), slope=slope, color="0.5", ls=":", lw=0.8, zorder=1, gid="zeta-ray")
+        x, y = y1 / slope, y1                          # where the ray leaves the window: top edge ...
+        if x < x0:
+            x, y = x0, slope * x0                      # ... or the left edge
+        if y0 <= y <= y1:
+            ax.annotate(f"\u03b6 = {z:g}", (x, y), fontsize=7, color="0.35", ha="left", va="top",
+                        xytext=(2, -2), textcoords="offset points", bbox=LABEL_BOX, zorder=5, gid="zeta-ray")
     ax.set_xlabel("real part, 1/s")
     ax.set_ylabel("imaginary part, rad/s")
-    ax.set_title(f"Root locus of the whirl band at {speed:.2f} m/s: every controller gain times the scale "
-                 f"(blue {scales.min():g} \u2192 red {scales.max():g})")
+    ax.set_title(f"Root locus of the whirl band at {speed:.2f} m/s: every controller gain times a common scale "
+                 f"({scales.min():g} to {scales.max():g})", fontsize=10)
     ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.legend(fontsize=8, loc="best")
     _save(fig, path)
     return fig
+
+
+def _wrapped_phase_deg(resp) -> np.ndarray:
+    """Phase of ``resp`` in deg, wrapped into (-360, 0] so that -180 lies mid-axis, with NaN where it
+    wraps (so that no line runs across the axis)."""
+    ph = -np.mod(-np.degrees(np.angle(resp)), 360.0)
+    out = ph.astype(float).copy()
+    jumps = np.nonzero(np.abs(np.diff(ph)) > 180.0)[0]
+    return np.insert(out, jumps + 1, np.nan)
+
+
+def _with_breaks(x, resp) -> np.ndarray:
+    """``x`` with NaN where :func:`_wrapped_phase_deg` of ``resp`` breaks its line."""
+    ph = -np.mod(-np.degrees(np.angle(resp)), 360.0)
+    jumps = np.nonzero(np.abs(np.diff(ph)) > 180.0)[0]
+    return np.insert(np.asarray(x, float), jumps + 1, np.nan)
+
+
+def _at(omega, resp, w) -> complex:
+    """L(j w) between the grid's frequencies (magnitude and unwrapped phase interpolated in log w)."""
+    lw = np.log(np.asarray(omega, float))
+    mag = np.interp(math.log(w), lw, np.log(np.abs(resp)))
+    ph = np.interp(math.log(w), lw, np.unwrap(np.angle(resp)))
+    return complex(np.exp(mag) * np.exp(1j * ph))
+
+
+#: the Nyquist panel's view: the unit circle and -1 with room around them, |L| up to this
+NYQUIST_VIEW = 2.5
 
 
 def loop_figure(responses: dict, margins: dict, omega, path, speed: float) -> Figure:
-    """Bode plots of each surface's loop (loop at a time) with its gain and phase margins."""
-    fig = _new_figure(10.0, 7.5)
-    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
-    for (surf, resp), color in zip(responses.items(), ("tab:blue", "tab:orange", "tab:green")):
+    """Bode and Nyquist plots of each surface's loop (loop at a time) with its gain and phase margins.
+
+    Left: |L(j w)| in dB and its phase in deg against frequency, the phase
+    wrapped into (-360, 0] so that the -180 deg line lies mid-axis (the
+    unwrapped phase of these loops runs to -900 deg through the
+    actuators' and sensors' lags); the gain margin is drawn on the
+    magnitude curve at the phase crossover (a bar from |L| to 0 dB), the
+    phase margin on the phase curve at the gain crossover (a bar to
+    -180 deg). Right: the Nyquist plot (L for w > 0 solid, its mirror for
+    w < 0 dashed), zoomed on the unit circle and -1 (the whirl resonance
+    takes |L| far out: the title says how far); the margins' points are
+    marked on it.
+
+    The phase margin is reported as |PM|, the angle between L and -1 on
+    the unit circle at the gain crossover: python-control's
+    ``stability_margins`` gives it a sign by the side of -1 the curve
+    passes (e.g. -72 deg for a loop whose curve passes 72 deg above -1,
+    a stable loop here); the figure says so when it flips one.
+
+    Parameters
+    ----------
+    responses : dict
+        Surface input name -> L(j w) on ``omega``
+        (:func:`pyjsb_whirl.study.linear.loop_gain`).
+    margins : dict
+        Surface input name -> :func:`pyjsb_whirl.study.linear.margins` entry
+        (gain_margin_db, phase_margin_deg, phase_crossover_rad_s, gain_crossover_rad_s).
+    omega : array
+        Frequencies, rad/s.
+    path : path
+        PNG file to write.
+    speed : float
+        Airspeed, m/s (for the title).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    omega = np.asarray(omega, float)
+    fig = _new_figure(14.0, 7.5, layout="constrained")
+    grid = fig.add_gridspec(2, 2, width_ratios=[1.45, 1.0])
+    ax_m = fig.add_subplot(grid[0, 0])
+    ax_p = fig.add_subplot(grid[1, 0], sharex=ax_m)
+    ax_n = fig.add_subplot(grid[:, 1])
+    ax_n.set_label("nyquist")
+    flipped = []
+    for k, ((surf, resp), color) in enumerate(zip(responses.items(), ("tab:blue", "tab:orange", "tab:green"))):
+        resp = np.asarray(resp, complex)
         m = margins[surf]
-        gm = "inf" if m["gain_margin_db"] is None else f"{m['gain_margin_db']:.1f} dB"
-        pm = "inf" if m["phase_margin_deg"] is None else f"{m['phase_margin_deg']:.0f} deg"
-        label = f"{surf.replace('_rad', '')} loop: GM {gm}, PM {pm}"
+        name = surf.replace("_rad", "")
+        gm_db, pm = m["gain_margin_db"], m["phase_margin_deg"]
+        w_pc, w_gc = m.get("phase_crossover_rad_s"), m.get("gain_crossover_rad_s")
+        gm = "inf" if gm_db is None else f"{gm_db:.1f} dB" + (f" at {w_pc:.3g} rad/s" if w_pc else "")
+        pm_txt = "inf" if pm is None else f"{abs(pm):.1f} deg" + (f" at {w_gc:.3g} rad/s" if w_gc else "")
+        if pm is not None and pm < 0:
+            flipped.append(f"{name} {pm:.1f}")
+        label = f"{name} loop: GM {gm}, |PM| {pm_txt}"
         ax_m.semilogx(omega, 20 * np.log10(np.abs(resp)), color=color, label=label)
-        ax_p.semilogx(omega, np.degrees(np.unwrap(np.angle(resp))), color=color)
+        ax_p.semilogx(_with_breaks(omega, resp), _wrapped_phase_deg(resp), color=color, gid="phase")
+        ax_n.plot(resp.real, resp.imag, "-", color=color, lw=1.3, label=f"{name} loop")
+        ax_n.plot(resp.real, -resp.imag, "--", color=color, lw=0.7)
+        if gm_db is not None and w_pc:
+            lam = _at(omega, resp, w_pc)
+            level = 20 * math.log10(abs(lam))
+            ax_m.plot([w_pc, w_pc], [level, 0.0], "-", color=color, lw=2.5, alpha=0.8, gid="gain-margin")
+            ax_m.annotate(f"GM {gm_db:.1f} dB", (w_pc, level / 2), xytext=(6, -14 * k), textcoords="offset points",
+                          fontsize=7, color=color, va="center", bbox=LABEL_BOX, gid="gain-margin")
+            ax_p.plot([w_pc], [-180.0], "o", color=color, ms=5)
+            ax_n.plot([lam.real], [lam.imag], "s", color=color, ms=6, gid="gain-margin")
+        if pm is not None and w_gc:
+            lam = _at(omega, resp, w_gc)
+            ph = float(-np.mod(-math.degrees(np.angle(lam)), 360.0))
+            ax_p.plot([w_gc, w_gc], [ph, -180.0], "-", color=color, lw=2.5, alpha=0.8, gid="phase-margin")
+            ax_p.annotate(f"|PM| {abs(pm):.1f} deg", (w_gc, (ph - 180.0) / 2), xytext=(6, -14 * k),
+                          textcoords="offset points", fontsize=7, color=color, va="center", bbox=LABEL_BOX,
+                          gid="phase-margin")
+            ax_m.plot([w_gc], [0.0], "o", color=color, ms=5)
+            ax_n.plot([lam.real], [lam.imag], "o", color=color, ms=6, gid="phase-margin")
     ax_m.axhline(0.0, color="black", lw=0.8)
-    for k in range(-3, 3):
-        ax_p.axhline(-180.0 + 360.0 * k, color="black", lw=0.6, ls=":")
+    ax_p.axhline(-180.0, color="black", lw=0.8)
+    ax_p.set_ylim(-360.0, 0.0)
+    ax_p.set_yticks(np.arange(-360.0, 1.0, 90.0))
     ax_m.set_ylabel("|L(j\u03c9)|, dB")
-    ax_p.set_ylabel("phase of L, deg")
+    ax_p.set_ylabel("phase of L, deg (wrapped to -360...0)")
     ax_p.set_xlabel("frequency, rad/s")
-    ax_m.set_title(f"Loop at a time at {speed:.2f} m/s (broken at the surface, the other loop closed)")
+    ax_m.set_title("Bode: margins marked at their crossovers", fontsize=10)
     for ax in (ax_m, ax_p):
         ax.grid(True, which="both", alpha=0.4)
-    ax_m.legend(fontsize=8)
-    fig.tight_layout()
+    ax_m.legend(fontsize=8, loc="lower left")
+    t = np.linspace(0.0, 2 * math.pi, 361)
+    ax_n.plot(np.cos(t), np.sin(t), ":", color="0.4", lw=0.8, label="unit circle")
+    ax_n.plot([-1.0], [0.0], "+", color="red", ms=14, mew=2.0, label="-1 (critical point)", gid="critical")
+    ax_n.axhline(0.0, color="black", lw=0.6)
+    ax_n.axvline(0.0, color="black", lw=0.6)
+    ax_n.set_xlim(-NYQUIST_VIEW, NYQUIST_VIEW)
+    ax_n.set_ylim(-NYQUIST_VIEW, NYQUIST_VIEW)
+    ax_n.set_aspect("equal")
+    ax_n.set_xlabel("Re L(j\u03c9)")
+    ax_n.set_ylabel("Im L(j\u03c9)")
+    ax_n.plot([], [], "o", color="0.3", label="gain crossover (|PM|)")
+    ax_n.plot([], [], "s", color="0.3", label="phase crossover (GM)")
+    peak, w_peak = max((float(np.max(np.abs(r))), float(omega[int(np.argmax(np.abs(r)))])) for r in responses.values())
+    note = f"zoomed on -1: |L| reaches {peak:.3g} at {w_peak:.3g} rad/s" if peak > NYQUIST_VIEW else ""
+    ax_n.set_title("Nyquist (solid \u03c9 > 0, dashed \u03c9 < 0)" + (f"\n{note}" if note else ""), fontsize=10)
+    ax_n.grid(True, alpha=0.4)
+    ax_n.legend(fontsize=7, loc="upper left")
+    foot = "|PM|: the angle between L and -1 on the unit circle"
+    if flipped:
+        foot += f" (python-control's signed value: {', '.join(flipped)} deg; the sign tells the side of -1)"
+    fig.suptitle(f"Loop at a time at {speed:.2f} m/s (broken at the surface, the other loop closed)\n{foot}",
+                 fontsize=10)
     _save(fig, path)
     return fig
 
@@ -320,25 +717,45 @@ def robustness_figure(rows: list[dict], path) -> Figure:
 
     ``rows`` as :func:`pyjsb_whirl.study.robustness.linear_rows` gives them;
     the nominal rows give the curves, the mount-parameter rows (no lag) the
-    markers at 0 ms.
+    per-side design's hollow markers at 0 ms, one shape per case, named
+    with their speed in the legend. The
+    open loop is a wide pale band under the paper's PID (dashed, squares),
+    so that the two show where they coincide (the paper's PID lies within a
+    few hundredths of a m/s of the open loop); the figure says by how much.
+    The title is wrapped to the figure's width.
     """
-    fig = _new_figure(8.0, 5.5)
+    import textwrap
+    fig = _new_figure(8.0, 5.8, layout="constrained")
     ax = fig.subplots()
     nominal = [r for r in rows if r["case"] == "nominal"]
     lag = [r["lag_ms"] for r in nominal]
-    for key, label, color in (("per_side_mps", "per-side design", "tab:blue"), ("paper_mps", "paper's PID", "tab:red"),
-                              ("open_mps", "open loop", "black")):
-        ax.plot(lag, [r[key] for r in nominal], "o-", color=color, label=label)
+    styles = (("open_mps", "open loop", dict(color="black", lw=5.0, alpha=0.3, zorder=2, marker="o", ms=9)),
+              ("paper_mps", "paper's PID", dict(color="tab:red", lw=1.6, ls="--", zorder=4, marker="s", ms=5)),
+              ("per_side_mps", "per-side design", dict(color="tab:blue", lw=1.6, zorder=3, marker="o", ms=6)))
+    for key, label, style in styles:
+        ax.plot(lag, [r[key] for r in nominal], label=label, gid=key, **style)
+    gap = [abs(r["paper_mps"] - r["open_mps"]) for r in nominal
+           if math.isfinite(r["paper_mps"]) and math.isfinite(r["open_mps"])]
+    if gap and max(gap) < 0.5:
+        within = math.ceil(max(gap) * 100.0 - 1e-9) / 100.0       # rounded up: "within" holds
+        ax.annotate(f"paper's PID within {within:.2f} m/s of the open loop", (lag[-1], nominal[-1]["paper_mps"]),
+                    xytext=(0, 10), textcoords="offset points", ha="right", va="bottom", fontsize=8,
+                    color="tab:red", bbox=LABEL_BOX)
+    # the mount variants (no lag): hollow markers at 0 ms, one shape each, named in the legend (labels
+    # beside them ran into each other and into the nominal point)
+    shapes = iter("v^<>dph8")
     for r in rows:
         if r["case"] != "nominal":
-            ax.plot([0.0], [r["per_side_mps"]], "v" if "x0.8" in r["case"] else "^", color="tab:blue", alpha=0.6)
-            ax.annotate(r["case"], (0.0, r["per_side_mps"]), fontsize=7, xytext=(4, 0), textcoords="offset points")
+            ax.plot([0.0], [r["per_side_mps"]], next(shapes, "o"), ms=9, mfc="none", mew=1.4, color="tab:blue",
+                    zorder=5, ls="none", label=f"per-side, {r['case']} (no lag): {r['per_side_mps']:.2f} m/s",
+                    gid="mount")
     ax.set_xlabel("sensor lag, ms (a first-order servo of bandwidth f is the same loop: lag 1/(2 pi f))")
     ax.set_ylabel("critical speed (lowest whirl mode), m/s")
-    ax.set_title("Robustness of the whirl suppression (linear model; markers: mount stiffness, damping x0.8, x1.2)")
+    ax.set_title(textwrap.fill("Robustness of the whirl suppression (linear model): critical speed against "
+                               "sensor lag; markers at 0 ms: mount stiffness and damping x0.8, x1.2", 80),
+                 fontsize=10)
     ax.grid(True, alpha=0.4)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
+    ax.legend(fontsize=7.5, loc="upper right")
     _save(fig, path)
     return fig
 
