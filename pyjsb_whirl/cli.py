@@ -744,7 +744,7 @@ def build_parser() -> argparse.ArgumentParser:
                         epilog="example: pyjsb-whirl design --structure per-side --out out/design")
     de.add_argument("--structure", choices=("paper", "per-side"), default="per-side",
                     help="the controller designed: the paper's PID (eqs 25-26) or the per-side gain matrix")
-    de.add_argument("--out", metavar="DIR", help="folder for gains.json and design.json")
+    de.add_argument("--out", metavar="DIR", help="folder for gains.json, design.json and gains.toml (load with --params)")
     de.add_argument("--write", action="store_true", help="write the gains as the defaults in systems/")
     de.add_argument("--no-check", action="store_true", help="skip the JSBSim check")
     de.add_argument("--objective", choices=("small-signal", "real-air"), default="small-signal",

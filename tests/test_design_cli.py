@@ -106,7 +106,9 @@ def test_out_files_are_written_atomically_and_replace_their_own_kind(tmp_path):
     out = tmp_path / "o" / "deeper"
     docs = [design.design(cfg, out=out, check=False, speeds=[36.0, 38.0, 40.0], max_evaluations=40)
             for _ in range(2)]
-    assert sorted(os.listdir(out)) == ["design.json", "gains.json"]
+    assert sorted(os.listdir(out)) == ["design.json", "gains.json", "gains.toml"]
+    loaded = build_config(str(out / "gains.toml"), controller="any").gains
+    assert {k: loaded[k] for k in docs[1]["settings"]} == docs[1]["settings"]     # --params OUT/gains.toml runs it
     assert design.GAINS_KIND.test((out / "gains.json").read_bytes())
     assert design.DESIGN_KIND.test((out / "design.json").read_bytes())
     assert json.loads((out / "gains.json").read_text()) == docs[1]["settings"] == docs[0]["settings"]

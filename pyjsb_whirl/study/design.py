@@ -389,15 +389,16 @@ class RealAir:
     :mod:`pyjsb_whirl.study.gust_linear`) every surface's RMS rate stays below ``rate_limit / rate_factor``
     and every nacelle angle's RMS below ``angle_deg / angle_factor``, at every grid speed up to the target.
 
-    ``rate_factor`` 3: the rate limit reached 0.3 % of the time (a Gaussian's 3 sigma); ``angle_factor`` 4.2:
-    the qualification's 3 deg small-angle bound over the ratio of peak to RMS measured in JSBSim's 60 s
-    records (docs/control.md)."""
+    Both factors are measured in the qualification's JSBSim runs (docs/control.md): ``rate_factor`` 2.0, the
+    shipped loop diverging in turbulence from 40.2 m/s where its linear RMS rudder rate is 232 deg/s (the
+    rate limit at 2.0 sigma); ``angle_factor`` 4.7, the peak over RMS of the nacelle angle where a loop
+    first leaves the 3 deg range in 60 s of turbulence (3.01 deg at 39.0 m/s, linear RMS 0.639 deg)."""
 
     turbulence: object
     rate_limit_deg_s: float = RATE_LIMIT_DEG_S
-    rate_factor: float = 3.0
+    rate_factor: float = 2.0
     angle_deg: float = 3.0
-    angle_factor: float = 4.2
+    angle_factor: float = 4.7
 
     def excess(self, plant: "Plant", k: int, ctrl) -> float:
         """max over surfaces and nacelle angles of (RMS / allowed RMS - 1); UNSTABLE_EXCESS where the loop is
@@ -571,12 +572,21 @@ def verify(cfg: Config, settings: dict, v_crit: float, bracket: float = 0.01, dt
 #: default configuration ends by itself within it (measured: docs/control.md)
 DEFAULT_EVALUATIONS = 60_000
 MAX_EVALUATIONS = 10_000_000
-GAINS_FILE, DESIGN_FILE = "gains.json", "design.json"
+GAINS_FILE, DESIGN_FILE, PARAMS_FILE = "gains.json", "design.json", "gains.toml"
+PARAMS_HEADER = "# pyjsb_whirl design gains: load with --params FILE"
 DESIGN_FORMAT = "pyjsb_whirl design"
 #: what an earlier design wrote: gains.json a settings object with the structure first, design.json tagged
 GAINS_KIND = outputs.Kind("design gains file", lambda head: head.lstrip().startswith(b'{') and
                           b'"structure"' in head[:64])
 DESIGN_KIND = outputs.Kind("design file", lambda head: f'"{DESIGN_FORMAT}"'.encode() in head)
+PARAMS_KIND = outputs.starts_with("design parameter file", PARAMS_HEADER.encode())
+
+
+def params_toml(settings: dict) -> str:
+    """The gains as a ``--params`` file (its ``[control]`` table), so that a design runs as it was made."""
+    lines = [PARAMS_HEADER, "[control]"]
+    lines += [f'"{name}" = {float(value)!r}' for name, value in settings.items()]
+    return "\n".join(lines) + "\n"
 
 
 OBJECTIVES = ("small-signal", "real-air")
@@ -629,9 +639,9 @@ def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: i
         if folder.is_symlink() or (folder.exists() and not folder.is_dir()):
             raise UserError(f"--out {folder} is {'a symbolic link' if folder.is_symlink() else 'a file'}; "
                             f"give a folder (it is created if missing)")
-        targets = (folder / GAINS_FILE, folder / DESIGN_FILE)
+        targets = (folder / GAINS_FILE, folder / DESIGN_FILE, folder / PARAMS_FILE)
         if folder.is_dir():
-            for path, kind in zip(targets, (GAINS_KIND, DESIGN_KIND)):
+            for path, kind in zip(targets, (GAINS_KIND, DESIGN_KIND, PARAMS_KIND)):
                 outputs.check_target(path, kind, inputs)
         elif not folder.parent.is_dir() and str(folder.parent):
             # created with its parents at the end; refuse now what mkdir would refuse then
@@ -730,6 +740,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     if targets is not None:
         targets[0].parent.mkdir(parents=True, exist_ok=True)
         outputs.write_text(targets[0], json.dumps(settings, indent=1) + "\n", GAINS_KIND, inputs)
+        outputs.write_text(targets[2], params_toml(settings), PARAMS_KIND, inputs)
         outputs.write_text(targets[1], json.dumps(jsonable(doc), indent=1, allow_nan=True) + "\n",
                            DESIGN_KIND, inputs)
         doc["out"] = str(targets[0].parent)
