@@ -48,7 +48,8 @@ def load(name: str, folder: Path = RESULTS) -> dict:
 
 
 def _pct(v: float, ref: float) -> str:
-    return f"{100.0 * (v / ref - 1.0):+.1f} %"
+    text = f"{100.0 * (v / ref - 1.0):+.1f} %"
+    return "0.0 %" if text in ("+0.0 %", "-0.0 %") else text
 
 
 def _mode_cell(doc: dict, symmetry: str) -> str:
@@ -68,7 +69,7 @@ def results_table(folder: Path = RESULTS) -> str:
         preds = [m.get("predicted_speed_mps") for m in d["modes"] if m.get("predicted_speed_mps") is not None]
         aircraft = f"{v:.2f}" + (f" ({min(preds):.2f})" if preds else "")
         q = d.get("qualified_critical_speed_mps")
-        qual = f"**{q:.2f}**" if q is not None else ""
+        qual = f"**{q:.2f}**" if q is not None else "-"
         if ref_name is not None:
             ref = load(ref_name, folder)
             aircraft += f", {_pct(v, ref['critical_speed_mps'])}"
