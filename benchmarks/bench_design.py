@@ -2,7 +2,7 @@
 
 Run: ``python benchmarks/bench_design.py [--json] [--budget N]``. Designs the
 default configuration's per-side controller twice (``design --no-check``,
-small-signal objective, the default evaluation budget unless ``--budget``),
+small-signal objective, 2000 evaluations unless ``--budget``),
 and reports the wall time of each, the evaluations spent, evaluations per
 second, and whether the two gain sets are bit for bit the same (the budget
 counts evaluations, not seconds, so they must be on any machine at any load).
@@ -25,7 +25,7 @@ from report import emit                        # same folder
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
-    ap.add_argument("--budget", type=int, default=design.DEFAULT_EVALUATIONS)
+    ap.add_argument("--budget", type=int, default=2000, help="evaluations (design's default: DEFAULT_EVALUATIONS)")
     args = ap.parse_args()
     cfg = build_config(controller="any")
     runs = []

@@ -568,9 +568,9 @@ def verify(cfg: Config, settings: dict, v_crit: float, bracket: float = 0.01, dt
         return processes.ordered_map(pool, _run, jobs)
 
 
-#: the search's default budget of objective evaluations (``design --budget``): the unlimited search of the
-#: default configuration ends by itself within it (measured: docs/control.md)
-DEFAULT_EVALUATIONS = 60_000
+#: the search's default budget of objective evaluations (``design --budget``); measured on 2 shared cores
+#: (benchmarks/bench_design.py): about 17 evaluations a second, 2000 in 84-119 s (docs/control.md)
+DEFAULT_EVALUATIONS = 20_000
 MAX_EVALUATIONS = 10_000_000
 GAINS_FILE, DESIGN_FILE, PARAMS_FILE = "gains.json", "design.json", "gains.toml"
 PARAMS_HEADER = "# pyjsb_whirl design gains: load with --params FILE"
