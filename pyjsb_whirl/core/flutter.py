@@ -105,19 +105,34 @@ def max_real_part(p: NacelleParams, speed: float) -> float:
     return float(np.max(np.linalg.eigvals(state_matrix(p, hub_coefficients(p, speed))).real))
 
 
+def max_real_parts(p: NacelleParams, speeds) -> np.ndarray:
+    """:func:`max_real_part` at each of ``speeds`` (m/s), the eigenvalues in one batched call, 1/s."""
+    mats = np.array([state_matrix(p, hub_coefficients(p, v)) for v in speeds])
+    return np.linalg.eigvals(mats).real.max(axis=-1)
+
+
+#: speeds of the coarse scan evaluated per batched eigenvalue call (:func:`critical_speed`)
+SCAN_CHUNK = 16
+
+
 def critical_speed(p: NacelleParams, v_max: float = 400.0, v_step: float = 1.0,
                    xtol: float = 1e-6) -> FlutterResult:
     """Lowest speed where the largest real part crosses zero, refined by Brent's method.
 
-    The coarse scan (``v_step`` m/s) only brackets the root; Brent's method then
-    finds it to ``xtol`` m/s.
+    The coarse scan (``v_step`` m/s, :data:`SCAN_CHUNK` speeds per batched
+    eigenvalue call) only brackets the root: the first scan speed with a
+    positive real part and the one before it; Brent's method then finds it
+    to ``xtol`` m/s.
     """
     if max_real_part(p, 0.0) > 0:
         raise UserError("the nacelle is unstable already at zero airspeed")
-    lo = 0.0
     f = lambda v: max_real_part(p, v)
-    for hi in np.arange(v_step, v_max + v_step, v_step):
-        if f(hi) > 0:
+    grid = np.arange(v_step, v_max + v_step, v_step)
+    for start in range(0, len(grid), SCAN_CHUNK):
+        up = np.flatnonzero(max_real_parts(p, grid[start:start + SCAN_CHUNK]) > 0)
+        if up.size:
+            k = start + int(up[0])
+            lo, hi = (grid[k - 1] if k else 0.0), grid[k]
             v = brentq(f, lo, hi, xtol=xtol)
             vals, vecs = np.linalg.eig(state_matrix(p, hub_coefficients(p, v)))
             k = int(np.argmax(vals.real))
@@ -126,7 +141,6 @@ def critical_speed(p: NacelleParams, v_max: float = 400.0, v_step: float = 1.0,
                 return FlutterResult(v, 0.0, "divergence")        # a real root: static divergence
             vec = vecs[:, k] if lam.imag > 0 else np.conj(vecs[:, k])
             return FlutterResult(v, float(abs(lam.imag)), whirl_direction(p, vec, abs(lam.imag)))
-        lo = hi
     raise UserError(f"no whirl flutter below {v_max:g} m/s for these parameters")
 
 

@@ -219,4 +219,8 @@ def state_matrix(p: NacelleParams, c: HubCoefficients) -> np.ndarray:
     """4x4 state matrix A of the isolated nacelle, x' = A x, x = (theta, psi, theta', psi')."""
     mass, damp, stiff = structural_matrices(p, c)
     minv = np.linalg.inv(mass)
-    return np.block([[np.zeros((2, 2)), np.eye(2)], [-minv @ stiff, -minv @ damp]])
+    a = np.zeros((4, 4))             # filled in place: np.block took 3/4 of an eigenvalue scan's time
+    a[0, 2] = a[1, 3] = 1.0
+    a[2:, :2] = -minv @ stiff
+    a[2:, 2:] = -minv @ damp
+    return a
