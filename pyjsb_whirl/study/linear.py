@@ -488,23 +488,54 @@ def _grid_table(cfg: Config, speed: float, settings):
     return model, table
 
 
-def _refined_crossing(cfg: Config, settings, lo: float, hi: float, vec0, tol: float):
-    """Brent's method on the real part of the mode nearest ``vec0`` (MAC) between ``lo`` and ``hi``:
-    (speed, frequency), either None where it failed (as :func:`analyse` documents)."""
-    def real_at(v):
-        tab = table_at(cfg, v, settings)[2]
-        best = max(tab, key=lambda e: _mac(e["vector"], vec0) if len(e["vector"]) == len(vec0) else 0)
-        real_at.last = best
-        return best["eigenvalue"].real
+#: sub-brackets :func:`_refined_crossing` follows a mode through when Brent's method cannot, and how often
+REFINE_SUBSTEPS = 4
+REFINE_DEPTH = 3
 
-    vc = freq = None
+
+def _refined_crossing(cfg: Config, settings, lo: float, hi: float, vec0, tol: float, depth: int = 0):
+    """Brent's method on the real part of the mode nearest ``vec0`` (MAC) between ``lo`` and ``hi``:
+    (speed, frequency), either None where it failed (as :func:`analyse` documents).
+
+    Where two modes veer within the bracket (the closed loop's backward whirls at 41 and 43 rad/s near
+    48.8 m/s), the mode nearest ``vec0`` at ``hi`` may be the other one: no sign change for Brent's
+    method, or a root at the jump between them (its real part far from zero). The bracket is then cut
+    into :data:`REFINE_SUBSTEPS` parts, the mode followed through them by MAC from one to the next,
+    and the first part where its real part changes sign refined the same way (:data:`REFINE_DEPTH`
+    times at most); before, the crossing was left to the grid's linear interpolation (48.99 for 48.83
+    m/s on a 2 m/s grid).
+    """
+    tables = {}                     # by speed: Brent's method starts at the ends evaluated here
+
+    def nearest(v, ref):
+        if v not in tables:
+            tables[v] = table_at(cfg, v, settings)[2]
+        tab = tables[v]
+        return max(tab, key=lambda e: _mac(e["vector"], ref) if len(e["vector"]) == len(ref) else 0)
+
+    def real_at(v):
+        real_at.last = nearest(v, vec0)
+        return real_at.last["eigenvalue"].real
+
     try:
+        f_lo, f_hi = real_at(lo), real_at(hi)
         vc = brentq(real_at, lo, hi, xtol=tol)
-        real_at(vc)
-        freq = real_at.last["frequency_rad_s"]
+        # a true root: |f| within a few secant slopes times tol; a jump between modes: far more
+        if abs(real_at(vc)) <= 10.0 * tol * (abs(f_lo) + abs(f_hi)) / (hi - lo):
+            return vc, real_at.last["frequency_rad_s"]
     except ValueError:
         pass
-    return vc, freq
+    if depth >= REFINE_DEPTH:
+        return None, None
+    speeds = np.linspace(lo, hi, REFINE_SUBSTEPS + 1)
+    ref, prev = vec0, None
+    for a, b in zip(speeds[:-1], speeds[1:]):
+        e_a = nearest(a, ref) if prev is None else prev
+        e_b = nearest(b, e_a["vector"])
+        if e_a["eigenvalue"].real < 0 <= e_b["eigenvalue"].real:
+            return _refined_crossing(cfg, settings, float(a), float(b), e_a["vector"], tol, depth + 1)
+        ref, prev = e_b["vector"], e_b
+    return None, None
 
 
 def _in_worker(method: str, fn, *args):
