@@ -646,6 +646,66 @@ def predictions_for(cfg: Config) -> dict | None:
     return predict(cfg, iso.critical_speed_mps, half_width=12.0 if cfg.options.control == "on" else 6.0)
 
 
+#: how :func:`classify` names the nacelles' modes (kind "whirl"): oscillatory, or a real root
+NACELLE_MODE_NAMES = ("whirl ", "nacelle divergence ")
+#: half-width of :func:`aircraft_critical_speed`'s first window around the isolated speed, m/s
+#: (as :func:`predictions_for`: the controller moves the boundary further)
+WINDOW_HALF_WIDTH_MPS = {"off": 6.0, "on": 12.0}
+
+
+def aircraft_critical_speed(cfg: Config, tol: float = 0.01, step: float = 2.0) -> dict:
+    """The linear model's critical speed of the whole aircraft (its lowest whirl mode) in the trim range.
+
+    The boundary search of ``pyjsb-whirl linear`` (:func:`analyse`: modes
+    tracked over a grid of ``step`` m/s, each whirl crossing refined by
+    Brent's method to ``tol`` m/s) over a window around the isolated
+    nacelle's critical speed (:data:`WINDOW_HALF_WIDTH_MPS`). The window
+    moves down while a whirl mode is unstable at its lowest speed, and up
+    while no whirl mode crosses in it, within the trim range
+    (:data:`pyjsb_whirl.jsb.fdm.TRIM_SPEED_RANGE_MPS`).
+
+    Returns
+    -------
+    dict
+        ``critical_speed_mps``, ``frequency_rad_s`` and ``critical_mode``
+        (the whirl mode's symmetry), None where there is none, with
+        ``status`` saying why ("ok"; "unstable at 30 m/s, the bottom of the
+        trim range"; "stable up to 80 m/s"; the isolated nacelle's static
+        divergence); ``modes``: each whirl symmetry's lowest critical speed
+        (:func:`whirl_predictions`); ``linearisations``: the speeds
+        analysed (refinements not counted).
+    """
+    from ..core.onset import DIVERGENCE, onset
+    from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
+    lo, hi = TRIM_SPEED_RANGE_MPS
+    out = {"critical_speed_mps": None, "frequency_rad_s": None, "critical_mode": None, "modes": {},
+           "linearisations": 0}
+    iso = onset(cfg.nacelle)
+    if iso.mode == DIVERGENCE:
+        return {**out, "status": f"the isolated nacelle diverges statically at {iso.critical_speed_mps:.2f} m/s"}
+    half = WINDOW_HALF_WIDTH_MPS[cfg.options.control]
+    a = min(max(iso.critical_speed_mps - half, lo), hi - 2 * step)
+    b = min(a + 2 * half, hi)
+    while True:
+        grid = sorted({*np.arange(a, b, step).tolist(), b})
+        doc = analyse(cfg, grid, tol=tol, workers=1)
+        out["linearisations"] += len(grid)
+        bottom = doc["speeds"][0]["eigenvalues"]
+        if any(e["mode"].startswith(NACELLE_MODE_NAMES) and e["real"] >= 0 for e in bottom):
+            if a <= lo:
+                return {**out, "status": f"unstable at {lo:g} m/s, the bottom of the trim range"}
+            a, b = max(lo, a - 2 * half), a + step
+            continue
+        if doc["critical_speed_mps"] is None:
+            if b >= hi:
+                return {**out, "status": f"stable up to {hi:g} m/s, the top of the trim range"}
+            a, b = b - step, min(hi, b + 2 * half)
+            continue
+        low = next(m for m in doc["modes"] if m["critical_speed_mps"] == doc["critical_speed_mps"])
+        return {**out, "critical_speed_mps": low["critical_speed_mps"], "frequency_rad_s": low["frequency_rad_s"],
+                "critical_mode": doc["critical_mode"], "modes": whirl_predictions(doc), "status": "ok"}
+
+
 def whirl_predictions(doc: dict) -> dict:
     """The lowest critical speed per whirl-mode symmetry of an :func:`analyse` document."""
     out = {}

@@ -115,15 +115,16 @@ LINEAR_UNUSED = ("dt", "t_end", "doublet_deg", "doublet_start_s", "doublet_step_
                  *DISTURBANCE_OPTIONS)
 
 
-def for_linear(cfg, plot: bool = False) -> None:
+def for_linear(cfg, plot: bool = False, command: str = "linear") -> None:
     """Refuse the options the linear model does not read (``dt`` only matters through a sensor delay in
-    frames, when the controller is in the model: ``control`` on or ``plot``)."""
+    frames, when the controller is in the model: ``control`` on or ``plot``); ``command`` names the
+    command in the message (``map --model coupled`` runs the linear model too)."""
     unused = list(LINEAR_UNUSED)
     frames = {**fcs.declared_defaults(cfg.root), **cfg.gains}
     if (cfg.options.control == "on" or plot) and frames.get("sensor-model", 0.0) >= 0.5 \
             and frames.get("sensor.delay-frames", 0.0) > 0:
         unused.remove("dt")                 # the delay line's frames of dt, in the linear model a delay of frames x dt
-    refuse(cfg.given, unused, "linear", "the linear model is linearised about the trim at each speed; it is not "
+    refuse(cfg.given, unused, command, "the linear model is linearised about the trim at each speed; it is not "
            "stepped in time nor disturbed (use sweep or run for time responses)")
     if not plot:
         for_control_off(cfg)
@@ -144,6 +145,20 @@ def for_isolated(cfg, control_flag, tol_flag) -> None:
     for flag, value in (("--control", control_flag), ("--tol", tol_flag)):
         if value is not None:
             raise UserError(f"{flag} is not used by flutter --model isolated: {why}")
+
+
+def for_grid(cfg, command: str, model: str, control_flag=None) -> None:
+    """``map`` and ``campbell``: the isolated model reads the nacelle parameters alone (every run option
+    and controller setting refused, ``--control`` too); the coupled one is the linear model
+    (:func:`for_linear`). ``cfg.given`` names the grid's axes by their flags (``--x k_theta``)."""
+    if model == "isolated":
+        why = "the isolated nacelle holds the aircraft fixed and runs no simulation nor controller; use --model coupled"
+        if control_flag is not None:
+            raise UserError(f"--control is not used by {command} --model isolated: {why}")
+        refuse(cfg.given, option_names(), f"{command} --model isolated", why)
+        refuse(cfg.given, controller_settings(cfg), f"{command} --model isolated", why)
+    else:
+        for_linear(cfg, command=f"{command} --model coupled")
 
 
 def for_coupled(match_speed) -> None:
