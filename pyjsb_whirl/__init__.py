@@ -13,15 +13,16 @@ Layers, each importing only from those before it (``tests/test_layers.py``):
 * :mod:`pyjsb_whirl.cli` - the command line, a leaf.
 
 The Python API (:mod:`pyjsb_whirl.study.api`): :func:`simulate`,
-:func:`boundary`, :func:`sweep`, :func:`linear`, :func:`envelope`, settings by the names of
+:func:`boundary`, :func:`sweep`, :func:`linear`, :func:`envelope`, :func:`stability_map`,
+:func:`campbell`, settings by the names of
 ``pyjsb-whirl --set``. Importing this package imports none of the layers
 (and sets no environment variable); each name is loaded on first use.
 """
 
 __version__ = "0.2.0"
-__all__ = ["simulate", "boundary", "sweep", "linear", "envelope", "config", "NacelleParams", "RunOptions",
-           "UserError", "__version__"]
-_API = {"simulate", "boundary", "sweep", "linear", "envelope", "config"}
+__all__ = ["simulate", "boundary", "sweep", "linear", "envelope", "stability_map", "campbell", "config",
+           "NacelleParams", "RunOptions", "UserError", "__version__"]
+_API = {"simulate", "boundary", "sweep", "linear", "envelope", "stability_map", "campbell", "config"}
 
 
 def __getattr__(name):

@@ -390,6 +390,40 @@ def _cmd_linear(args) -> int:
     return 0
 
 
+def _cmd_map(args) -> int:
+    from .study.stability_map import FILES, stability_map
+
+    cfg = _config(args, control=args.control)
+    m = stability_map(cfg, args.x, args.y, model=args.model, control=args.control, workers=args.workers,
+                      max_points=args.max_points, airframe=args.airframe, params=args.params, sets=args.set or [],
+                      root=args.root, out=args.out)
+    if args.json:
+        doc = m.to_dict()
+        if args.out:
+            doc["files"] = [str(Path(args.out) / f) for f in FILES.values()]
+        _print_json(doc)
+        return 0
+    print(m.summary() + (f"; written {Path(args.out) / FILES['png']}, .csv, .json" if args.out else ""))
+    return 0
+
+
+def _cmd_campbell(args) -> int:
+    from .study.campbell import FILES, campbell
+
+    cfg = _config(args, control=args.control)
+    c = campbell(cfg, args.omega, args.speed, model=args.model, control=args.control, workers=args.workers,
+                 max_points=args.max_points, airframe=args.airframe, params=args.params, sets=args.set or [],
+                 root=args.root, out=args.out)
+    if args.json:
+        doc = c.to_dict()
+        if args.out:
+            doc["files"] = [str(Path(args.out) / f) for f in FILES.values()]
+        _print_json(doc)
+        return 0
+    print(c.summary() + (f"; written {Path(args.out) / FILES['png']}, .csv, .json" if args.out else ""))
+    return 0
+
+
 LINEAR_FIGURES = ("vg_vf.png", "loops.png", "root_locus.png")
 
 
@@ -537,6 +571,62 @@ def _command(sub, name: str, func, **kwargs) -> argparse.ArgumentParser:
     sp = sub.add_parser(name, formatter_class=_HelpFormatter, **kwargs)
     sp.set_defaults(func=func)
     return sp
+
+
+def _register_grids(sub, common) -> None:
+    """``pyjsb-whirl map`` and ``pyjsb-whirl campbell`` (``common`` adds --params/--set/--json/--root)."""
+    def model_options(sp, command, each):
+        sp.add_argument("--model", choices=("isolated", "coupled"), default="isolated",
+                        help="isolated (the nacelle alone, aircraft held fixed: eigenvalues, fast) or coupled (the "
+                             f"linear model of the whole aircraft at {each}, as pyjsb-whirl linear: seconds each)")
+        sp.add_argument("--control", choices=("off", "on"), default=None,
+                        help="coupled: close the loop with the controller in force (default: off)")
+        sp.add_argument("--airframe", choices=("fglinearization", "direct"), default=None,
+                        help="coupled: the airframe block, JSBSim's FGLinearization or direct differences through "
+                             "JSBSim (the same model to about 1e-6, faster) (default: fglinearization)")
+        sp.add_argument("--workers", type=int, default=1,
+                        help="worker processes (coupled: a grid point a task; isolated: a row of the grid)"
+                        if command == "map" else "coupled: worker processes, a rotor speed a task")
+        sp.add_argument("--out", metavar="DIR",
+                        help=f"write DIR/{command_files[command]}.png (the figure), .csv (one row a point) and "
+                             f".json (the grid, the units and the configuration)")
+
+    command_files = {"map": "stability_map", "campbell": "campbell"}
+    mp = _command(sub, "map", _cmd_map,
+                  help="stability map: the critical whirl-flutter speed over a grid of two settings",
+                  description="The critical speed at every point of a grid of two settings (the nominal "
+                              "configuration, --params and --set, with the two values set), drawn as filled "
+                              "contours with labelled iso-speed lines and the nominal point marked. NAME is a --set "
+                              "name, or names joined by + that take the value together (k_theta+k_psi: an "
+                              "isotropic mount); START:STOP:STEP includes STOP when it is on the grid.",
+                  epilog="examples: pyjsb-whirl map --x k_theta=3:12:0.5 --y k_psi=3:12:0.5 --out out/map; "
+                         "pyjsb-whirl map --x k_theta+k_psi=2:12:0.5 --y c_theta+c_psi=0.005:0.05:0.0025; "
+                         "pyjsb-whirl map --x k_theta=5:7:0.5 --y k_psi=5:7:0.5 --model coupled --control on "
+                         "--airframe direct --workers 2 --out out/map_on")
+    mp.add_argument("--x", required=True, metavar="NAME=START:STOP:STEP", help="the first setting and its values")
+    mp.add_argument("--y", required=True, metavar="NAME=START:STOP:STEP", help="the second setting and its values")
+    mp.add_argument("--max-points", type=int, default=None,
+                    help="the most grid points (default: 2500 isolated, 100 coupled)")
+    model_options(mp, "map", "each grid point")
+    common(mp)
+
+    cb = _command(sub, "campbell", _cmd_campbell,
+                  help="Campbell diagram: whirl frequencies and damping against rotor speed, at one airspeed",
+                  description="The backward and forward whirl modes' frequencies and damping ratios against the "
+                              "rotor speed omega (rad/s; Table 1: 840) at one airspeed, with the 1/rev and "
+                              "blade-passage lines and their crossings, the nominal rotor speed and the one where "
+                              "a whirl mode's damping crosses zero.",
+                  epilog="examples: pyjsb-whirl campbell --omega 50:1500:10 --out out/campbell; "
+                         "pyjsb-whirl campbell --omega 200:1400:50 --speed 40 --model coupled --airframe direct "
+                         "--workers 2")
+    cb.add_argument("--omega", required=True, metavar="START:STOP:STEP", help="rotor speeds, rad/s")
+    cb.add_argument("--speed", type=float, default=None,
+                    help="airspeed, m/s (default: the isolated nacelle's critical speed, where the backward whirl's "
+                         "damping crosses zero at the nominal rotor speed)")
+    cb.add_argument("--max-points", type=int, default=None,
+                    help="the most rotor speeds (default: 5000 isolated, 200 coupled)")
+    model_options(cb, "campbell", "each rotor speed")
+    common(cb)
 
 
 def _register_sweep(sub, common) -> None:
@@ -749,6 +839,7 @@ def build_parser() -> argparse.ArgumentParser:
     af.add_argument("--speeds", default="30:80:10", help="speeds, m/s (START:STOP:STEP or a list)")
     common(af)
 
+    _register_grids(sub, common)
     _register_sweep(sub, common)
     return parser
 

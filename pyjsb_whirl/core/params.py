@@ -80,6 +80,11 @@ class NacelleParams:
         return dataclasses.asdict(self)
 
 
+#: each parameter's unit, as the docstring of :class:`NacelleParams` gives it ("1": a pure number)
+UNITS = {"omega": "rad/s", "n_blades": "1", "radius": "m", "pivot_ratio": "1", "i_x": "kg m^2", "i_n": "kg m^2",
+         "c_theta": "N m s/rad", "c_psi": "N m s/rad", "k_theta": "N m/rad", "k_psi": "N m/rad", "blade_chord": "m",
+         "cl_alpha": "1/rad", "rho": "kg/m^3", "sense": "1"}
+
 #: blades of one rotor: a whole number in this range (eqs 11-18 scale with N_b; 10^23 blades gave divergence at 0 m/s)
 N_BLADES_RANGE = (1, 12)
 _POSITIVE = ("omega", "n_blades", "radius", "i_x", "i_n", "blade_chord", "cl_alpha", "rho")

@@ -5,6 +5,8 @@
 >>> doc = pw.boundary(model="coupled")                  # every whirl mode's critical speed
 >>> df = pw.sweep([34, 36, 38], control=["off"])        # in memory (or out="DIR")
 >>> lin = pw.linear([30, 35, 40])                       # eigenvalues of every mode
+>>> m = pw.stability_map("k_theta=3:12:0.5", "k_psi=3:12:0.5")   # critical speed over two settings
+>>> c = pw.campbell("50:1500:10")                       # whirl modes against rotor speed
 
 Settings are the names of ``pyjsb-whirl --set``: nacelle parameters
 (``k_theta``), run options (``flow``, ``control``), ``formulation``, and the
@@ -30,13 +32,17 @@ def config(settings: dict | None = None, params: str | Path | None = None, root:
 
     ``script``: the JSBSim script it runs (the FCS step, for delays and the servo, is its ``<run dt>``).
     """
-    merged = {**(settings or {}), **kwargs}
+    return build_config(None if params is None else str(params), _sets(settings, kwargs), root=root, script=script)
+
+
+def _sets(settings: dict | None, kwargs: dict) -> list[str]:
+    """Settings by name as ``--set`` items (later wins; booleans as true/false)."""
     sets = []
-    for name, value in merged.items():
+    for name, value in {**(settings or {}), **kwargs}.items():
         if isinstance(value, bool):
             value = "true" if value else "false"
         sets.append(f"{name}={value}")
-    return build_config(None if params is None else str(params), sets, root=root, script=script)
+    return sets
 
 
 def simulate(speed_mps: float | None = None, script: str | Path | None = None, *, settings: dict | None = None,
@@ -230,3 +236,72 @@ def linear(speeds, *, settings: dict | None = None, params=None, root=None, expo
     doc.pop("_tables")
     doc.pop("_tracks")
     return doc
+
+
+def _grid_config(settings, params, root, control, kwargs):
+    from .config import build_config as build
+    sets = _sets(settings, kwargs)
+    params = None if params is None else str(params)
+    return build(params, sets, root=root, control=control), params, sets
+
+
+def stability_map(x, y, *, model: str = "isolated", control: str | None = None, workers: int = 1,
+                  max_points: int | None = None, airframe: str | None = None, out: str | Path | None = None,
+                  settings: dict | None = None, params=None, root=None, **kwargs):
+    """The critical whirl-flutter speed over a grid of two settings, as ``pyjsb-whirl map``.
+
+    Parameters
+    ----------
+    x, y : str or tuple
+        ``"NAME=START:STOP:STEP"`` or ``(NAME, START, STOP, STEP)``; NAME a
+        ``--set`` name, or names joined by ``+`` set together
+        (``"k_theta+k_psi=2:12:0.5"``).
+    model : {"isolated", "coupled"}
+        The isolated nacelle (eigenvalues, milliseconds a point) or the linear
+        model of the whole aircraft (seconds a point).
+    control : {"off", "on"}, optional
+        Coupled: the loop closed by the controller in force.
+    workers, max_points, airframe, out
+        As the command's ``--workers``, ``--max-points``, ``--airframe``,
+        ``--out`` (figure, table, document in that folder).
+    settings, params, root, **kwargs
+        The nominal configuration, as :func:`config`.
+
+    Returns
+    -------
+    pyjsb_whirl.study.stability_map.StabilityMap
+        ``critical_speed_mps`` (rows: y), ``frequency_rad_s``, ``mode``,
+        ``status``, ``nominal``; ``to_frame()`` one row a point,
+        ``to_dict()`` the document ``--json`` prints.
+    """
+    from .stability_map import stability_map as run
+    base, params, sets = _grid_config(settings, params, root, control, kwargs)
+    return run(base, x, y, model=model, control=control, workers=workers, max_points=max_points, airframe=airframe,
+               params=params, sets=sets, root=root, out=_out_folder(out))
+
+
+def campbell(omega, speed: float | None = None, *, model: str = "isolated", control: str | None = None,
+             workers: int = 1, max_points: int | None = None, airframe: str | None = None,
+             out: str | Path | None = None, settings: dict | None = None, params=None, root=None, **kwargs):
+    """The whirl modes' frequencies and damping against the rotor speed, as ``pyjsb-whirl campbell``.
+
+    Parameters
+    ----------
+    omega : str or tuple
+        Rotor speeds, ``"START:STOP:STEP"`` or ``(START, STOP, STEP)``, rad/s.
+    speed : float, optional
+        Airspeed, m/s; default the isolated nacelle's critical speed.
+    model, control, workers, max_points, airframe, out, settings, params, root, **kwargs
+        As :func:`stability_map`.
+
+    Returns
+    -------
+    pyjsb_whirl.study.campbell.CampbellDiagram
+        ``modes`` (name -> eigenvalues at each rotor speed), ``crossings``
+        (n/rev), ``critical`` (the rotor speed where the damping crosses
+        zero); ``to_frame()``, ``to_dict()``.
+    """
+    from .campbell import campbell as run
+    base, params, sets = _grid_config(settings, params, root, control, kwargs)
+    return run(base, omega, speed, model=model, control=control, workers=workers, max_points=max_points,
+               airframe=airframe, params=params, sets=sets, root=root, out=_out_folder(out))

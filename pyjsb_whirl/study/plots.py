@@ -444,3 +444,185 @@ def limit_cycle_figure(doc: dict, path) -> Figure:
     fig.tight_layout()
     _save(fig, path)
     return fig
+
+
+#: pairs of axes whose diagonal is the isotropic mount (the closed form of docs/validation.md holds there)
+ISOTROPIC_PAIRS = ({"k_theta", "k_psi"}, {"c_theta", "c_psi"})
+
+
+def _axis_label(axis) -> str:
+    unit = axis.unit
+    return f"{axis.label}, {unit}" if unit and unit != "1" else f"{axis.label}, -"
+
+
+def _label_positions(contours, xs, ys, away_from_diagonal: bool):
+    """Where to label each iso-line: the vertex furthest from the diagonal (which would strike the label
+    through), or the middle of its longest piece; kept a tenth of the axes inside the frame."""
+    xr, yr = xs[-1] - xs[0], ys[-1] - ys[0]
+    out = []
+    for segs in contours.allsegs:
+        pts = [p for seg in segs for p in seg
+               if xs[0] + 0.1 * xr <= p[0] <= xs[-1] - 0.1 * xr and ys[0] + 0.1 * yr <= p[1] <= ys[-1] - 0.1 * yr]
+        if not pts:
+            continue
+        if away_from_diagonal:
+            out.append(max(pts, key=lambda p: abs((p[0] - xs[0]) / xr - (p[1] - ys[0]) / yr)))
+        else:
+            out.append(pts[len(pts) // 2])
+    return out
+
+
+def stability_map_figure(m, path) -> Figure:
+    """The critical speed over two settings (:class:`~pyjsb_whirl.study.stability_map.StabilityMap`).
+
+    Filled contours of the critical speed with labelled iso-speed lines (the
+    one through the nominal configuration dashed red, the nominal itself a
+    red star); the grid's points where a static divergence (a real root)
+    comes first are marked "+", those without a critical speed "x" (the
+    reason in the legend), and on a coarse grid (at most 100 points, as the
+    coupled model's) every point evaluated is a dot. For k_theta x k_psi (or
+    c_theta x c_psi) the diagonal, the isotropic mount, is dashed white and
+    the labels sit away from it.
+    """
+    from matplotlib.ticker import MaxNLocator
+    fig = _new_figure(8.5, 7.0)
+    ax = fig.subplots()
+    xs, ys = np.asarray(m.x.values), np.asarray(m.y.values)
+    X, Y = np.meshgrid(xs, ys)
+    Z = np.ma.masked_invalid(m.critical_speed_mps)
+    finite = m.critical_speed_mps[np.isfinite(m.critical_speed_mps)]
+    isotropic = (set(m.x.names) | set(m.y.names) in ISOTROPIC_PAIRS and len(m.x.names) == len(m.y.names) == 1
+                 and max(xs[0], ys[0]) < min(xs[-1], ys[-1]))
+    n = m.nominal
+    v_nom = n["critical_speed_mps"]
+    drawn = finite.size >= 4 and np.ptp(finite) > 0
+    if drawn:
+        levels = MaxNLocator(nbins=14).tick_values(finite.min(), finite.max())
+        filled = ax.contourf(X, Y, Z, levels=levels, cmap="viridis")
+        bar = fig.colorbar(filled, ax=ax)
+        bar.set_label("critical speed, m/s")
+        lines = ax.contour(X, Y, Z, levels=levels[1:-1:2] if len(levels) > 8 else levels[1:-1], colors="white",
+                           linewidths=0.8)
+        ax.clabel(lines, fmt=lambda v: f"{v:g} m/s", fontsize=8, inline=True,
+                  manual=_label_positions(lines, xs, ys, isotropic))
+        if v_nom is not None and finite.min() < v_nom < finite.max():
+            ax.contour(X, Y, Z, levels=[v_nom], colors="tab:red", linewidths=1.3, linestyles="--")
+            ax.plot([], [], "--", color="tab:red", lw=1.3, label=f"iso-speed of the nominal, {v_nom:.2f} m/s")
+    else:
+        ax.text(0.5, 0.5, "no critical speed at any grid point" if not finite.size else
+                f"critical speed {finite.min():.2f} m/s everywhere", transform=ax.transAxes, ha="center")
+    if m.points <= 100:
+        ax.plot(X.ravel(), Y.ravel(), ".", color="0.2", ms=3, clip_on=False, zorder=4,
+                label=f"grid points ({m.points})")
+    div = [(xs[j], ys[i]) for i, row in enumerate(m.mode) for j, mo in enumerate(row) if mo == "divergence"]
+    if div:
+        ax.plot(*zip(*div), "+", color="tab:orange", ms=7, mew=1.5, label="static divergence first (a real root)")
+    none = [(xs[j], ys[i], m.status[i][j]) for i in range(len(ys)) for j in range(len(xs))
+            if not np.isfinite(m.critical_speed_mps[i, j])]
+    if none:
+        why = none[0][2] if len({s for _, _, s in none}) == 1 else f"{none[0][2]}, ..."
+        ax.plot([p[0] for p in none], [p[1] for p in none], "x", color="tab:red", ms=6,
+                label=f"no critical speed: {why}")
+    if n["x"] is not None and n["y"] is not None:
+        what = f"{v_nom:.2f} m/s, {n['mode']}" if v_nom is not None else n["status"]
+        inside = xs[0] <= n["x"] <= xs[-1] and ys[0] <= n["y"] <= ys[-1]
+        ax.plot([n["x"]], [n["y"]], "*", color="tab:red", mec="white", ms=16, zorder=5,
+                label=f"nominal ({n['x']:g}, {n['y']:g}): {what}" + ("" if inside else " (outside the grid)"))
+    if isotropic:
+        lo, hi = max(xs[0], ys[0]), min(xs[-1], ys[-1])
+        ax.plot([lo, hi], [lo, hi], "--", color="white", lw=1.0, zorder=1.5,
+                label=f"{m.x.label} = {m.y.label}: isotropic mount"
+                      + (" (one complex equation: closed form)" if m.model == "isolated" else ""))
+    ax.set_xlim(xs[0], xs[-1])
+    ax.set_ylim(ys[0], ys[-1])
+    ax.set_xlabel(_axis_label(m.x))
+    ax.set_ylabel(_axis_label(m.y))
+    what = ("isolated nacelle, aircraft held fixed (eigenvalues)" if m.model == "isolated"
+            else f"whole aircraft, linear model, control {m.control}")
+    others = [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in m.settings.get("values", {}).items()
+              if k not in m.x.names + m.y.names]
+    ax.set_title(f"Critical whirl-flutter speed: {what}" + (f"\nwith {', '.join(others)}" if others else ""),
+                 fontsize=10)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8, loc="best", framealpha=0.85)
+    fig.tight_layout()
+    _save(fig, path)
+    return fig
+
+
+CAMPBELL_COLORS = {"whirl backward": "tab:blue", "whirl forward": "tab:orange", **MODE_COLORS}
+
+
+def campbell_figure(c, path) -> Figure:
+    """Whirl frequencies (upper) and damping ratios (lower) against rotor speed
+    (:class:`~pyjsb_whirl.study.campbell.CampbellDiagram`).
+
+    The n/rev lines w = n Omega (1/rev: imbalance; N_b/rev: blade passage)
+    are dotted where they fall in the frequency range, their crossings with
+    the whirl frequencies circled and labelled; the nominal rotor speed is a
+    grey dashed line, the rotor speed where a whirl mode's damping crosses
+    zero a red one. Rotor speed in rpm on the top axis, frequency in Hz on
+    the right.
+    """
+    fig = _new_figure(9.0, 8.0)
+    ax_f, ax_z = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [3, 2]})
+    w = np.asarray(c.omega_rad_s)
+    top = 0.0
+    for name in c.modes:
+        color = CAMPBELL_COLORS.get(name.rstrip("'"), "0.3")
+        f, z = c.frequency_rad_s(name), c.damping_ratio(name)
+        ls = "--" if "antisymmetric" in name else "-"      # the coupled model's pairs lie nearly on each other
+        ax_f.plot(w, f, ls, color=color, lw=1.6, label=name)
+        ax_z.plot(w, z, ls, color=color, lw=1.6, label=name)
+        if np.isfinite(f).any():
+            top = max(top, float(np.nanmax(f)))
+    top = 1.15 * top if top > 0 else float(w[-1])
+    for n, y_label in zip(c.orders, (0.45, 0.7)):
+        line = n * w
+        if line.min() < top:
+            what = "1/rev (imbalance)" if n == 1 else f"{n}/rev (blade passage)"
+            ax_f.plot(w, line, ":", color="0.35", lw=1.2)
+            at = y_label * top
+            if line.min() < at < line.max():
+                ax_f.text(at / n, at, f" {what}", fontsize=8, color="0.2", ha="left", va="center",
+                          bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0})
+    shown = [x for x in c.crossings if x["frequency_rad_s"] < top]
+    if shown:
+        ax_f.plot([x["omega_rad_s"] for x in shown], [x["frequency_rad_s"] for x in shown], "o", mfc="none",
+                  mec="black", ms=8)
+        rows = ["n/rev crossings (circled):"] + [f"{x['order']}/rev meets {x['mode'].replace('whirl ', '')} at \u03a9 = {x['omega_rad_s']:.1f} rad/s"
+                for x in shown]
+        ax_f.text(0.99, 0.3, "\n".join(rows), transform=ax_f.transAxes, fontsize=7.5, ha="right", va="bottom",
+                  bbox={"facecolor": "white", "edgecolor": "0.7", "alpha": 0.9})
+    for ax in (ax_f, ax_z):
+        if w[0] <= c.nominal_omega_rad_s <= w[-1]:
+            ax.axvline(c.nominal_omega_rad_s, color="0.5", ls="--", lw=1.0)
+        crit = c.critical["omega_rad_s"]
+        if crit is not None:
+            ax.axvline(crit, color="tab:red", ls="-", lw=0.9, alpha=0.8)
+        ax.grid(True, alpha=0.4)
+    if w[0] <= c.nominal_omega_rad_s <= w[-1]:
+        ax_z.plot([], [], "--", color="0.5", label=f"nominal \u03a9 = {c.nominal_omega_rad_s:g} rad/s")
+    crit = c.critical
+    if crit["omega_rad_s"] is not None:
+        ax_z.plot([], [], "-", color="tab:red", label=f"\u03b6 = 0 at \u03a9 = {crit['omega_rad_s']:.1f} rad/s "
+                                                      f"({crit['mode']})")
+    ax_z.axhline(0.0, color="black", lw=0.9)
+    ax_f.set_ylim(0.0, top)
+    ax_f.set_ylabel("whirl frequency, rad/s")
+    ax_z.set_ylabel("damping ratio \u03b6, -")
+    ax_z.set_xlabel("rotor speed \u03a9, rad/s")
+    ax_f.set_xlim(w[0], w[-1])
+    rpm = ax_f.secondary_xaxis("top", functions=(lambda x: x * 60.0 / (2 * math.pi),
+                                                 lambda x: x * 2 * math.pi / 60.0))
+    rpm.set_xlabel("rotor speed, rpm")
+    hz = ax_f.secondary_yaxis("right", functions=(lambda x: x / (2 * math.pi), lambda x: x * 2 * math.pi))
+    hz.set_ylabel("Hz")
+    ax_z.legend(fontsize=8, loc="best")          # the modes' colours are the same in both panels
+    what = ("isolated nacelle, aircraft held fixed" if c.model == "isolated"
+            else f"whole aircraft, linear model, control {c.control}")
+    speed = f"{c.speed_mps:.2f} m/s" + ("" if c.speed_source == "given" else f" ({c.speed_source})")
+    fig.suptitle(f"Campbell diagram: {what}, at {speed}", fontsize=10)
+    fig.tight_layout()
+    _save(fig, path)
+    return fig
