@@ -391,9 +391,10 @@ def _cmd_linear(args) -> int:
 
 
 def _cmd_map(args) -> int:
+    from .study.grids import controller_scope
     from .study.stability_map import FILES, stability_map
 
-    cfg = _config(args, control=args.control)
+    cfg = _config(args, control=args.control, controller=controller_scope(args.model))
     m = stability_map(cfg, args.x, args.y, model=args.model, control=args.control, workers=args.workers,
                       max_points=args.max_points, airframe=args.airframe, params=args.params, sets=args.set or [],
                       root=args.root, out=args.out)
@@ -409,8 +410,9 @@ def _cmd_map(args) -> int:
 
 def _cmd_campbell(args) -> int:
     from .study.campbell import FILES, campbell
+    from .study.grids import controller_scope
 
-    cfg = _config(args, control=args.control)
+    cfg = _config(args, control=args.control, controller=controller_scope(args.model))
     c = campbell(cfg, args.omega, args.speed, model=args.model, control=args.control, workers=args.workers,
                  max_points=args.max_points, airframe=args.airframe, params=args.params, sets=args.set or [],
                  root=args.root, out=args.out)

@@ -93,6 +93,8 @@ def files(tmp_path_factory):
             start = text.index(f'<{kind} name="{reaction}"')
             text = text[:start] + text[text.index(f"</{kind}>", start) + len(f"</{kind}>"):]
         ac.write_text(text)
+    (d / "map_taken").mkdir()
+    (d / "map_taken" / "stability_map.json").write_text("my map notes\n")      # not a map document
     (d / "plot_taken").mkdir()
     (d / "plot_taken" / "loops.png").write_text("my loop notes\n")           # one of linear --plot's figures
     linked = d / "linked_root"
@@ -333,6 +335,62 @@ CASES = [
     ("dt to the airframe", ["airframe", "--speeds", "40", "--set", "dt=0.001"], "--set dt is not used by airframe"),
     ("linear --plot onto a taken figure", ["linear", "--speeds", "38,39", "--plot", "{d}/plot_taken"],
      "plot_taken/loops.png exists and is not a PNG figure"),
+    # ---- map and campbell: grids, names, models, outputs
+    ("map unknown name", ["map", "--x", "stiffness=1:2:0.5", "--y", "k_psi=3:4:1"],
+     "--x stiffness=1:2:0.5: unknown parameter 'stiffness'; valid names: omega"),
+    ("map reversed range", ["map", "--x", "k_theta=5:3:1", "--y", "k_psi=3:4:1"],
+     "--x k_theta=5:3:1: START 5 must be below STOP 3"),
+    ("map zero step", ["map", "--x", "k_theta=3:5:0", "--y", "k_psi=3:4:1"], "--x k_theta=3:5:0: STEP must be positive"),
+    ("map one value", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:5"],
+     "--y k_psi=3:4:5: STEP 5 is larger than STOP - START = 1; a grid needs at least two values"),
+    ("map axis without a range", ["map", "--x", "k_theta", "--y", "k_psi=3:4:1"], "expected NAME=START:STOP:STEP"),
+    ("map infinite stop", ["map", "--x", "k_theta=3:inf:1", "--y", "k_psi=3:4:1"], "'inf' is not a finite number"),
+    ("map of 101101 points", ["map", "--x", "k_theta=0:100:0.1", "--y", "k_psi=0:10:0.1"],
+     "1001 x 101 is 101101 points, more than 2500 (the default); use coarser steps or raise the limit with --max-points"),
+    ("map step of 1e-300", ["map", "--x", "k_theta=3:5:1e-300", "--y", "k_psi=3:4:1"], "has 2e+300 values"),
+    ("map negative stiffness", ["map", "--x", "k_theta=-2:4:1", "--y", "k_psi=3:4:1"],
+     "--x k_theta=-2:4:1: parameter 'k_theta' must not be negative"),
+    ("map half a blade", ["map", "--x", "k_theta=3:5:1", "--y", "n_blades=1:2:0.5"],
+     "--y n_blades=1:2:0.5: parameter 'n_blades' must be a whole number, got 1.5"),
+    ("map one setting twice", ["map", "--x", "k_theta=3:5:1", "--y", "k_theta+k_psi=3:4:1"],
+     "--x and --y both set k_theta"),
+    ("map run option on isolated", ["map", "--x", "dt=0.001:0.002:0.001", "--y", "k_psi=3:4:1"],
+     "--x dt is not used by map --model isolated"),
+    ("map gain on isolated", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:1", "--set", "aileron.kp=1"],
+     "--set aileron.kp is not used by map --model isolated"),
+    ("map --control on isolated", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:1", "--control", "on"],
+     "--control is not used by map --model isolated"),
+    ("map --airframe on isolated", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:1", "--airframe", "direct"],
+     "--airframe is not used by map --model isolated"),
+    ("map gain with control off", ["map", "--x", "k.aileron.left-theta=0:1:0.5", "--y", "k_psi=3:4:1", "--model",
+                                   "coupled"], "--x k.aileron.left-theta has no effect with control off"),
+    ("map dt to the linear model", ["map", "--x", "dt=0.001:0.002:0.001", "--y", "k_psi=3:4:1", "--model", "coupled"],
+     "--x dt is not used by map --model coupled"),
+    ("map unknown model", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:1", "--model", "banana"],
+     "invalid choice: 'banana'"),
+    ("map zero points allowed", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:1", "--max-points", "0"],
+     "--max-points must be a whole number of points from 1"),
+    ("map zero workers", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:1", "--workers", "0"],
+     "--workers must be a whole number from 1"),
+    ("map into a file", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:1", "--out", "{d}/a_file"],
+     "cannot create {d}/a_file: it is a file, not a folder"),
+    ("map over my notes", ["map", "--x", "k_theta=3:5:1", "--y", "k_psi=3:4:1", "--out", "{d}/map_taken"],
+     "map_taken/stability_map.json exists and is not a stability map"),
+    ("map without --y", ["map", "--x", "k_theta=3:5:1"], "the following arguments are required: --y"),
+    ("campbell reversed range", ["campbell", "--omega", "900:800:10"], "--omega 900:800:10: START 900 must be below"),
+    ("campbell from a standing rotor", ["campbell", "--omega", "0:100:10"],
+     "--omega at 0 rad/s: parameter 'omega' must be positive"),
+    ("campbell speed nan", ["campbell", "--omega", "100:200:10", "--speed", "nan"], "--speed must be a finite airspeed"),
+    ("campbell coupled outside the trim range", ["campbell", "--omega", "100:200:10", "--model", "coupled", "--speed",
+                                                 "90"], "speed 90 m/s is outside the trim range 30-80 m/s"),
+    ("campbell workers on isolated", ["campbell", "--omega", "100:200:10", "--workers", "2"],
+     "--workers is not used by campbell --model isolated"),
+    ("campbell without a default speed", ["campbell", "--omega", "100:200:10", "--set", "k_theta=100"],
+     "give --speed: the default, the isolated critical speed, does not exist (the isolated nacelle diverges "
+     "statically at 104.22 m/s)"),
+    ("campbell of 100000 points", ["campbell", "--omega", "1:100000:1"], "is 100000 points, more than 5000"),
+    ("campbell dt to the linear model", ["campbell", "--omega", "100:200:10", "--model", "coupled", "--set", "dt=0.01"],
+     "--set dt is not used by campbell --model coupled"),
     # ---- empty values
     ("reproduce into an empty path", ["reproduce", "--out", ""], "argument --out: empty value"),
     ("an empty script path", ["run", ""], "argument script: empty value"),
@@ -368,7 +426,8 @@ CASES = [
 SUBPROCESS = ["TOML nested 100000 deep", "TOML integer of 5000 digits", "reproduce a step RK4 cannot take",
               "pivot ratio 1e308", "TOML not UTF-8", "dt 1e-9", "--tol 0", "static divergence, coupled",
               "altitude far below ground", "script event on no property", "script with a broken test",
-              "--csv onto a FIFO", "10^20 workers", "tune through a linked systems/", "unknown command"]
+              "--csv onto a FIFO", "10^20 workers", "tune through a linked systems/", "unknown command",
+              "map of 101101 points", "campbell from a standing rotor"]
 
 
 def fill(argv, d, port):

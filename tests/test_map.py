@@ -189,3 +189,20 @@ def test_campbell_command_writes_the_figure_table_and_document(tmp_path, capsys)
     np.testing.assert_allclose(back["frequency_rad_s"], doc["modes"]["whirl backward"]["frequency_rad_s"], rtol=1e-9)
     assert main(["campbell", "--omega", "100:1500:20", "--speed", "30", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["critical"]["status"] == "stable over the range"
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: pw.stability_map("k_theta=5:3:1", "k_psi=3:4:1"), "--x k_theta=5:3:1: START 5 must be below STOP 3"),
+    (lambda: pw.stability_map(("k_theta", 3, 5, 1), ("k_psi", 3, 4)), "--y must be 'NAME=START:STOP:STEP' or"),
+    (lambda: pw.stability_map("k_theta=3:5:1", "k_psi=3:4:1", control="on"), "--control is not used by map"),
+    (lambda: pw.stability_map("k_theta=3:5:1", "k_psi=3:4:1", model="banana"), "unknown model 'banana'"),
+    (lambda: pw.stability_map("k_theta=3:5:1", "k_psi=3:4:1", max_points=True), "--max-points must be a whole"),
+    (lambda: pw.stability_map("k_theta=3:5:1", "k_psi=3:4:1", out=""), "out is an empty path"),
+    (lambda: pw.campbell("100:200:10", model="coupled", speed=25.0), "outside the trim range"),
+    (lambda: pw.campbell((100, 200)), "omega must be 'START:STOP:STEP' or (START, STOP, STEP)"),
+    (lambda: pw.campbell("100:200:10", speed="fast"), "--speed must be a finite airspeed"),
+], ids=lambda v: None if callable(v) else v[:40])
+def test_the_api_refuses_what_the_cli_refuses(call, message):
+    with pytest.raises(pw.UserError) as exc:
+        call()
+    assert message in str(exc.value) and "\n" not in str(exc.value)

@@ -238,11 +238,12 @@ def linear(speeds, *, settings: dict | None = None, params=None, root=None, expo
     return doc
 
 
-def _grid_config(settings, params, root, control, kwargs):
+def _grid_config(settings, params, root, control, model, kwargs):
     from .config import build_config as build
+    from .grids import controller_scope
     sets = _sets(settings, kwargs)
     params = None if params is None else str(params)
-    return build(params, sets, root=root, control=control), params, sets
+    return build(params, sets, root=root, control=control, controller=controller_scope(model)), params, sets
 
 
 def stability_map(x, y, *, model: str = "isolated", control: str | None = None, workers: int = 1,
@@ -275,7 +276,7 @@ def stability_map(x, y, *, model: str = "isolated", control: str | None = None, 
         ``to_dict()`` the document ``--json`` prints.
     """
     from .stability_map import stability_map as run
-    base, params, sets = _grid_config(settings, params, root, control, kwargs)
+    base, params, sets = _grid_config(settings, params, root, control, model, kwargs)
     return run(base, x, y, model=model, control=control, workers=workers, max_points=max_points, airframe=airframe,
                params=params, sets=sets, root=root, out=_out_folder(out))
 
@@ -302,6 +303,6 @@ def campbell(omega, speed: float | None = None, *, model: str = "isolated", cont
         zero); ``to_frame()``, ``to_dict()``.
     """
     from .campbell import campbell as run
-    base, params, sets = _grid_config(settings, params, root, control, kwargs)
+    base, params, sets = _grid_config(settings, params, root, control, model, kwargs)
     return run(base, omega, speed, model=model, control=control, workers=workers, max_points=max_points,
                airframe=airframe, params=params, sets=sets, root=root, out=_out_folder(out))

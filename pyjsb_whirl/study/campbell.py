@@ -36,7 +36,8 @@ from ..core.errors import UserError
 from ..core.validation import check_model
 from . import settings as honoured
 from .config import Config, build_config
-from .grids import check_size, json_kind, parse_range, prepare_folder, table_kind, write_csv, write_json
+from .grids import (check_size, controller_scope, json_kind, parse_range, prepare_folder, table_kind, write_csv,
+                    write_json)
 
 MODELS = ("isolated", "coupled")
 #: rotor speeds a diagram may hold unless ``max_points`` says otherwise (isolated: about 1 s; coupled: the
@@ -207,7 +208,8 @@ def _configs(base: Config, params, sets, root, model: str, control, omegas):
                 check_model(p)
                 out.append(p)
             else:
-                cfg = build_config(params, list(sets) + [f"omega={w!r}"], root=root, control=control)
+                cfg = build_config(params, list(sets) + [f"omega={w!r}"], root=root, control=control,
+                                   controller=controller_scope(model))
                 cfg.given["omega"] = "--omega"
                 out.append(cfg)
         except UserError as exc:
@@ -288,7 +290,8 @@ def campbell(base: Config, omega, speed: float | None = None, *, model: str = "i
     if airframe is not None and airframe not in ("fglinearization", "direct"):
         raise UserError(f"unknown airframe linearisation '{airframe}'; valid: fglinearization, direct")
     omegas = _parse_omega(omega)
-    check_size(len(omegas), max_points, MAX_POINTS[model], f"the rotor-speed range {omega if isinstance(omega, str) else omega!r}")
+    spec = omega.strip() if isinstance(omega, str) else ":".join(str(v) for v in omega)
+    check_size(len(omegas), max_points, MAX_POINTS[model], f"the rotor-speed range {spec}")
     workers = check_workers(workers, "--workers")
     honoured.for_grid(base, "campbell", model, control)
     speed, source = _speed(base, speed, model)

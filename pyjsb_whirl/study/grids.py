@@ -126,6 +126,13 @@ def parse_axis(spec, flag: str) -> Axis:
     return Axis(names, tuple(parse_range(rng, f"{flag} {spec.strip()}", "k_theta=3:12:0.5")), spec.strip(), flag)
 
 
+def controller_scope(model: str) -> str:
+    """``build_config``'s ``controller`` for a model: the isolated model refuses every controller setting
+    itself (:func:`pyjsb_whirl.study.settings.for_grid`, as ``flutter --model isolated``), whatever the
+    structure; the coupled one reads the structure in force."""
+    return "any" if model == "isolated" else "in force"
+
+
 def check_size(count: int, limit: int | None, default: int, what: str, flag: str = "--max-points") -> int:
     """``count`` points, refused above ``limit`` (None: ``default``); returns the limit in force."""
     if limit is None:

@@ -36,7 +36,8 @@ from ..core.params import field_names, nacelle_params
 from ..core.validation import check_model
 from . import settings as honoured
 from .config import Config, build_config
-from .grids import Axis, check_size, json_kind, parse_axis, prepare_folder, table_kind, write_csv, write_json
+from .grids import (Axis, check_size, controller_scope, json_kind, parse_axis, prepare_folder, table_kind, write_csv,
+                    write_json)
 
 MODELS = ("isolated", "coupled")
 #: grid points a map may hold unless ``max_points`` says otherwise: about 15 s on one core for the
@@ -244,7 +245,7 @@ def _configs(base: Config, params, sets, root, model: str, control, x: Axis, y: 
 
     def whole(values):
         return _flag_given(build_config(params, list(sets) + _point_sets(axes, values), root=root,
-                                        control=control), axes)
+                                        control=control, controller=controller_scope(model)), axes)
 
     def nacelle(values):
         p = nacelle_params({n: v for a, v in zip(axes, values) for n in a.names}, base=base.nacelle)
@@ -255,9 +256,12 @@ def _configs(base: Config, params, sets, root, model: str, control, x: Axis, y: 
     for a, other in ((x, y), (y, x)):
         try:
             cfg0 = _flag_given(build_config(params, list(sets) + _point_sets([a], [a.values[0]]), root=root,
-                                            control=control), [a])
+                                            control=control, controller=controller_scope(model)), [a])
         except UserError as exc:
-            raise UserError(f"{a.flag} {a.spec}: {exc}") from None
+            text = str(exc)
+            for n in a.names:               # the axis went in as --set items: name the flag instead
+                text = text.replace(f"--set {n} ", f"{a.flag} {n} ")
+            raise UserError(text if text != str(exc) else f"{a.flag} {a.spec}: {exc}") from None
         honoured.for_grid(cfg0, "map", model, control)
     make = nacelle if model == "isolated" else whole
     out = []
