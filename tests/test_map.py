@@ -206,3 +206,30 @@ def test_the_api_refuses_what_the_cli_refuses(call, message):
     with pytest.raises(pw.UserError) as exc:
         call()
     assert message in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_the_isolated_model_loads_no_linear_model():
+    """The isolated map and diagram take milliseconds a point: they must not pay python-control's import
+    (seconds), which only the coupled model needs."""
+    import subprocess
+    import sys
+    code = ("import sys, pyjsb_whirl as pw; pw.stability_map('k_theta=5:7:1', 'k_psi=5:7:1'); "
+            "pw.campbell('700:900:100'); print('control' in sys.modules, 'pyjsb_whirl.study.linear' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]
+
+
+def test_the_aircraft_boundary_search_finds_the_first_root_where_tracking_loses_the_mode(monkeypatch):
+    """Closed loop with k_theta = 7, k_psi = 5 the tracks over a 2 m/s grid miss the crossing (the whirls
+    veer); the first grid step where a nacelle mode's real part is >= 0 still brackets it, and the speed
+    found is the first root: every nacelle mode decays 0.05 m/s below it, one grows 0.05 m/s above."""
+    monkeypatch.setitem(linear.AIRFRAME_METHOD, "method", "direct")
+    cfg = build_config(sets=["k_theta=7", "k_psi=5"], control="on")
+    r = linear.aircraft_critical_speed(cfg, tol=1e-3)
+    assert r["status"] == "ok" and 40.0 < r["critical_speed_mps"] < 60.0
+
+    def largest(v):
+        return max(e["eigenvalue"].real for e in linear.table_at(cfg, v)[2] if e["kind"] == "whirl")
+
+    assert largest(r["critical_speed_mps"] - 0.05) < 0 < largest(r["critical_speed_mps"] + 0.05)
+    assert r["modes"][r["critical_mode"]] == r["critical_speed_mps"]

@@ -279,7 +279,6 @@ def campbell(base: Config, omega, speed: float | None = None, *, model: str = "i
         A folder for :data:`FILES`, checked before any work.
     """
     from .processes import check_workers, ordered_map, worker_pool
-    from . import linear
     if model not in MODELS:
         raise UserError(f"unknown model '{model}'; valid models: {', '.join(MODELS)}")
     if model == "isolated":
@@ -299,7 +298,6 @@ def campbell(base: Config, omega, speed: float | None = None, *, model: str = "i
     folder = prepare_folder(out, {FILES["png"]: _png_kind(), FILES["csv"]: CSV_KIND, FILES["json"]: JSON_KIND}) \
         if out is not None else None
     orders = tuple(sorted({1, int(base.nacelle.n_blades)}))
-    method = airframe or linear.AIRFRAME_METHOD["method"]
     t0 = time.perf_counter()
     if model == "isolated":
         raw = core.campbell_modes(base.nacelle, omegas, speed)
@@ -315,6 +313,8 @@ def campbell(base: Config, omega, speed: float | None = None, *, model: str = "i
                      for c in core.order_crossings(base.nacelle, speed, omegas, orders)]
         refined, used = True, None
     else:
+        from . import linear                    # python-control: loaded by the coupled model only
+        method = airframe or linear.AIRFRAME_METHOD["method"]
         saved = linear.AIRFRAME_METHOD["method"]
         try:
             with worker_pool(min(workers, len(grid))) as pool:

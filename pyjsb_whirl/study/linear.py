@@ -646,11 +646,19 @@ def predictions_for(cfg: Config) -> dict | None:
     return predict(cfg, iso.critical_speed_mps, half_width=12.0 if cfg.options.control == "on" else 6.0)
 
 
-#: how :func:`classify` names the nacelles' modes (kind "whirl"): oscillatory, or a real root
-NACELLE_MODE_NAMES = ("whirl ", "nacelle divergence ")
 #: half-width of :func:`aircraft_critical_speed`'s first window around the isolated speed, m/s
 #: (as :func:`predictions_for`: the controller moves the boundary further)
 WINDOW_HALF_WIDTH_MPS = {"off": 6.0, "on": 12.0}
+
+
+#: windows :func:`aircraft_critical_speed` may look through before it gives up (the trim range takes 3-4)
+MAX_WINDOWS = 8
+
+
+def _whirl_real_max(table) -> float:
+    """The largest real part among the nacelles' modes of one :func:`mode_table` (named at that speed: a
+    track keeps the name of the speed where it began, which depends on the grid)."""
+    return max((e["eigenvalue"].real for e in table if e["kind"] == "whirl"), default=-math.inf)
 
 
 def aircraft_critical_speed(cfg: Config, tol: float = 0.01, step: float = 2.0) -> dict:
@@ -659,10 +667,16 @@ def aircraft_critical_speed(cfg: Config, tol: float = 0.01, step: float = 2.0) -
     The boundary search of ``pyjsb-whirl linear`` (:func:`analyse`: modes
     tracked over a grid of ``step`` m/s, each whirl crossing refined by
     Brent's method to ``tol`` m/s) over a window around the isolated
-    nacelle's critical speed (:data:`WINDOW_HALF_WIDTH_MPS`). The window
-    moves down while a whirl mode is unstable at its lowest speed, and up
-    while no whirl mode crosses in it, within the trim range
-    (:data:`pyjsb_whirl.jsb.fdm.TRIM_SPEED_RANGE_MPS`).
+    nacelle's critical speed (:data:`WINDOW_HALF_WIDTH_MPS`). Whether the
+    window holds the boundary is read from the eigenvalues themselves, not
+    from the tracks: the first grid speed at which a nacelle mode's real part
+    is >= 0. The window moves down while that is its lowest speed, and up
+    while there is none, within the trim range
+    (:data:`pyjsb_whirl.jsb.fdm.TRIM_SPEED_RANGE_MPS`). The crossing
+    :func:`analyse` refined is taken when it lies in that grid step. Where
+    tracking lost the mode (the closed loop's whirls veer), Brent's method
+    runs on the largest real part of the nacelle modes over that step, a
+    continuous function whose first zero is the boundary.
 
     Returns
     -------
@@ -672,38 +686,65 @@ def aircraft_critical_speed(cfg: Config, tol: float = 0.01, step: float = 2.0) -
         ``status`` saying why ("ok"; "unstable at 30 m/s, the bottom of the
         trim range"; "stable up to 80 m/s"; the isolated nacelle's static
         divergence); ``modes``: each whirl symmetry's lowest critical speed
-        (:func:`whirl_predictions`); ``linearisations``: the speeds
-        analysed (refinements not counted).
+        found by the tracks (:func:`whirl_predictions`); ``linearisations``:
+        the grid speeds analysed (refinements not counted).
     """
     from ..core.onset import DIVERGENCE, onset
     from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
     lo, hi = TRIM_SPEED_RANGE_MPS
     out = {"critical_speed_mps": None, "frequency_rad_s": None, "critical_mode": None, "modes": {},
            "linearisations": 0}
-    iso = onset(cfg.nacelle)
+    try:
+        iso = onset(cfg.nacelle)
+    except UserError as exc:
+        return {**out, "status": f"the isolated nacelle: {exc}"}
     if iso.mode == DIVERGENCE:
         return {**out, "status": f"the isolated nacelle diverges statically at {iso.critical_speed_mps:.2f} m/s"}
     half = WINDOW_HALF_WIDTH_MPS[cfg.options.control]
     a = min(max(iso.critical_speed_mps - half, lo), hi - 2 * step)
     b = min(a + 2 * half, hi)
-    while True:
+    for _ in range(MAX_WINDOWS):
         grid = sorted({*np.arange(a, b, step).tolist(), b})
         doc = analyse(cfg, grid, tol=tol, workers=1)
         out["linearisations"] += len(grid)
-        bottom = doc["speeds"][0]["eigenvalues"]
-        if any(e["mode"].startswith(NACELLE_MODE_NAMES) and e["real"] >= 0 for e in bottom):
+        reals = [_whirl_real_max(t) for t in doc["_tables"]]
+        k = next((i for i, r in enumerate(reals) if r >= 0), None)
+        if k == 0:
             if a <= lo:
                 return {**out, "status": f"unstable at {lo:g} m/s, the bottom of the trim range"}
-            a, b = max(lo, a - 2 * half), a + step
+            a, b = max(lo, a - 2 * half), a           # down to the speed known unstable
             continue
-        if doc["critical_speed_mps"] is None:
+        if k is None:
             if b >= hi:
                 return {**out, "status": f"stable up to {hi:g} m/s, the top of the trim range"}
-            a, b = b - step, min(hi, b + 2 * half)
+            a, b = b, min(hi, b + 2 * half)           # up from the speed known stable
             continue
-        low = next(m for m in doc["modes"] if m["critical_speed_mps"] == doc["critical_speed_mps"])
-        return {**out, "critical_speed_mps": low["critical_speed_mps"], "frequency_rad_s": low["frequency_rad_s"],
-                "critical_mode": doc["critical_mode"], "modes": whirl_predictions(doc), "status": "ok"}
+        v0, v1 = grid[k - 1], grid[k]
+        out.update(modes=whirl_predictions(doc), status="ok")
+        vc = doc["critical_speed_mps"]
+        if vc is not None and v0 <= vc <= v1:
+            low = next(m for m in doc["modes"] if m["critical_speed_mps"] == vc)
+            return {**out, "critical_speed_mps": vc, "frequency_rad_s": low["frequency_rad_s"],
+                    "critical_mode": doc["critical_mode"]}
+        root = _largest_whirl_root(cfg, v0, v1, tol)
+        sym = root["critical_mode"]
+        out["modes"][sym] = min(out["modes"].get(sym, math.inf), root["critical_speed_mps"])
+        return {**out, **root}
+    return {**out, "status": f"no settled window after {MAX_WINDOWS} (the search moved back and forth)"}
+
+
+def _largest_whirl_root(cfg: Config, lo: float, hi: float, tol: float) -> dict:
+    """Brent's method on the largest real part of the nacelle modes between ``lo`` (< 0) and ``hi`` (>= 0):
+    the speed, and the frequency and symmetry of the mode that sets it there."""
+    def g(v):
+        tab = table_at(cfg, v)[2]
+        g.last = max((e for e in tab if e["kind"] == "whirl"), key=lambda e: e["eigenvalue"].real)
+        return g.last["eigenvalue"].real
+
+    vc = brentq(g, lo, hi, xtol=tol)
+    g(vc)
+    return {"critical_speed_mps": vc, "frequency_rad_s": g.last["frequency_rad_s"],
+            "critical_mode": g.last.get("symmetry") or g.last["name"]}
 
 
 def whirl_predictions(doc: dict) -> dict:

@@ -356,7 +356,6 @@ def stability_map(base: Config, x, y, *, model: str = "isolated", control: str |
         Called with a line of progress.
     """
     from .processes import check_workers, ordered_map, worker_pool
-    from . import linear
     if model not in MODELS:
         raise UserError(f"unknown model '{model}'; valid models: {', '.join(MODELS)}")
     if model == "isolated" and airframe is not None:
@@ -374,7 +373,7 @@ def stability_map(base: Config, x, y, *, model: str = "isolated", control: str |
     folder = prepare_folder(out, {FILES["png"]: _png_kind(), FILES["csv"]: CSV_KIND, FILES["json"]: JSON_KIND}) \
         if out is not None else None
     nominal_at = (_same(nominal_value(base, y), y.values), _same(nominal_value(base, x), x.values))
-    method = airframe or linear.AIRFRAME_METHOD["method"]
+    method = None
     t0 = time.perf_counter()
     if log:
         log(f"{len(x.values) * len(y.values)} points, {model} model, {workers} worker(s)")
@@ -384,6 +383,8 @@ def stability_map(base: Config, x, y, *, model: str = "isolated", control: str |
             rows = ordered_map(pool, _isolated_row, tasks)
         nominal = isolated_point(base.nacelle) if None in nominal_at else rows[nominal_at[0]][nominal_at[1]]
     else:
+        from . import linear                    # python-control: loaded by the coupled model only
+        method = airframe or linear.AIRFRAME_METHOD["method"]
         flat = [(method, cfg) for row in grid for cfg in row]
         if None in nominal_at:
             flat.append((method, base))
@@ -400,8 +401,7 @@ def stability_map(base: Config, x, y, *, model: str = "isolated", control: str |
     errors = [r["status"] for row in rows for r in row if r["status"].startswith("error: ")]
     if len(errors) == len(x.values) * len(y.values):
         raise UserError(f"every grid point failed, the first with \"{errors[0][len('error: '):]}\"")
-    result = _assemble(base, x, y, model, control, rows, nominal, seconds, workers,
-                       method if model == "coupled" else None)
+    result = _assemble(base, x, y, model, control, rows, nominal, seconds, workers, method)
     if folder is not None:
         write_files(result, folder)
     return result
