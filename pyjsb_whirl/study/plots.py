@@ -457,12 +457,14 @@ def _axis_label(axis) -> str:
 
 def _label_positions(contours, xs, ys, away_from_diagonal: bool):
     """Where to label each iso-line: the vertex furthest from the diagonal (which would strike the label
-    through), or the middle of its longest piece; kept a tenth of the axes inside the frame."""
+    through), or the middle of its points; kept 6 % of the axes inside the frame."""
     xr, yr = xs[-1] - xs[0], ys[-1] - ys[0]
     out = []
     for segs in contours.allsegs:
-        pts = [p for seg in segs for p in seg
-               if xs[0] + 0.1 * xr <= p[0] <= xs[-1] - 0.1 * xr and ys[0] + 0.1 * yr <= p[1] <= ys[-1] - 0.1 * yr]
+        dense = [p for seg in segs if len(seg) > 1        # a coarse grid's lines have few vertices: fill them in
+                 for a, b in zip(seg[:-1], seg[1:]) for p in np.linspace(a, b, 12)]
+        pts = [p for p in dense
+               if xs[0] + 0.06 * xr <= p[0] <= xs[-1] - 0.06 * xr and ys[0] + 0.06 * yr <= p[1] <= ys[-1] - 0.06 * yr]
         if not pts:
             continue
         if away_from_diagonal:
@@ -485,7 +487,7 @@ def stability_map_figure(m, path) -> Figure:
     the labels sit away from it.
     """
     from matplotlib.ticker import MaxNLocator
-    fig = _new_figure(8.5, 7.0)
+    fig = _new_figure(8.5, 7.6)
     ax = fig.subplots()
     xs, ys = np.asarray(m.x.values), np.asarray(m.y.values)
     X, Y = np.meshgrid(xs, ys)
@@ -497,7 +499,7 @@ def stability_map_figure(m, path) -> Figure:
     v_nom = n["critical_speed_mps"]
     drawn = finite.size >= 4 and np.ptp(finite) > 0
     if drawn:
-        levels = MaxNLocator(nbins=14).tick_values(finite.min(), finite.max())
+        levels = MaxNLocator(nbins=14, steps=[1, 2, 2.5, 5, 10]).tick_values(finite.min(), finite.max())
         filled = ax.contourf(X, Y, Z, levels=levels, cmap="viridis")
         bar = fig.colorbar(filled, ax=ax)
         bar.set_label("critical speed, m/s")
@@ -543,8 +545,9 @@ def stability_map_figure(m, path) -> Figure:
               if k not in m.x.names + m.y.names]
     ax.set_title(f"Critical whirl-flutter speed: {what}" + (f"\nwith {', '.join(others)}" if others else ""),
                  fontsize=10)
-    if ax.get_legend_handles_labels()[0]:
-        ax.legend(fontsize=8, loc="best", framealpha=0.85)
+    if ax.get_legend_handles_labels()[0]:        # below the axes: nothing of the map under it
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.09), ncol=2, facecolor="0.72",
+                  edgecolor="none", framealpha=1.0)        # grey: the white lines show in it
     fig.tight_layout()
     _save(fig, path)
     return fig

@@ -15,6 +15,9 @@ A command that would silently run without it refuses instead:
   the six gains it searches are refused (its other controller settings, the
   rate limit or the sensor model, are honoured);
 * ``reproduce``: it runs open and closed loop both, so ``control`` is refused;
+* ``map`` and ``campbell`` (:func:`for_grid`): the isolated model reads the
+  nacelle parameters alone, as ``flutter --model isolated``; the coupled one
+  is the linear model (:func:`for_linear`); an axis is named by its flag;
 * ``sweep``: ``--set control=on`` is honoured as ``--control on``; both
   given and different is a contradiction.
 
