@@ -33,6 +33,7 @@ import numpy as np
 
 from ..core import campbell as core
 from ..core.errors import UserError
+from ..core.outputs import PNG
 from ..core.validation import check_model
 from . import settings as honoured
 from .config import Config, build_config
@@ -295,7 +296,7 @@ def campbell(base: Config, omega, speed: float | None = None, *, model: str = "i
     honoured.for_grid(base, "campbell", model, control)
     speed, source = _speed(base, speed, model)
     grid = _configs(base, params, sets, root, model, control, omegas)
-    folder = prepare_folder(out, {FILES["png"]: _png_kind(), FILES["csv"]: CSV_KIND, FILES["json"]: JSON_KIND}) \
+    folder = prepare_folder(out, {FILES["png"]: PNG, FILES["csv"]: CSV_KIND, FILES["json"]: JSON_KIND}) \
         if out is not None else None
     orders = tuple(sorted({1, int(base.nacelle.n_blades)}))
     t0 = time.perf_counter()
@@ -352,11 +353,6 @@ def _whirl_tracks(tables, omegas, nominal: float) -> dict:
             name += "'"
         out[name] = lam
     return dict(sorted(out.items()))
-
-
-def _png_kind():
-    from ..core.outputs import PNG
-    return PNG
 
 
 def _finish(result: CampbellDiagram, folder):

@@ -593,8 +593,9 @@ def campbell_figure(c, path) -> Figure:
     if shown:
         ax_f.plot([x["omega_rad_s"] for x in shown], [x["frequency_rad_s"] for x in shown], "o", mfc="none",
                   mec="black", ms=8)
-        rows = ["n/rev crossings (circled):"] + [f"{x['order']}/rev meets {x['mode'].replace('whirl ', '')} at \u03a9 = {x['omega_rad_s']:.1f} rad/s"
-                for x in shown]
+        rows = ["n/rev crossings (circled):"] + [
+            f"{x['order']}/rev meets {x['mode'].replace('whirl ', '')} at \u03a9 = {x['omega_rad_s']:.1f} rad/s"
+            for x in shown]
         ax_f.text(0.99, 0.3, "\n".join(rows), transform=ax_f.transAxes, fontsize=7.5, ha="right", va="bottom",
                   bbox={"facecolor": "white", "edgecolor": "0.7", "alpha": 0.9})
     for ax in (ax_f, ax_z):

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.errors import UserError
+from ..core.outputs import PNG
 from ..core.params import field_names, nacelle_params
 from ..core.validation import check_model
 from . import settings as honoured
@@ -253,7 +254,7 @@ def _configs(base: Config, params, sets, root, model: str, control, x: Axis, y: 
         return p
 
     # the names first, by the whole configuration's path and the command's refusals, each axis alone
-    for a, other in ((x, y), (y, x)):
+    for a in (x, y):
         try:
             cfg0 = _flag_given(build_config(params, list(sets) + _point_sets([a], [a.values[0]]), root=root,
                                             control=control, controller=controller_scope(model)), [a])
@@ -331,7 +332,7 @@ def _same(a: float | None, values) -> int | None:
 
 def stability_map(base: Config, x, y, *, model: str = "isolated", control: str | None = None, workers: int = 1,
                   max_points: int | None = None, airframe: str | None = None, params=None, sets=(),
-                  root=None, out=None, log=None) -> StabilityMap:
+                  root=None, out=None) -> StabilityMap:
     """The critical speed over the grid ``x`` x ``y`` (``NAME=A:B:S`` or (NAME, A, B, S) each).
 
     Parameters
@@ -352,8 +353,6 @@ def stability_map(base: Config, x, y, *, model: str = "isolated", control: str |
         ``pyjsb-whirl linear``'s).
     out : path, optional
         A folder for :data:`FILES` (figure, table, document), checked before any work.
-    log : callable, optional
-        Called with a line of progress.
     """
     from .processes import check_workers, ordered_map, worker_pool
     if model not in MODELS:
@@ -370,13 +369,11 @@ def stability_map(base: Config, x, y, *, model: str = "isolated", control: str |
     workers = check_workers(workers, "--workers")
     honoured.for_grid(base, "map", model, control)
     grid = _configs(base, params, sets, root, model, control, x, y)
-    folder = prepare_folder(out, {FILES["png"]: _png_kind(), FILES["csv"]: CSV_KIND, FILES["json"]: JSON_KIND}) \
+    folder = prepare_folder(out, {FILES["png"]: PNG, FILES["csv"]: CSV_KIND, FILES["json"]: JSON_KIND}) \
         if out is not None else None
     nominal_at = (_same(nominal_value(base, y), y.values), _same(nominal_value(base, x), x.values))
     method = None
     t0 = time.perf_counter()
-    if log:
-        log(f"{len(x.values) * len(y.values)} points, {model} model, {workers} worker(s)")
     if model == "isolated":
         tasks = [(row,) for row in grid]
         with worker_pool(min(workers, len(tasks))) as pool:
@@ -407,11 +404,6 @@ def stability_map(base: Config, x, y, *, model: str = "isolated", control: str |
     return result
 
 
-def _png_kind():
-    from ..core.outputs import PNG
-    return PNG
-
-
 def _assemble(base, x, y, model, control, rows, nominal, seconds, workers, airframe) -> StabilityMap:
     speeds = np.array([[r["critical_speed_mps"] for r in row] for row in rows], float)
     freqs = np.array([[r["frequency_rad_s"] for r in row] for row in rows], float)
@@ -425,7 +417,8 @@ def _assemble(base, x, y, model, control, rows, nominal, seconds, workers, airfr
            "mode": nominal["mode"], "status": nominal["status"]}
     return StabilityMap(x, y, model, base.options.control if model == "coupled" else "off", speeds, freqs,
                         [[r["mode"] for r in row] for row in rows], [[r["status"] for r in row] for row in rows],
-                        nom, mode_speeds, {"given": dict(base.given), "values": given_values(base)}, base.nacelle.as_dict(),
+                        nom, mode_speeds, {"given": dict(base.given), "values": given_values(base)},
+                        base.nacelle.as_dict(),
                         seconds, workers, airframe)
 
 
