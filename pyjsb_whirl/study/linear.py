@@ -504,23 +504,54 @@ def _grid_table(cfg: Config, speed: float, settings):
     return model, table
 
 
-def _refined_crossing(cfg: Config, settings, lo: float, hi: float, vec0, tol: float):
-    """Brent's method on the real part of the mode nearest ``vec0`` (MAC) between ``lo`` and ``hi``:
-    (speed, frequency), either None where it failed (as :func:`analyse` documents)."""
-    def real_at(v):
-        tab = table_at(cfg, v, settings)[2]
-        best = max(tab, key=lambda e: _mac(e["vector"], vec0) if len(e["vector"]) == len(vec0) else 0)
-        real_at.last = best
-        return best["eigenvalue"].real
+#: sub-brackets :func:`_refined_crossing` follows a mode through when Brent's method cannot, and how often
+REFINE_SUBSTEPS = 4
+REFINE_DEPTH = 3
 
-    vc = freq = None
+
+def _refined_crossing(cfg: Config, settings, lo: float, hi: float, vec0, tol: float, depth: int = 0):
+    """Brent's method on the real part of the mode nearest ``vec0`` (MAC) between ``lo`` and ``hi``:
+    (speed, frequency), either None where it failed (as :func:`analyse` documents).
+
+    Where two modes veer within the bracket (the closed loop's backward whirls at 41 and 43 rad/s near
+    48.8 m/s), the mode nearest ``vec0`` at ``hi`` may be the other one: no sign change for Brent's
+    method, or a root at the jump between them (its real part far from zero). The bracket is then cut
+    into :data:`REFINE_SUBSTEPS` parts, the mode followed through them by MAC from one to the next,
+    and the first part where its real part changes sign refined the same way (:data:`REFINE_DEPTH`
+    times at most); before, the crossing was left to the grid's linear interpolation (48.99 for 48.83
+    m/s on a 2 m/s grid).
+    """
+    tables = {}                     # by speed: Brent's method starts at the ends evaluated here
+
+    def nearest(v, ref):
+        if v not in tables:
+            tables[v] = table_at(cfg, v, settings)[2]
+        tab = tables[v]
+        return max(tab, key=lambda e: _mac(e["vector"], ref) if len(e["vector"]) == len(ref) else 0)
+
+    def real_at(v):
+        real_at.last = nearest(v, vec0)
+        return real_at.last["eigenvalue"].real
+
     try:
+        f_lo, f_hi = real_at(lo), real_at(hi)
         vc = brentq(real_at, lo, hi, xtol=tol)
-        real_at(vc)
-        freq = real_at.last["frequency_rad_s"]
+        # a true root: |f| within a few secant slopes times tol; a jump between modes: far more
+        if abs(real_at(vc)) <= 10.0 * tol * (abs(f_lo) + abs(f_hi)) / (hi - lo):
+            return vc, real_at.last["frequency_rad_s"]
     except ValueError:
         pass
-    return vc, freq
+    if depth >= REFINE_DEPTH:
+        return None, None
+    speeds = np.linspace(lo, hi, REFINE_SUBSTEPS + 1)
+    ref, prev = vec0, None
+    for a, b in zip(speeds[:-1], speeds[1:]):
+        e_a = nearest(a, ref) if prev is None else prev
+        e_b = nearest(b, e_a["vector"])
+        if e_a["eigenvalue"].real < 0 <= e_b["eigenvalue"].real:
+            return _refined_crossing(cfg, settings, float(a), float(b), e_a["vector"], tol, depth + 1)
+        ref, prev = e_b["vector"], e_b
+    return None, None
 
 
 def _in_worker(method: str, fn, *args):
@@ -642,6 +673,107 @@ def predictions_for(cfg: Config) -> dict | None:
     if iso.mode == DIVERGENCE:
         return None
     return predict(cfg, iso.critical_speed_mps, half_width=12.0 if cfg.options.control == "on" else 6.0)
+
+
+#: half-width of :func:`aircraft_critical_speed`'s first window around the isolated speed, m/s
+#: (as :func:`predictions_for`: the controller moves the boundary further)
+WINDOW_HALF_WIDTH_MPS = {"off": 6.0, "on": 12.0}
+
+
+#: windows :func:`aircraft_critical_speed` may look through before it gives up (the trim range takes 3-4)
+MAX_WINDOWS = 8
+
+
+def _whirl_real_max(table) -> float:
+    """The largest real part among the nacelles' modes of one :func:`mode_table` (named at that speed: a
+    track keeps the name of the speed where it began, which depends on the grid)."""
+    return max((e["eigenvalue"].real for e in table if e["kind"] == "whirl"), default=-math.inf)
+
+
+def aircraft_critical_speed(cfg: Config, tol: float = 0.01, step: float = 2.0) -> dict:
+    """The linear model's critical speed of the whole aircraft (its lowest whirl mode) in the trim range.
+
+    The boundary search of ``pyjsb-whirl linear`` (:func:`analyse`: modes
+    tracked over a grid of ``step`` m/s, each whirl crossing refined by
+    Brent's method to ``tol`` m/s) over a window around the isolated
+    nacelle's critical speed (:data:`WINDOW_HALF_WIDTH_MPS`). Whether the
+    window holds the boundary is read from the eigenvalues themselves, not
+    from the tracks: the first grid speed at which a nacelle mode's real part
+    is >= 0. The window moves down while that is its lowest speed, and up
+    while there is none, within the trim range
+    (:data:`pyjsb_whirl.jsb.fdm.TRIM_SPEED_RANGE_MPS`). The crossing
+    :func:`analyse` refined is taken when it lies in that grid step. Where
+    tracking lost the mode (the closed loop's whirls veer), Brent's method
+    runs on the largest real part of the nacelle modes over that step, a
+    continuous function whose first zero is the boundary.
+
+    Returns
+    -------
+    dict
+        ``critical_speed_mps``, ``frequency_rad_s`` and ``critical_mode``
+        (the whirl mode's symmetry), None where there is none, with
+        ``status`` saying why ("ok"; "unstable at 30 m/s, the bottom of the
+        trim range"; "stable up to 80 m/s"; the isolated nacelle's static
+        divergence); ``modes``: each whirl symmetry's lowest critical speed
+        found by the tracks (:func:`whirl_predictions`); ``linearisations``:
+        the grid speeds analysed (refinements not counted).
+    """
+    from ..core.onset import DIVERGENCE, onset
+    from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
+    lo, hi = TRIM_SPEED_RANGE_MPS
+    out = {"critical_speed_mps": None, "frequency_rad_s": None, "critical_mode": None, "modes": {},
+           "linearisations": 0}
+    try:
+        iso = onset(cfg.nacelle)
+    except UserError as exc:
+        return {**out, "status": f"the isolated nacelle: {exc}"}
+    if iso.mode == DIVERGENCE:
+        return {**out, "status": f"the isolated nacelle diverges statically at {iso.critical_speed_mps:.2f} m/s"}
+    half = WINDOW_HALF_WIDTH_MPS[cfg.options.control]
+    a = min(max(iso.critical_speed_mps - half, lo), hi - 2 * step)
+    b = min(a + 2 * half, hi)
+    for _ in range(MAX_WINDOWS):
+        grid = sorted({*np.arange(a, b, step).tolist(), b})
+        doc = analyse(cfg, grid, tol=tol, workers=1)
+        out["linearisations"] += len(grid)
+        reals = [_whirl_real_max(t) for t in doc["_tables"]]
+        k = next((i for i, r in enumerate(reals) if r >= 0), None)
+        if k == 0:
+            if a <= lo:
+                return {**out, "status": f"unstable at {lo:g} m/s, the bottom of the trim range"}
+            a, b = max(lo, a - 2 * half), a           # down to the speed known unstable
+            continue
+        if k is None:
+            if b >= hi:
+                return {**out, "status": f"stable up to {hi:g} m/s, the top of the trim range"}
+            a, b = b, min(hi, b + 2 * half)           # up from the speed known stable
+            continue
+        v0, v1 = grid[k - 1], grid[k]
+        out.update(modes=whirl_predictions(doc), status="ok")
+        vc = doc["whirl_critical_speed_mps"]          # the whirl's boundary (a map of whirl flutter)
+        if vc is not None and v0 <= vc <= v1:
+            low = next(m for m in doc["modes"] if m["critical_speed_mps"] == vc)
+            return {**out, "critical_speed_mps": vc, "frequency_rad_s": low["frequency_rad_s"],
+                    "critical_mode": doc["whirl_critical_mode"]}
+        root = _largest_whirl_root(cfg, v0, v1, tol)
+        sym = root["critical_mode"]
+        out["modes"][sym] = min(out["modes"].get(sym, math.inf), root["critical_speed_mps"])
+        return {**out, **root}
+    return {**out, "status": f"no settled window after {MAX_WINDOWS} (the search moved back and forth)"}
+
+
+def _largest_whirl_root(cfg: Config, lo: float, hi: float, tol: float) -> dict:
+    """Brent's method on the largest real part of the nacelle modes between ``lo`` (< 0) and ``hi`` (>= 0):
+    the speed, and the frequency and symmetry of the mode that sets it there."""
+    def g(v):
+        tab = table_at(cfg, v)[2]
+        g.last = max((e for e in tab if e["kind"] == "whirl"), key=lambda e: e["eigenvalue"].real)
+        return g.last["eigenvalue"].real
+
+    vc = brentq(g, lo, hi, xtol=tol)
+    g(vc)
+    return {"critical_speed_mps": vc, "frequency_rad_s": g.last["frequency_rad_s"],
+            "critical_mode": g.last.get("symmetry") or g.last["name"]}
 
 
 def whirl_predictions(doc: dict) -> dict:
