@@ -1,10 +1,11 @@
 """The controller's property interface: the one place that knows the FCS system's names.
 
-The whirl-suppression system (``systems/whirl-suppression.xml``) declares
-every setting it reads as a property under ``whirl/control/`` with its
-default (gains, the on/off switch, the feedback source, the rate limit, the
-derivative filter, the sensor model, backlash). This module reads those
-declarations, so names and defaults live in the XML alone:
+The whirl-suppression system (``systems/whirl-suppression.xml``, generated
+by :mod:`pyjsb_whirl.jsb.fcs_source` from its table) declares every setting
+it reads as a property under ``whirl/control/`` with its default (gains, the
+on/off switch, the feedback source, the rate limit, the derivative filter,
+the sensor model, backlash). This module reads those declarations from the
+root's file, so a run's names and defaults are the XML's:
 
 * a *setting* is named like ``--set`` names it: the property path below
   ``whirl/control/`` with ``/`` written ``.`` (``aileron.kp`` is

@@ -1,0 +1,44 @@
+"""systems/whirl-suppression.xml is the output of its generator, pyjsb_whirl.jsb.fcs_source (no JSBSim here)."""
+from pathlib import Path
+
+import pytest
+
+from pyjsb_whirl.jsb import fcs, fcs_source
+
+REPO = Path(__file__).resolve().parents[1]
+SYSTEM = REPO / "systems" / "whirl-suppression.xml"
+
+
+def test_the_committed_file_is_the_generated_one():
+    """Byte for byte: edit the table in fcs_source, then ``python -m pyjsb_whirl.jsb.fcs_source --write``."""
+    assert fcs_source.differences(SYSTEM) == ""
+    assert SYSTEM.read_bytes() == fcs_source.generate().encode()
+
+
+def test_the_declared_defaults_are_the_tables():
+    declared = fcs.declared_defaults(REPO)
+    assert declared == {name: float(v) for name, v in fcs_source.DEFAULTS.items()}
+    assert set(fcs_source.RANGES) <= set(declared)
+
+
+def test_the_table_spans_sites_axes_and_surfaces():
+    names = fcs.setting_names(REPO)
+    for x in fcs_source.SURFACES:
+        for j in fcs_source.per_side_inputs():
+            assert f"k.{x.name}.{j}" in names
+    assert len(fcs_source.per_side_inputs()) == 2 * len(fcs_source.SITES) * len(fcs_source.AXES)
+    text = SYSTEM.read_text()
+    assert text.count("<pure_gain name=\"whirl/control/sensor/pitch-delay") == fcs_source.DELAY_FRAMES
+    assert f'<random seed="{max(a.seed for a in fcs_source.AXES) + 4}"/>' in text       # the last per-side sensor
+
+
+def test_the_check_names_a_changed_default_and_write_restores(tmp_path):
+    (tmp_path / "systems").mkdir()
+    target = tmp_path / "systems" / "whirl-suppression.xml"
+    target.write_text(SYSTEM.read_text().replace('value="460">', 'value="300">'))
+    diff = fcs_source.differences(target)
+    assert "whirl/control/rate-limit-deg_s 300 (460)" in diff and "fcs_source.DEFAULTS" in diff
+    assert fcs_source.main(["--check", "--root", str(tmp_path)]) == 1
+    assert fcs_source.main(["--write", "--root", str(tmp_path)]) == 0
+    assert target.read_bytes() == SYSTEM.read_bytes()
+    assert fcs_source.main(["--check", "--root", str(tmp_path)]) == 0
