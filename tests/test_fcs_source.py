@@ -1,8 +1,11 @@
 """systems/whirl-suppression.xml is the output of its generator, pyjsb_whirl.jsb.fcs_source (no JSBSim here)."""
+import math
+import re
 from pathlib import Path
 
 import pytest
 
+from pyjsb_whirl.core.errors import UserError
 from pyjsb_whirl.jsb import fcs, fcs_source
 
 REPO = Path(__file__).resolve().parents[1]
@@ -42,3 +45,21 @@ def test_the_check_names_a_changed_default_and_write_restores(tmp_path):
     assert fcs_source.main(["--write", "--root", str(tmp_path)]) == 0
     assert target.read_bytes() == SYSTEM.read_bytes()
     assert fcs_source.main(["--check", "--root", str(tmp_path)]) == 0
+
+
+@pytest.mark.parametrize("name,value,words", [
+    ("rate-limit-deg_s", 0.0, "a positive rate, deg/s"),
+    ("sensor.delay-frames", 20.5, "a whole number of frames, 0 to 20"),
+    ("source", 1.5, "0 (left), 1 (right) or 2 (mean)"),
+    ("sensor-model", 2.0, "0 (ideal) or 1 (modelled)"),
+    ("servo.bandwidth-hz", -1.0, "a bandwidth >= 0 Hz (0: ideal servo)"),
+])
+def test_a_setting_out_of_its_range_is_one_line(name, value, words):
+    with pytest.raises(UserError, match="^" + re.escape(f"control setting '{name}' must be {words}, got {value:g}") + "$"):
+        fcs.check_setting(name, value)
+
+
+@pytest.mark.parametrize("name,value", [("rate-limit-deg_s", 1e-9), ("sensor.delay-frames", 20.0), ("source", 0.0),
+                                        ("aileron.backlash-deg", 0.0), ("aileron.kp", -math.pi)])
+def test_a_setting_in_its_range_passes(name, value):
+    fcs.check_setting(name, value)

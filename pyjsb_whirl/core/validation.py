@@ -16,9 +16,10 @@ makes of them:
 * :func:`check_run_size` - the step count a run's log needs is bounded by
   the memory there is (``dt=1e-9`` asked for 1.7 TiB);
 * :func:`typed_option` - a TOML value has the option's type
-  (``rotor_gyro = 5`` was taken for true);
-* :func:`check_control_setting` - a controller setting lies in the range
-  the FCS system documents (``systems/whirl-suppression.xml``).
+  (``rotor_gyro = 5`` was taken for true).
+
+A controller setting's range is the FCS system's own, declared with it
+(:func:`pyjsb_whirl.jsb.fcs.check_setting`).
 
 Every problem is one :class:`~pyjsb_whirl.core.errors.UserError` line
 naming the value; numpy's floating-point warnings are silenced here.
@@ -221,33 +222,6 @@ def typed_option(name: str, value, booleans, choices) -> object:
     except OverflowError:                       # a TOML integer past the float range
         raise UserError(f"option '{name}' must be a finite number, got an integer of "
                         f"about {int(value.bit_length() * math.log10(2)) + 1} digits") from None
-
-
-#: documented ranges of the FCS system's settings (systems/whirl-suppression.xml): (low, high, whole number)
-CONTROL_RANGES = {
-    "rate-limit-deg_s": (0.0, math.inf, False, "a positive rate, deg/s"),
-    "aileron.backlash-deg": (0.0, math.inf, False, "a width >= 0, deg"),
-    "rudder.backlash-deg": (0.0, math.inf, False, "a width >= 0, deg"),
-    "derivative-filter-rad_s": (0.0, math.inf, False, "a bandwidth >= 0 rad/s (0: no filter)"),
-    "sensor-model": (0.0, 1.0, True, "0 (ideal) or 1 (modelled)"),
-    "sensor.lag-s": (0.0, math.inf, False, "a time constant >= 0, s"),
-    "sensor.noise-rad_sec": (0.0, math.inf, False, "a standard deviation >= 0, rad/s"),
-    "sensor.delay-frames": (0.0, 20.0, True, "a whole number of frames, 0 to 20"),
-    "sensor.quantum-rad_sec": (0.0, math.inf, False, "a step >= 0, rad/s"),
-    "source": (0.0, 2.0, True, "0 (left), 1 (right) or 2 (mean)"),
-    "servo.bandwidth-hz": (0.0, math.inf, False, "a bandwidth >= 0 Hz (0: ideal servo)"),
-}
-
-
-def check_control_setting(name: str, value: float) -> None:
-    """Raise :class:`UserError` when a documented controller setting is out of its range."""
-    rule = CONTROL_RANGES.get(name)
-    if rule is None:
-        return
-    lo, hi, whole, what = rule
-    bad = not lo <= value <= hi or (whole and value != int(value)) or (name == "rate-limit-deg_s" and value <= 0)
-    if bad:
-        raise UserError(f"control setting '{name}' must be {what}, got {value:g}")
 
 
 RK4_REAL_AXIS_LIMIT = 2.785      # |lambda dt| where RK4's stability region meets the negative real axis

@@ -13,6 +13,8 @@ root's file, so a run's names and defaults are the XML's:
   matrix of another system (``k.aileron.left-theta-dot``) needs no code here;
 * :func:`apply` writes settings into a loaded FDM, :func:`set_enabled` closes
   or opens the loop;
+* :func:`check_setting` holds a value to the range the table documents
+  (:data:`pyjsb_whirl.jsb.fcs_source.RANGES`);
 * :func:`write_defaults` rewrites declared defaults in the XML (the only
   place the package edits XML).
 """
@@ -23,6 +25,7 @@ from pathlib import Path
 
 from ..core import outputs
 from ..core.errors import UserError
+from .fcs_source import RANGES
 from .fdm import check_xml
 from .paths import ROOT, SYSTEM_FILE_NAME
 
@@ -72,6 +75,15 @@ def setting_names(root: Path = ROOT) -> list[str]:
 def gains(root: Path = ROOT) -> dict[str, float]:
     """The PID gains of eqs 25-26 among the defaults (``aileron.kp`` ... ``rudder.kd``)."""
     return {n: v for n, v in declared_defaults(root).items() if re.fullmatch(r"(aileron|rudder)\.k[pid]", n)}
+
+
+def check_setting(name: str, value: float) -> None:
+    """Raise :class:`UserError` when a controller setting with a documented range is out of it."""
+    rule = RANGES.get(name)
+    if rule is None:
+        return
+    if not rule.low <= value <= rule.high or (rule.whole and value != int(value)) or (rule.positive and value <= 0):
+        raise UserError(f"control setting '{name}' must be {rule.what}, got {value:g}")
 
 
 def apply(fdm, settings: dict | None) -> None:

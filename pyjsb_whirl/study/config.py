@@ -16,8 +16,7 @@ from pathlib import Path
 
 from ..core.errors import UserError
 from ..core.options import BOOLEANS, CHOICES, PAPER_FORMULATION, RunOptions, coerce_option, option_names
-from ..core.validation import (check_control_setting, check_excitation_window, check_given, check_model,
-                               check_options, typed_option)
+from ..core.validation import check_excitation_window, check_given, check_model, check_options, typed_option
 from ..core.params import NacelleParams, field_names, load_toml, nacelle_params, parse_set_options
 from ..jsb import fcs
 from ..jsb.fdm import find_script, script_dt_and_end
@@ -131,9 +130,7 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     gains = aliases.resolve({name: _control_number(name, value, control_names) for name, value in ctl.items()},
                             fcs_dt)
     for name, v in gains.items():
-        if name == "source" and v not in (0.0, 1.0, 2.0):
-            raise UserError(f"control setting 'source' must be 0 (left), 1 (right) or 2 (mean), got {v:g}")
-        check_control_setting(name, v)
+        fcs.check_setting(name, v)
     nacelle = nacelle_params(nac)
     check_model(nacelle)                # each value valid alone; now the coefficients they give are finite
     cfg = Config(nacelle, options, gains, root, given)
