@@ -1,11 +1,15 @@
-"""The package's layers: imports go one way only, and there is no cycle.
+"""The package's layers: imports go one way only, there is no cycle, and every import resolves.
 
 core (numpy/scipy) <- ident <- jsb (JSBSim) <- study <- cli. Every import
 statement counts, function-level ones too; the package facade
 (``pyjsb_whirl/__init__.py``, which imports lazily) and ``__main__`` are
-outside the order.
+outside the order. Every import names a module that exists and, for
+``from M import n``, a name M has (a function-level import is run only when
+its function is: nothing else would see it broken).
 """
 import ast
+import importlib
+import importlib.util
 from pathlib import Path
 
 import pytest
@@ -131,3 +135,77 @@ def test_the_checker_sees_function_level_and_relative_imports(tmp_path):
     mods = dict(imports_of(PKG / "study" / "reproduce.py"))
     assert "pyjsb_whirl.study.plots" in mods            # "from . import plots" inside a function
     assert "pyjsb_whirl.core.errors" in mods
+
+
+# ---------------------------------------------------------------- every import resolves
+
+def _optional_lines(tree) -> set[int]:
+    """Lines of the imports inside a ``try`` that catches ImportError (its body or handlers): optional ones."""
+    lines = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Try) and any(
+                h.type is not None and {n.id for n in ast.walk(h.type) if isinstance(n, ast.Name)}
+                & {"ImportError", "ModuleNotFoundError"} for h in node.handlers):
+            lines |= {n.lineno for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))}
+    return lines
+
+
+def _find_spec(mod: str):
+    try:
+        return importlib.util.find_spec(mod)
+    except (ImportError, ValueError):         # a parent that is not a package, or does not exist
+        return None
+
+
+def unresolved_imports(path: Path, name: str | None = None) -> list[str]:
+    """The imports of ``path`` (taken as module ``name``) whose module or imported name does not exist."""
+    name = name or module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    tree = ast.parse(path.read_text())
+    optional = _optional_lines(tree)
+    bad = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            targets = [(a.name, None) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            targets = [(mod, a.name) for a in node.names]
+        else:
+            continue
+        for mod, attr in targets:
+            if _find_spec(mod) is None:
+                if node.lineno not in optional or mod.startswith("pyjsb_whirl"):
+                    bad.append(f"{path.name}:{node.lineno}: no module {mod}")
+                continue
+            if attr is None or attr == "*":
+                continue
+            module = importlib.import_module(mod)
+            if not hasattr(module, attr) and _find_spec(f"{mod}.{attr}") is None:
+                bad.append(f"{path.name}:{node.lineno}: {mod} has no {attr}")
+    return bad
+
+
+def all_modules():
+    """Every module of the package, ``__main__`` and the facade included (their imports must resolve too)."""
+    return sorted(PKG.rglob("*.py"))
+
+
+@pytest.mark.parametrize("path", all_modules(), ids=lambda p: str(p.relative_to(PKG)))
+def test_every_import_resolves(path):
+    assert unresolved_imports(path) == []
+
+
+def test_the_resolver_sees_a_broken_function_level_import(tmp_path):
+    """The check can fail: design.py once imported ``from .jsonout import jsonable`` inside a function
+    (core.jsonout was meant) and nothing noticed until ``design --out`` ran."""
+    bad = tmp_path / "design.py"
+    bad.write_text("import math\n\n\ndef f():\n    from .jsonout import jsonable\n    from ..core.jsonout import nope\n"
+                   "    from ..core import jsonout, kernel\n    try:\n        import not_installed_anywhere\n"
+                   "    except ImportError:\n        pass\n")
+    assert unresolved_imports(bad, "pyjsb_whirl.study.design") == [
+        "design.py:5: no module pyjsb_whirl.study.jsonout", "design.py:6: pyjsb_whirl.core.jsonout has no nope"]
