@@ -29,7 +29,7 @@ JSBSIM_DIRS = ("aircraft", "engine", "systems", "scripts", "data_output")
 #: what the tree may hold besides the sources (never part of a build)
 NOT_SOURCE = shutil.ignore_patterns(".git", ".venv", "build", "dist", "*.egg-info", "__pycache__",
                                     ".pytest_cache", "out")
-#: the coupled aircraft's open-loop critical speed with Table 1, m/s (DESIGN.md: coupled ~= isolated,
+#: the coupled aircraft's open-loop critical speed with Table 1, m/s (docs/validation.md: coupled ~= isolated,
 #: 38.12 m/s; the airframe's rotational impedance dwarfs the nacelle mount's)
 COUPLED_CRITICAL_MPS = 38.1
 

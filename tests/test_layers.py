@@ -1,20 +1,24 @@
-"""The package's layers: imports go one way only, there is no cycle, and every import resolves.
+"""The package's layers: imports go one way only, there is no cycle, and every import and reference resolves.
 
 core (numpy/scipy) <- ident <- jsb (JSBSim) <- study <- cli. Every import
 statement counts, function-level ones too; the package facade
 (``pyjsb_whirl/__init__.py``, which imports lazily) and ``__main__`` are
 outside the order. Every import names a module that exists and, for
 ``from M import n``, a name M has (a function-level import is run only when
-its function is: nothing else would see it broken).
+its function is: nothing else would see it broken). The module paths and
+dotted names that docstrings, comments and the docs cite exist too.
 """
 import ast
+import dataclasses
 import importlib
 import importlib.util
+import re
 from pathlib import Path
 
 import pytest
 
 PKG = Path(__file__).resolve().parent.parent / "pyjsb_whirl"
+REPO = PKG.parent
 LAYERS = ["core", "ident", "jsb", "study", "cli"]
 THIRD_PARTY_BY_LAYER = {"core": {"jsbsim", "matplotlib", "pandas", "control"},
                         "ident": {"jsbsim", "matplotlib", "control"}}
@@ -209,3 +213,62 @@ def test_the_resolver_sees_a_broken_function_level_import(tmp_path):
                    "    except ImportError:\n        pass\n")
     assert unresolved_imports(bad, "pyjsb_whirl.study.design") == [
         "design.py:5: no module pyjsb_whirl.study.jsonout", "design.py:6: pyjsb_whirl.core.jsonout has no nope"]
+
+
+# ---------------------------------------------------------------- cited paths and names exist
+
+#: a repository path: the package's modules (``pyjsb_whirl/jsb/fcs.py``, or from the package down: ``jsb/fcs.py``),
+#: the tests, the benchmarks, the docs, the JSBSim root's files
+PATH_RE = re.compile(r"(?<![\w/.-])((?:pyjsb_whirl/)?(?:core|ident|jsb|study|cli)/[\w/]+\.py|pyjsb_whirl/[\w/]+\.py"
+                     r"|tests/[\w/]+\.py|benchmarks/\w+\.py|docs/[\w/]+\.(?:md|png|json)"
+                     r"|(?:aircraft|engine|systems|scripts|data_output)/[\w/.-]+\.(?:xml|md))")
+DOTTED_RE = re.compile(r"(?<![\w.])pyjsb_whirl(?:\.\w+)+")
+
+
+def cited_in():
+    """The package's modules, the README and the docs, the notes beside the JSBSim files."""
+    return (sorted(PKG.rglob("*.py")) + [REPO / "README.md"] + sorted((REPO / "docs").glob("*.md"))
+            + sorted(REPO.glob("aircraft/**/*.md")))
+
+
+def _resolves(dotted: str) -> bool:
+    """A dotted name is a module, or a module's attribute (a dataclass's field counts)."""
+    parts = dotted.split(".")
+    for i in range(len(parts), 0, -1):
+        if _find_spec(".".join(parts[:i])) is None:
+            continue
+        obj = importlib.import_module(".".join(parts[:i]))
+        for attr in parts[i:]:
+            if hasattr(obj, attr):
+                obj = getattr(obj, attr)
+            elif dataclasses.is_dataclass(obj) and attr in {f.name for f in dataclasses.fields(obj)}:
+                obj = None
+            else:
+                return False
+        return True
+    return False
+
+
+def stale_references(path: Path) -> list[str]:
+    """What ``path`` cites that does not exist (paths from the repository, the package or its own folder)."""
+    text = path.read_text()
+    where = lambda m: f"{path.name}:{text.count(chr(10), 0, m.start()) + 1}"    # noqa: E731
+    bad = [f"{where(m)}: {m.group(1)} does not exist" for m in PATH_RE.finditer(text)
+           if not any(p.exists() for p in (REPO / m.group(1), PKG / m.group(1), path.parent / m.group(1)))]
+    bad += [f"{where(m)}: {m.group(0)} names nothing" for m in DOTTED_RE.finditer(text) if not _resolves(m.group(0))]
+    bad += [f"{where(m)}: DESIGN.md is not in the repository" for m in re.finditer(r"DESIGN\.md", text)]
+    return bad
+
+
+@pytest.mark.parametrize("path", cited_in(), ids=lambda p: str(p.relative_to(REPO)))
+def test_cited_paths_and_names_exist(path):
+    assert stale_references(path) == []
+
+
+def test_the_reference_check_sees_stale_ones(tmp_path):
+    doc = tmp_path / "x.md"
+    doc.write_text("as pyjsb_whirl/coupling.py does (tests/test_coupling.py, :mod:`pyjsb_whirl.damping`, "
+                   "DESIGN.md); pyjsb_whirl/jsb/coupling.py and :func:`pyjsb_whirl.jsb.fcs.apply` exist\n")
+    assert [f.split(": ", 1)[1] for f in stale_references(doc)] == [
+        "pyjsb_whirl/coupling.py does not exist", "tests/test_coupling.py does not exist",
+        "pyjsb_whirl.damping names nothing", "DESIGN.md is not in the repository"]

@@ -4,7 +4,7 @@ Conventions (paper frame of the nacelle, used by the whole physics core):
 theta nose-up, psi nose-right; F_y positive to the right, F_z positive UP;
 effective angles theta* = theta + alpha, psi* = psi + beta_p, where beta_p is
 the flow angle in the paper's sense (beta_p = -beta_JSBSim; see
-:mod:`pyjsb_whirl.coupling`).
+:mod:`pyjsb_whirl.jsb.coupling`).
 
 Inflow parameter. Eqs 16-18 integrate over eta = r/R with the parameter mu/pi.
 The blade-element inflow angle at station eta is atan(V / (Omega r)), so the

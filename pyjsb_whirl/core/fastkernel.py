@@ -48,7 +48,7 @@ The arrays :func:`step_and_log` works on (float64 unless said; ``n`` sites):
 * ``LOADS`` (n, 7), ``OUT`` (n, 16): the loads (for the log) and the
   signals to write (:data:`pyjsb_whirl.core.kernel.SIGNAL_NAMES`);
 * ``ARMS`` (n, 3): the hubs' lever arms (``flow=local``); ``GOFF`` (n,):
-  the gust's offsets at the hubs (:meth:`WhirlCoupling.set_flow_offsets`);
+  the gust's offsets at the hubs (:meth:`pyjsb_whirl.jsb.coupling.WhirlCoupling.set_flow_offsets`);
 * ``THR`` (n,): the engines' thrust, lbf, as read;
 * ``rows`` (steps + 1, columns): the flight log.
 """

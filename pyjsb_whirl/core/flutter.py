@@ -3,7 +3,7 @@
 The aircraft is held fixed (alpha = beta = 0). Two independent routes:
 
 * :func:`critical_speed` - eigenvalues of the 4x4 state matrix
-  (:func:`pyjsb_whirl.nacelle.state_matrix`), root of the largest real part.
+  (:func:`pyjsb_whirl.core.nacelle.state_matrix`), root of the largest real part.
 * :func:`closed_form_critical_speed` - for k_theta = k_psi and
   c_theta = c_psi the two equations collapse to one complex equation in
   z = theta + i psi (sense +1):

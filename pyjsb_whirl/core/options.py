@@ -2,7 +2,7 @@
 
 Every choice is a named option with a documented default; ``--set NAME=VALUE``
 reaches them by the names below, beside the nacelle parameters of
-:mod:`pyjsb_whirl.params`.
+:mod:`pyjsb_whirl.core.params`.
 """
 from __future__ import annotations
 

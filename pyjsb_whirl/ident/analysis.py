@@ -1,7 +1,7 @@
 """Summaries of a coupled run's log (numpy only; no JSBSim).
 
 Damping and frequency of each nacelle's whirl response come from
-:mod:`pyjsb_whirl.damping`; actuator rates are computed from logged positions
+:mod:`pyjsb_whirl.ident.damping`; actuator rates are computed from logged positions
 (JSBSim's ``<actuator>`` has no rate output).
 """
 from __future__ import annotations
@@ -69,7 +69,7 @@ def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarra
 
 
 def summarize(result, omega_hint: float) -> dict:
-    """JSON-ready summary of a :class:`pyjsb_whirl.run.RunResult`.
+    """JSON-ready summary of a :class:`pyjsb_whirl.jsb.simulation.RunResult`.
 
     Damping is identified on the response after the doublet
     (t > doublet end + 0.1 s); peaks are deviations from the trimmed value.
@@ -131,7 +131,7 @@ NOT_EXCITED_RAD = 1e-9
 def mode_signals(result, name: str) -> dict:
     """One whirl mode's coordinates (theta, psi and their rates) from the sites' logs.
 
-    The weighted sums of :attr:`RunResult.mode_weights` (e.g. (L + R)/2 and
+    The weighted sums of :attr:`pyjsb_whirl.jsb.simulation.RunResult.mode_weights` (e.g. (L + R)/2 and
     (L - R)/2 for a co-rotating pair).
     """
     weights = result.mode_weights[name]

@@ -1,6 +1,7 @@
 """The one module that touches both JSBSim and the physics core.
 
-One coupled step (explicit, one-step lag, see ``DESIGN.md``):
+One coupled step (explicit: a load written before ``fdm.run()`` moves that step's accelerations and
+the velocities from the next step on, a one-step lag):
 
 1. the airframe state at time t (alpha, beta, their rates, p q r, V, rho) is
    at hand (read at the end of the previous step);
@@ -30,7 +31,7 @@ Sign conventions (written down once, here):
   (= JSBSim yaw sense), hub F_z positive UP (so F_z,body = -F_z), F_y right.
 * JSBSim beta > 0 is wind from the right: the nacelle then sees the flow of a
   nacelle yawed nose-LEFT by beta in still air, so the paper's beta of
-  eq 8 is ``beta_p = -beta_JSBSim`` (tested in tests/test_coupling.py).
+  eq 8 is ``beta_p = -beta_JSBSim`` (tested in tests/test_coupling_frames.py).
 """
 from __future__ import annotations
 

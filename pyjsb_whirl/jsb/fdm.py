@@ -1,6 +1,6 @@
 """JSBSim FDM set-up: the executive, model and script loading, integrators, trim, atmosphere.
 
-Verified JSBSim 1.3.3 facts this module relies on (``DESIGN.md``): ``set_dt``
+Verified JSBSim 1.3.3 facts this module relies on: ``set_dt``
 must come before ``load_model`` (FCS components capture dt at load); output
 files go to ``set_output_path``; the full trim raises ``TrimFailureError``.
 """

@@ -124,7 +124,7 @@ def time_response_figure(results: Mapping[str, object], path, title: str | None 
 
 def figure11(df, path, open_loop_critical: float | None = None,
              closed_loop_critical: float | None = None) -> Figure:
-    """The paper's Figure 11 from a sweep DataFrame (:func:`pyjsb_whirl.sweep.sweep`).
+    """The paper's Figure 11 from a sweep DataFrame (:func:`pyjsb_whirl.study.sweep.sweep`).
 
     Upper row: peak nacelle pitch and yaw deviation, deg (log scale), against
     airspeed; lower row: the damping ratio of each whirl mode (left

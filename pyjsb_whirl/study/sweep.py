@@ -92,7 +92,7 @@ def parse_speeds(text: str) -> list[float]:
 
     A range includes STOP when it lands on the grid (to 1e-6 m/s). Values are
     rounded to 1e-6, sorted and deduplicated; all must lie in the trim range
-    :data:`pyjsb_whirl.run.TRIM_SPEED_RANGE_MPS`.
+    :data:`pyjsb_whirl.jsb.fdm.TRIM_SPEED_RANGE_MPS`.
 
     Raises
     ------
@@ -240,7 +240,7 @@ def run_case(case_runner: Callable, cfg: Config, speed: float, control: str) -> 
     """Run one case (in a worker); any exception becomes an ``error: ...`` row.
 
     ``case_runner(cfg, speed) -> summary dict`` is
-    :func:`pyjsb_whirl.experiment.run_summary` unless a caller injects another
+    :func:`pyjsb_whirl.study.experiment.run_summary` unless a caller injects another
     (it must be a module-level function to reach worker processes).
     """
     case_cfg = dataclasses.replace(cfg, options=cfg.options.replace(control=control))
@@ -439,7 +439,7 @@ def sweep(cfg: Config, speeds: Iterable[float], controls: Iterable[str] = CONTRO
         One progress line on stderr (a rewritten line on a terminal).
     case_runner : callable, optional
         ``(cfg, speed_mps) -> summary dict``; default
-        :func:`pyjsb_whirl.experiment.run_summary`. A test hook; must be a
+        :func:`pyjsb_whirl.study.experiment.run_summary`. A test hook; must be a
         module-level function when it goes to worker processes.
     dask_timeout_s : float
         How long to wait for the Dask scheduler to answer.

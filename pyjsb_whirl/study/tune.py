@@ -48,7 +48,7 @@ def penalised_speed(doc: dict) -> float:
 
     Rate saturation needs no penalty here: the boundary search already counts
     a loop that sustains the rate limit as unstable
-    (:func:`pyjsb_whirl.experiment.effective_zeta`).
+    (:func:`pyjsb_whirl.study.experiment.effective_zeta`).
     """
     v = doc["critical_speed_mps"]
     over = 0.0
