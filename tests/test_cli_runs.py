@@ -94,8 +94,7 @@ def test_malformed_aircraft_xml_is_an_error(tmp_path):
         simulate_speed(40.0, root=tmp_path)
 
 
-@pytest.mark.parametrize("args, message", [
-    (["flutter", "--model", "coupled", "--set", "dt=0.05"], "RK4 is stable up to"),
+@pytest.mark.parametrize("args, message", [     # a coarse dt: test_bad_input's "dt too coarse" (the same path)
     (["flutter", "--model", "coupled", "--set", "rotation=sideways"], "'rotation' must be one of"),
     (["flutter", "--model", "coupled", "--set", "aileron.kp=abc"], "'aileron.kp' must be a number"),
     (["run", SCRIPT, "--set", "flow=upwards"], "'flow' must be one of"),
