@@ -169,7 +169,7 @@ def _runs_of(values) -> list[tuple[float, float]]:
 
 def figure11(df, path, open_loop_critical: float | None = None,
              closed_loop_critical: float | None = None) -> Figure:
-    """The paper's Figure 11 from a sweep DataFrame (:func:`pyjsb_whirl.sweep.sweep`).
+    """The paper's Figure 11 from a sweep DataFrame (:func:`pyjsb_whirl.study.sweep.sweep`).
 
     Upper row: peak nacelle pitch and yaw deviation, deg (log scale), against
     airspeed; middle row: the damping ratio of each whirl mode (left
