@@ -92,7 +92,8 @@ SLOW = {
         "test_jsbsim_closed_loop_agrees_with_linear",
         "test_jsbsim_servo_is_the_lag_of_its_bandwidth_and_agrees_with_linear",
         "test_servo_is_the_first_order_lag_of_its_bandwidth_in_the_loop"},
-    "test_plots.py": {"test_figure11", "test_figure11_from_real_sweep_frame", "test_time_response_figure"},
+    "test_plots.py": {"test_figure11", "test_figure11_from_real_sweep_frame", "test_time_response_figure",
+                      "test_loop_figure_wraps_the_phase_marks_the_margins_and_adds_nyquist"},
     "test_qualify.py": {
         "test_api_refusals[<lambda>-unknown disturbance spec 'hard']",
         "test_backlash_makes_a_limit_cycle_between_the_open_and_closed_loop_boundaries",
@@ -112,7 +113,7 @@ SLOW = {
         "test_dask_cluster_gives_the_same_file", "test_dead_worker_with_each_start_method",
         "test_in_process_sweep_gives_the_same_rows_as_workers", "test_start_methods_give_the_same_file",
         "test_sweep_rows_and_columns", "test_unreachable_dask_scheduler",
-        "test_worker_killed_mid_run_loses_only_its_case"},
+        "test_worker_killed_mid_run_loses_only_its_case", "test_dask_local_cluster_has_the_workers_asked_for"},
 }
 
 # ---------------------------------------------------------------- which tests reach JSBSim
