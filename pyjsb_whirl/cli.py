@@ -412,37 +412,31 @@ def _critical_line(out: dict) -> str:
 
 
 def _cmd_map(args) -> int:
-    from .study.grids import controller_scope
     from .study.stability_map import FILES, stability_map
-
-    cfg = _config(args, control=args.control, controller=controller_scope(args.model))
-    m = stability_map(cfg, args.x, args.y, model=args.model, control=args.control, workers=args.workers,
-                      max_points=args.max_points, airframe=args.airframe, params=args.params, sets=args.set or [],
-                      root=args.root, out=args.out)
-    if args.json:
-        doc = m.to_dict()
-        if args.out:
-            doc["files"] = [str(Path(args.out) / f) for f in FILES.values()]
-        _print_json(doc)
-        return 0
-    print(m.summary() + (f"; written {Path(args.out) / FILES['png']}, .csv, .json" if args.out else ""))
-    return 0
+    return _grid_command(args, FILES, lambda cfg, common: stability_map(cfg, args.x, args.y, **common))
 
 
 def _cmd_campbell(args) -> int:
     from .study.campbell import FILES, campbell
+    return _grid_command(args, FILES, lambda cfg, common: campbell(cfg, args.omega, args.speed, **common))
+
+
+def _grid_command(args, files: dict, make) -> int:
+    """``map`` and ``campbell``: the result of ``make(cfg, common options)``, its summary or its JSON."""
     from .study.grids import controller_scope
 
     cfg = _config(args, control=args.control, controller=controller_scope(args.model))
-    c = campbell(cfg, args.omega, args.speed, model=args.model, control=args.control, workers=args.workers,
-                 max_points=args.max_points, airframe=args.airframe, params=args.params, sets=args.set or [],
-                 root=args.root, out=args.out)
+    result = make(cfg, dict(model=args.model, control=args.control, workers=args.workers,
+                            max_points=args.max_points, airframe=args.airframe, params=args.params,
+                            sets=args.set or [], root=args.root, out=args.out))
     if args.json:
-        doc = c.to_dict()
+        doc = result.to_dict()
         if args.out:
-            doc["files"] = [str(Path(args.out) / f) for f in FILES.values()]
+            doc["files"] = [str(Path(args.out) / f) for f in files.values()]
         _print_json(doc)
         return 0
+    print(result.summary() + (f"; written {Path(args.out) / files['png']}, .csv, .json" if args.out else ""))
+    return 0
     print(c.summary() + (f"; written {Path(args.out) / FILES['png']}, .csv, .json" if args.out else ""))
     return 0
 
