@@ -874,7 +874,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "with --control on)")
     li.add_argument("--airframe", choices=("fglinearization", "direct"), default="fglinearization",
                     help="the airframe block: JSBSim's FGLinearization, or converged direct differences through "
-                         "JSBSim (the same model to about 1e-6, about 3 times faster)")
+                         "JSBSim (the same model to about 1e-6, in a third of the time or less)")
     common(li)
 
     af = _command(sub, "airframe", _cmd_airframe,
