@@ -146,13 +146,13 @@ def _flutter_coupled(args, cfg) -> int:
     from .study.experiment import coupled_boundary
 
     tol = check_tol(TOL_DEFAULT if args.tol is None else args.tol, "--tol")
-    predictions = None
+    if args.qualify is not None:
+        from .study.qualify import spec_cases
+        spec_cases(args.qualify)                        # a bad spec before any run (and any linearisation)
+    predictions = {}                                    # --guess isolated: every bracket from the isolated speed
     if args.guess == "linear":
         from .study.linear import predictions_for
         predictions = predictions_for(cfg)
-    if args.qualify is not None:
-        from .study.qualify import spec_cases
-        spec_cases(args.qualify)                        # a bad spec before any run
     doc = coupled_boundary(cfg, tol=tol, predictions=predictions)
     if args.qualify is not None:
         from .study.qualify import qualified_speed

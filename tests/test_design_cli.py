@@ -114,3 +114,22 @@ def test_out_files_are_written_atomically_and_replace_their_own_kind(tmp_path):
     assert json.loads((out / "gains.json").read_text()) == docs[1]["settings"] == docs[0]["settings"]
     saved = json.loads((out / "design.json").read_text())
     assert saved["evaluations"] == docs[1]["evaluations"] <= 40 and saved["budget_evaluations"] == 40
+
+
+def test_flutter_guess_isolated_starts_no_linear_prediction(monkeypatch):
+    """`flutter --model coupled --guess isolated` was ignored: the search started at the linear prediction
+    anyway. Now the CLI hands the search no predictions (every bracket from the isolated speed) and builds
+    no linear model; `--guess linear` (the default) hands it the linear model's."""
+    from pyjsb_whirl.core.errors import UserError as pw_error
+    from pyjsb_whirl.study import experiment, linear as lin
+    seen = []
+
+    def fake_boundary(cfg, tol, predictions):
+        seen.append(predictions)
+        raise pw_error("stop here")     # only the hand-over is tested
+
+    monkeypatch.setattr(experiment, "coupled_boundary", fake_boundary)
+    monkeypatch.setattr(lin, "predictions_for", lambda cfg: {"symmetric": 38.2, "antisymmetric": 38.1})
+    for guess in ("isolated", "linear"):
+        assert main(["flutter", "--model", "coupled", "--guess", guess]) == 2
+    assert seen == [{}, {"symmetric": 38.2, "antisymmetric": 38.1}]

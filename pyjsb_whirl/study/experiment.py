@@ -49,7 +49,8 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     ``predictions`` (mode -> speed) start each mode's bracket at its
     predicted speed with a step of ``prediction_step`` m/s; by default (no
     ``guess`` either) they are the linear model's
-    (:func:`pyjsb_whirl.study.linear.predictions_for`).
+    (:func:`pyjsb_whirl.study.linear.predictions_for`); ``{}`` starts every
+    mode from ``guess`` (by default the isolated speed).
     """
     iso = require_whirl(cfg)
     hint = iso.frequency_rad_s
