@@ -72,9 +72,13 @@ def setting_names(root: Path = ROOT) -> list[str]:
     return [n for n in declared_defaults(root) if n not in RESERVED]
 
 
+#: the paper PID's gains (eqs 25-26), by setting name: the aileron's kp, ki, kd, then the rudder's
+PAPER_GAINS = tuple(f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd"))
+
+
 def gains(root: Path = ROOT) -> dict[str, float]:
     """The PID gains of eqs 25-26 among the defaults (``aileron.kp`` ... ``rudder.kd``)."""
-    return {n: v for n, v in declared_defaults(root).items() if re.fullmatch(r"(aileron|rudder)\.k[pid]", n)}
+    return {n: v for n, v in declared_defaults(root).items() if n in PAPER_GAINS}
 
 
 def check_setting(name: str, value: float) -> None:

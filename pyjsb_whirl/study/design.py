@@ -361,9 +361,8 @@ def structure_fn(structure: str, n_surfaces: int):
             raise UserError("the paper's structure drives the aileron and the rudder only (surfaces=aileron,rudder)")
 
         def settings(x):
-            g = np.asarray(x, float).reshape(2, 3) * PAPER_SCALE
-            return {"structure": 0.0, "source": 2.0, **{f"{s}.{k}": float(g[i, j]) for i, s in
-                    enumerate(("aileron", "rudder")) for j, k in enumerate(("kp", "ki", "kd"))}}
+            g = (np.asarray(x, float).reshape(2, 3) * PAPER_SCALE).ravel()
+            return {"structure": 0.0, "source": 2.0, **dict(zip(fcs.PAPER_GAINS, map(float, g)))}
         return paper_matrices, 6, settings
     raise UserError(f"structure must be paper or per-side, got {structure!r}")
 
@@ -601,7 +600,7 @@ def shipped_variables(settings: dict, structure: str, surfaces) -> np.ndarray:
     """The search variables of the gains ``settings`` hold for ``structure`` (the real-air search's start)."""
     if structure == "per-side":
         return (per_side.gain_matrix(settings, surfaces) / PER_SIDE_SCALE).ravel()
-    g = np.array([[settings[f"{s}.{k}"] for k in ("kp", "ki", "kd")] for s in ("aileron", "rudder")])
+    g = np.array([settings[n] for n in fcs.PAPER_GAINS]).reshape(2, 3)
     return (g / PAPER_SCALE).ravel()
 
 

@@ -828,7 +828,7 @@ def scaled_settings(settings: dict, scale: float, names) -> dict:
     return {**settings, **{n: settings.get(n, 0.0) * scale for n in names}}
 
 
-GAIN_NAMES = tuple(f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd"))
+GAIN_NAMES = fcs.PAPER_GAINS
 
 
 def gain_names_in_force(settings: dict) -> tuple[str, ...]:

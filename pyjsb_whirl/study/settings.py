@@ -41,8 +41,7 @@ SCRIPT_OWNED = ("dt", "t_end", "altitude_m", "doublet_deg", "doublet_start_s", "
 
 
 #: the paper PID's settings (eqs 25-26): its gains, the derivative filter, the rate source
-PAPER_ONLY = ("aileron.kp", "aileron.ki", "aileron.kd", "rudder.kp", "rudder.ki", "rudder.kd",
-              "derivative-filter-rad_s", "source")
+PAPER_ONLY = (*fcs.PAPER_GAINS, "derivative-filter-rad_s", "source")
 #: the per-side law's settings: its gain matrix and its filters
 PER_SIDE_PREFIXES = ("k.", "per-side.")
 STRUCTURE_NAMES = {0.0: "paper", 1.0: "per-side"}

@@ -36,6 +36,8 @@ from pathlib import Path
 from typing import Callable, Iterable
 
 from ..core.errors import UserError
+from ..core.options import CHOICES
+from ..jsb.coupling import MODES
 from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
 from . import store
 from .config import Config
@@ -45,8 +47,8 @@ from .processes import starting_workers, stop_workers
 from .processes import START_METHODS, resolve_start_method  # noqa: F401 (re-exported)
 
 CSV_NAME = "sweep.csv"
-CONTROLS = ("off", "on")
-MODE_NAMES = ("symmetric", "antisymmetric")
+CONTROLS = CHOICES["control"]
+MODE_NAMES = MODES
 MODE_COLUMNS = [f"{q}_{m}{s}" for m in MODE_NAMES for q, s in (
     ("zeta", ""), ("zeta", "_peak"), ("zeta", "_pencil"), ("zeta", "_psi_peak"), ("zeta", "_psi_pencil"),
     ("frequency", "_rad_s"))]

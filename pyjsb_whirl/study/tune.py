@@ -17,10 +17,11 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..core.errors import UserError
+from ..jsb import fcs
 from .config import Config
 from .experiment import coupled_boundary, require_whirl
 
-GAIN_NAMES = [f"{s}.{g}" for s in ("aileron", "rudder") for g in ("kp", "ki", "kd")]
+GAIN_NAMES = list(fcs.PAPER_GAINS)
 
 DEFLECTION_LIMIT_DEG = {"aileron": 20.0, "rudder": 25.0}
 # scale of each gain (rad per rad/s, rad per rad, rad per rad/s^2): kp, ki, kd
