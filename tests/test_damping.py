@@ -174,3 +174,28 @@ def test_least_damped_selection_in_band():
     assert least.zeta == pytest.approx(0.01, abs=1e-4)
     with pytest.raises(ValueError):
         matrix_pencil(t, y, omega_hint=55.0, select="best")
+
+
+@pytest.mark.parametrize("zeta", [0.004, -0.003, 0.0])
+def test_long_record_slow_growth_or_decay_is_identified(zeta):
+    """60 s at dt = 2.5 ms (24,000 samples, 8,000 after decimation): the capped pencil parameter
+    (damping.MAX_PENCIL) keeps the SVD linear in the record length, and the slow growth or decay a
+    short record cannot see is recovered, with a second mode and 40 dB of noise beside it."""
+    from pyjsb_whirl.ident.damping import MAX_PENCIL, modal_pencil
+    t = np.arange(0.0, 60.0, DT)
+    y1, wd = mode(zeta, t=t)
+    y2, _ = mode(0.05, wn=62.0, amp=0.5, phi=1.0, t=t)
+    noise = 0.01 * np.random.default_rng(11).standard_normal(t.size)
+    y = y1 + y2 + noise
+    check(matrix_pencil(t, y, omega_hint=55.0), zeta, wd, tol_zeta=5e-4, tol_w=1e-3)
+    poles = modal_pencil(t, [y, 0.3 * y1 - y2], omega_hint=55.0)
+    s = min((p for p, _ in poles), key=lambda p: abs(p.imag - wd))
+    assert -s.real / abs(s) == pytest.approx(zeta, abs=5e-4)
+    assert 3 * MAX_PENCIL < t.size / 3          # the cap is in force here
+
+
+def test_short_records_keep_hua_and_sarkars_pencil():
+    """Up to 3 x MAX_PENCIL samples the pencil parameter is N/3, as before the cap."""
+    from pyjsb_whirl.ident.damping import MAX_PENCIL, pencil_parameter
+    assert [pencil_parameter(n) for n in (96, 800, 3 * MAX_PENCIL)] == [32, 266, MAX_PENCIL]
+    assert pencil_parameter(3 * MAX_PENCIL + 300) == MAX_PENCIL

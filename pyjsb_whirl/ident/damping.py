@@ -305,12 +305,36 @@ def _decimate(y, q):
     return yd[10:yd.size - 10]
 
 
+#: the largest pencil parameter L (Hankel columns - 1). Hua & Sarkar's L = N/3 makes the SVD grow like N^3
+#: (a 60 s record: 11 s a channel); any L above the model order keeps the poles exact for noise-free
+#: modes, and above a few hundred samples the noise gain of a larger L is small (Hua & Sarkar 1990,
+#: sec. IV), so L is capped: a record of up to 3 MAX_PENCIL samples (after decimation) is unchanged.
+MAX_PENCIL = 400
+
+
+def pencil_parameter(n: int) -> int:
+    """The pencil parameter for ``n`` samples: N/3 (Hua & Sarkar), at most :data:`MAX_PENCIL`."""
+    return min(n // 3, MAX_PENCIL)
+
+
+def _right_svd(hank: np.ndarray):
+    """Singular values and right singular vectors (rows of V^T) of a tall Hankel matrix.
+
+    The pencil needs V, not U: for a matrix much taller than wide, the SVD of its QR factor R (the same
+    singular values and right vectors, Golub & Van Loan 2013, sec. 5.4.5) skips the n x L matrix U."""
+    if hank.shape[0] > 2 * hank.shape[1]:
+        hank = np.linalg.qr(hank, mode="r")
+    _, sv, vt = np.linalg.svd(hank, full_matrices=False)
+    return sv, vt
+
+
 def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9,
                  noise_level: float = 0.0, max_order: int = 30):
     """Continuous-time poles and complex amplitudes by the matrix pencil method.
 
     Hua & Sarkar (1990), SVD (total-least-squares) form: Hankel matrix
-    ``Y`` of size (N-L) x (L+1) with pencil parameter L = N/3; ``Y = U S V^T``;
+    ``Y`` of size (N-L) x (L+1) with pencil parameter L = N/3 (at most
+    :data:`MAX_PENCIL`, :func:`pencil_parameter`); ``Y = U S V^T``;
     keep M right singular vectors; ``V1``/``V2`` = V without its last/first
     row; the discrete poles are the eigenvalues of ``pinv(V1) V2`` and
     ``s = log(z) / dt``.
@@ -339,10 +363,10 @@ def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9
     """
     y = np.asarray(y, dtype=float)
     n = y.size
-    pencil = n // 3
+    pencil = pencil_parameter(n)
     rows = n - pencil
     hank = np.lib.stride_tricks.sliding_window_view(y, pencil + 1)[:rows]
-    _, sv, vt = np.linalg.svd(hank, full_matrices=False)
+    sv, vt = _right_svd(hank)
     if order is None:
         thresh = max(sv_tol * sv[0], 2.0 * noise_level * (math.sqrt(rows) + math.sqrt(pencil + 1)))
         order = int(np.count_nonzero(sv > thresh))
@@ -480,10 +504,10 @@ def modal_pencil(t, ys, *, omega_hint: float, min_energy: float = 1e-2, sv_tol: 
         return []
     scale = [np.max(np.abs(y)) or 1.0 for y in yd]
     yd = [y / s for y, s in zip(yd, scale)]
-    pencil = n // 3
+    pencil = pencil_parameter(n)
     rows = n - pencil
     hank = np.vstack([np.lib.stride_tricks.sliding_window_view(y, pencil + 1)[:rows] for y in yd])
-    _, sv, vt = np.linalg.svd(hank, full_matrices=False)
+    sv, vt = _right_svd(hank)
     noise = max(noise_std(y) for y in yd) / math.sqrt(q)
     thresh = max(sv_tol * sv[0], 2.0 * noise * (math.sqrt(rows * len(yd)) + math.sqrt(pencil + 1)))
     order = max(1, min(int(np.count_nonzero(sv > thresh)), max_order, pencil))

@@ -1,0 +1,48 @@
+"""Identification against stepping, for records up to 60 s, in one run.
+
+Run: ``python benchmarks/bench_identification.py [--json]``. A coupled open-loop run at 38 m/s
+(every mode excited) of 6, 20 and 60 s: the wall time of its stepping (``simulate_speed``) and of
+its identification (``summarize``: every mode's damping by the pencils and the peak fit), and their
+ratio. Issue 23's bar: ``identification_over_stepping_60s`` <= 0.10. The pencil's SVD grew like
+the cube of the record before its pencil parameter was capped (ident/damping.py, MAX_PENCIL).
+"""
+from __future__ import annotations
+
+from pyjsb_whirl.study.processes import limit_blas_threads
+
+limit_blas_threads()        # one BLAS thread, before numpy loads
+
+import argparse
+import time
+
+from pyjsb_whirl.core.onset import whirl_hint
+from pyjsb_whirl.ident.analysis import summarize
+from pyjsb_whirl.jsb.simulation import simulate_speed
+from pyjsb_whirl.study.config import build_config
+from report import emit                        # same folder
+
+SPEED = 38.0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    args = ap.parse_args()
+    cfg = build_config()
+    res = {}
+    simulate_speed(SPEED, cfg.nacelle, cfg.options.replace(t_end=1.0), cfg.gains, root=cfg.root)   # compile, load
+    for t_end in (6.0, 20.0, 60.0):
+        t0 = time.perf_counter()
+        run = simulate_speed(SPEED, cfg.nacelle, cfg.options.replace(t_end=t_end), cfg.gains, root=cfg.root)
+        t1 = time.perf_counter()
+        summarize(run, omega_hint=whirl_hint(cfg.nacelle, SPEED))
+        t2 = time.perf_counter()
+        key = f"{t_end:g}s"
+        res[f"stepping_{key}_s"] = t1 - t0
+        res[f"identification_{key}_s"] = t2 - t1
+        res[f"identification_over_stepping_{key}"] = (t2 - t1) / (t1 - t0)
+    emit(res, args.json)
+
+
+if __name__ == "__main__":
+    main()
