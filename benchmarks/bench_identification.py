@@ -27,11 +27,12 @@ SPEED = 38.0
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--records", default="6,20,60", help="record lengths, s (comma-separated)")
     args = ap.parse_args()
     cfg = build_config()
     res = {}
     simulate_speed(SPEED, cfg.nacelle, cfg.options.replace(t_end=1.0), cfg.gains, root=cfg.root)   # compile, load
-    for t_end in (6.0, 20.0, 60.0):
+    for t_end in (float(v) for v in args.records.split(",")):
         t0 = time.perf_counter()
         run = simulate_speed(SPEED, cfg.nacelle, cfg.options.replace(t_end=t_end), cfg.gains, root=cfg.root)
         t1 = time.perf_counter()
