@@ -80,3 +80,26 @@ def test_rms_response_agrees_with_jsbsim_turbulence(control, speed):
         for surface in ("aileron", "rudder"):
             got = float(np.std(actuator_rate_deg_s(t, res.column(f"{surface}_pos_deg"))[window]))
             assert got == pytest.approx(math.degrees(rms[f"{surface}_rad_rate"]), rel=0.15), surface
+
+
+def test_the_designs_turbulence_rms_is_the_descriptor_models():
+    """design.turbulence_rms (the design's standard-form plant with its washout states, the controller as
+    matrices) and response_rms (the Descriptor closed loop of linear.controller) are two assemblies of the
+    same loop: the same RMS surface rates (1e-6); the angles, which carry the quasi-static share of the
+    pilot-held slow modes (shifted on each assembly's own eigenvectors), within 0.5 % (measured 0.27 %)."""
+    from pyjsb_whirl.jsb import fcs
+    from pyjsb_whirl.study import design, per_side
+    cfg = build_config(controller="any")
+    surfaces = ("aileron", "rudder")
+    defaults = fcs.declared_defaults(cfg.root)
+    plant = design.plant_grid(cfg, [40.0, 41.0], surfaces)
+    ctrl = design.structure_fn("per-side", 2)[0]((per_side.gain_matrix(defaults, surfaces) /
+                                                  design.PER_SIDE_SCALE).ravel(), 0.0)
+    turb = gust_linear.Turbulence.of("moderate", qualify.TEST_ALTITUDE_M)
+    rates, angles = design.turbulence_rms(plant, 0, ctrl, turb)
+    model = linear.linearize(build_config(control="on"), 40.0)
+    rms = gust_linear.response_rms(linear.closed_loop(model, linear.controller(model.sites, defaults, cfg.options.dt)),
+                                   40.0, turb)
+    assert rates == pytest.approx([math.degrees(rms[f"{s}_rad_rate"]) for s in surfaces], rel=1e-6)
+    assert angles == pytest.approx([math.degrees(rms[f"{s}_{a}_rad"]) for s in ("left", "right")
+                                    for a in ("theta", "psi")], rel=5e-3)

@@ -421,7 +421,7 @@ def turbulence_rms(plant: "Plant", k: int, ctrl, turbulence):
         return None, None
     n, nx = M.shape[0], plant.A[k].shape[0]
     Bg = np.zeros((n, 3))
-    Bg[:nx] = gust_columns((plant.A[k], plant.states), v)
+    Bg[:nx] = gust_columns(plant.A[k], plant.states, v)
     Af, Bf, Cf = turbulence.filters(v)
     Ma = np.block([[M, Bg @ Cf], [np.zeros((3, n)), Af]])
     Ba = np.vstack([np.zeros((n, 3)), Bf])

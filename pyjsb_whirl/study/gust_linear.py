@@ -86,11 +86,9 @@ class Turbulence:
         return A, B, np.eye(3)
 
 
-def gust_columns(system, speed_mps: float) -> np.ndarray:
-    """Input columns (per m/s of u, v, w gust) of a standard-form system whose states include the
-    airframe's ``speed_mps``, ``alpha_rad``, ``beta_rad`` (module docstring)."""
-    A = system[0]
-    states = system[1]
+def gust_columns(A: np.ndarray, states, speed_mps: float) -> np.ndarray:
+    """Input columns (per m/s of u, v, w gust) of a standard-form state matrix ``A`` whose ``states``
+    include the airframe's ``speed_mps``, ``alpha_rad``, ``beta_rad`` (module docstring)."""
     cols = [A[:, states.index("speed_mps")] * -1.0,          # a head-on gust u raises the airspeed
             A[:, states.index("beta_rad")] / speed_mps,
             A[:, states.index("alpha_rad")] / speed_mps]
@@ -128,7 +126,7 @@ def response_rms(closed, speed_mps: float, turbulence: Turbulence) -> dict:
     A = pilot_held(A)
     if np.max(np.linalg.eigvals(A).real) >= 0.0:
         return None
-    Bg = gust_columns((A, list(closed.states)), speed_mps)
+    Bg = gust_columns(A, list(closed.states), speed_mps)
     Af, Bf, Cf = turbulence.filters(speed_mps)
     n = A.shape[0]
     Aa = np.block([[A, Bg @ Cf], [np.zeros((3, n)), Af]])
