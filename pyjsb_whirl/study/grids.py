@@ -72,7 +72,8 @@ class Axis:
                 "values": list(self.values)}
 
 
-def _number(part: str, what: str) -> float:
+def number(part: str, what: str) -> float:
+    """``part`` as a finite float, else :class:`UserError` "WHAT: 'PART' is not a (finite) number"."""
     try:
         v = float(part)
     except ValueError:
@@ -93,7 +94,7 @@ def parse_range(text: str, what: str, example: str = "3:12:0.5") -> list[float]:
     parts = (text or "").strip().split(":")
     if len(parts) != 3 or not all(p.strip() for p in parts):
         raise UserError(f"{what}: expected START:STOP:STEP, e.g. {example}")
-    start, stop, step = (_number(p, what) for p in parts)
+    start, stop, step = (number(p, what) for p in parts)
     if start >= stop:
         raise UserError(f"{what}: START {start:g} must be below STOP {stop:g}")
     if step <= 0:

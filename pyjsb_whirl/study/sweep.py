@@ -40,6 +40,7 @@ from ..core.options import CHOICES
 from ..jsb.coupling import MODES
 from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
 from . import store
+from .grids import number
 from .config import Config
 from .processes import BLAS_THREAD_VARS, blas_limited, single_threaded_blas  # noqa: F401 (re-exported)
 from .processes import DASK_TIMEOUT_S, LOCAL_DASK, check_workers, dask_client, new_pool, require_distributed
@@ -135,13 +136,7 @@ def check_speeds(values) -> list[float]:
 
 
 def _number(part: str, whole: str) -> float:
-    try:
-        v = float(part)
-    except ValueError:
-        raise UserError(f"speed list '{whole}': '{part.strip()}' is not a number") from None
-    if not math.isfinite(v):
-        raise UserError(f"speed list '{whole}': '{part.strip()}' is not a finite number")
-    return v
+    return number(part, f"speed list '{whole}'")
 
 
 def parse_controls(text: str | Iterable[str]) -> list[str]:
