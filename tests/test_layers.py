@@ -27,6 +27,15 @@ THIRD_PARTY_BY_LAYER = {"core": {"jsbsim", "matplotlib", "pandas", "control"},
 FUNCTION_LEVEL_ONLY = {("pyjsb_whirl.core.descriptor", "control")}
 
 
+def _absolute(node, package: str) -> str:
+    """The module an ``ast.ImportFrom`` in ``package`` names, its relative dots resolved."""
+    if not node.level:
+        return node.module or ""
+    base = package.split(".")
+    base = base[:len(base) - node.level + 1]
+    return ".".join(base + ([node.module] if node.module else []))
+
+
 def module_name(path: Path) -> str:
     rel = path.relative_to(PKG.parent).with_suffix("")
     parts = list(rel.parts)
@@ -44,12 +53,7 @@ def imports_of(path: Path):
             for a in node.names:
                 yield a.name, node.lineno
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[:len(base) - node.level + 1]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
+            mod = _absolute(node, package)
             yield mod, node.lineno
             for a in node.names:           # "from . import kernel" imports a module
                 yield f"{mod}.{a.name}", node.lineno
@@ -172,12 +176,7 @@ def unresolved_imports(path: Path, name: str | None = None) -> list[str]:
         if isinstance(node, ast.Import):
             targets = [(a.name, None) for a in node.names]
         elif isinstance(node, ast.ImportFrom):
-            if node.level:
-                base = package.split(".")
-                base = base[:len(base) - node.level + 1]
-                mod = ".".join(base + ([node.module] if node.module else []))
-            else:
-                mod = node.module or ""
+            mod = _absolute(node, package)
             targets = [(mod, a.name) for a in node.names]
         else:
             continue
