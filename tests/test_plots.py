@@ -177,6 +177,38 @@ def test_figure11(tmp_path):
     assert all(52.0 not in np.asarray(line.get_xdata(), float) for ax in fig.axes for line in ax.lines)
 
 
+def test_figure11_draws_the_modal_filter_with_its_band_and_marks_a_foreign_shape(tmp_path):
+    """With the modal filter's columns the damping line is the filter's, the band its 95 % interval
+    (the polygon spans lo .. hi), and a case whose identified shape is another mode's (MAC 0.1) is a
+    hollow mark off the line."""
+    df = sweep_table()
+    for m in ("symmetric", "antisymmetric"):
+        df[f"zeta_{m}_filtered"] = df[f"zeta_{m}"] + 0.001
+        df[f"zeta_{m}_filtered_lo"] = df[f"zeta_{m}_filtered"] - 0.002
+        df[f"zeta_{m}_filtered_hi"] = df[f"zeta_{m}_filtered"] + 0.002
+        df[f"mac_{m}"] = 0.99
+    foreign = (df.control == "off") & (df.speed_mps == 55.0)
+    df.loc[foreign, "mac_antisymmetric"] = 0.1
+    fig = plots.figure11(df, tmp_path / "f.png")
+    check_png(tmp_path / "f.png")
+    ax_zt, ax_zp = fig.axes[2], fig.axes[3]
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert {"open loop (modal filter)", "open loop: 95 % interval", f"open loop: shape not the mode's (MAC < {plots.MIN_MAC})",
+            "open loop (peaks, the paper's method)"} <= set(texts)
+    assert not any("matrix pencil" in t for t in texts)
+    line = next(ln for ln in ax_zp.lines if ln.get_label() == "open loop (modal filter)")
+    assert 55.0 not in set(line.get_xdata()) and 50.0 in set(line.get_xdata())
+    hollow = next(ln for ln in ax_zp.lines if ln.get_label().startswith("open loop: shape not"))
+    assert list(hollow.get_xdata()) == [55.0]
+    sym = next(ln for ln in ax_zt.lines if ln.get_label() == "open loop (modal filter)")
+    assert 55.0 in set(sym.get_xdata())                              # the other mode's point is unaffected
+    band = next(c for c in ax_zt.collections if c.get_label() == "open loop: 95 % interval")
+    ys = band.get_paths()[0].vertices[:, 1]
+    sel = df[(df.control == "off") & (df.status == "ok")]
+    assert ys.min() == pytest.approx(sel.zeta_symmetric_filtered_lo.min())
+    assert ys.max() == pytest.approx(sel.zeta_symmetric_filtered_hi.max())
+
+
 def test_figure11_from_real_sweep_frame(tmp_path):
     from pyjsb_whirl.study.sweep import sweep
 

@@ -155,7 +155,7 @@ def test_cli_refusals(args, words):
 
 
 @pytest.mark.parametrize("call, words", [
-    (lambda pw: pw.boundary(model="isolated", tol=float("nan")), "tol, qualify, workers and dt_levels are not used"),
+    (lambda pw: pw.boundary(model="isolated", tol=float("nan")), "tol, qualify, workers, dt_levels and identification are not used"),
     (lambda pw: pw.boundary(model="isolated", qualify="moderate"), "not used by the isolated model"),
     (lambda pw: pw.boundary(model="coupled", qualify="hard"), "unknown disturbance spec 'hard'"),
     (lambda pw: pw.boundary(model="coupled", tol=float("nan")), "tol must be a finite bracket width"),

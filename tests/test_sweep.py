@@ -52,12 +52,11 @@ def exit_at_38(cfg, speed):
 
 def killed_mid_run_at_38(cfg, speed):
     """The real case; at 38 m/s the worker is killed (SIGKILL) while its JSBSim run is under way."""
-    from pyjsb_whirl.study.experiment import run_summary
     if speed == 38.0:
         threading.Timer(0.03, os.kill, (os.getpid(), signal.SIGKILL)).start()
-        run_summary(cfg, speed)
+        sw._default_runner(cfg, speed)
         time.sleep(5)         # not reached: the run takes longer than 0.03 s
-    return run_summary(cfg, speed)
+    return sw._default_runner(cfg, speed)
 
 
 def must_not_run(cfg, speed):

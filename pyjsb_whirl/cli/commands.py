@@ -69,6 +69,10 @@ COMMANDS = (
                 help="coupled: run each mode's crossing again at up to N halvings of dt and estimate "
                      "the boundary's discretisation error (dt_error_estimate_pct; 0: none; default: "
                      "study.convergence.DEFAULT_LEVELS)"),
+            arg("--identification", choices=("coordinates", "modal-filter"), default=None,
+                help="coupled: each mode's damping from the modes' coordinates (default) or from the "
+                     "modal filter on the linear model's mode shapes, each run's record lengthened "
+                     "until its 95 %% interval excludes zero (at most 60 s)"),
             arg("--match-speed", type=float, metavar="V",
                 help="isolated: the single parameter changes that would put flutter at V m/s"),
             arg("--qualify", metavar="SPEC", default=None,

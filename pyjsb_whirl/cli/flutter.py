@@ -33,6 +33,9 @@ def cmd_flutter(args) -> int:
         if args.dt_levels is not None:
             raise UserError("--dt-levels is not used by flutter --model isolated: it halves the coupled "
                             "runs' step (the isolated model is eigenvalues, no step); use --model coupled")
+        if args.identification is not None:
+            raise UserError("--identification is not used by flutter --model isolated: it identifies the "
+                            "coupled runs' damping (the isolated model is eigenvalues); use --model coupled")
     iso = onset(cfg.nacelle)                     # whirl flutter, or static divergence
     if args.model == "coupled":
         return _flutter_coupled(args, cfg)
@@ -102,7 +105,8 @@ def _flutter_coupled(args, cfg) -> int:
     if args.guess == "linear":
         from ..linear.analysis import predictions_for
         predictions = predictions_for(cfg)
-    doc = coupled_boundary(cfg, tol=tol, predictions=predictions, dt_levels=levels)
+    doc = coupled_boundary(cfg, tol=tol, predictions=predictions, dt_levels=levels,
+                           identification=args.identification or "coordinates")
     if cfg.options.control == "on" and cfg.gain_set:
         doc["gain_set"] = cfg.gain_set                  # jsb.gain_sets: the per-side gains of this configuration
     if args.qualify is not None:

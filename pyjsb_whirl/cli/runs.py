@@ -16,6 +16,7 @@ def cmd_run(args) -> int:
     from ..core.outputs import check_target
     from ..jsb.fdm import check_aircraft, find_script, script_dt_and_end
     from ..jsb.simulation import FLIGHT_LOG, simulate_script
+    from ..study.experiment import modal_basis
 
     cfg = config(args, control=args.control, script=args.script)     # the FCS runs at the script's step
     honoured.for_control_off(cfg)
@@ -28,7 +29,7 @@ def cmd_run(args) -> int:
     hint = whirl_hint(cfg.nacelle, res.speed_mps)
     if args.csv:
         res.write_csv(args.csv, inputs)
-    s = summarize(res, omega_hint=hint)
+    s = summarize(res, omega_hint=hint, basis=modal_basis(cfg, res.speed_mps))
     if args.json:
         print_json(s)
         return 0
@@ -38,6 +39,11 @@ def cmd_run(args) -> int:
     for name, e in s["modes"].items():
         print(f"  whirl {name:14s} zeta {e['zeta']:.4f}  w {e['frequency_rad_s']:.2f} rad/s  "
               f"(peak theta {e['peak_theta_deg']:.4f} deg{'' if e['excited'] else ', not excited'})")
+        f = e.get("filtered")
+        if f and f["ok"]:
+            mac = "" if f["mac"] != f["mac"] else f", MAC {f['mac']:.3f}"
+            print(f"    modal filter: zeta {f['zeta']:.4f} [{f['zeta_ci'][0]:.4f}, {f['zeta_ci'][1]:.4f}] "
+                  f"(linear model {f['linear_zeta']:.4f}{mac})")
     for site in res.sites:
         th, ps = s[f"{site}_theta"], s[f"{site}_psi"]
         print(f"  {site + ' nacelle':20s} peak theta {th['peak_deg']:.4f} deg, psi {ps['peak_deg']:.4f} deg")

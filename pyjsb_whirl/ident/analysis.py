@@ -15,7 +15,7 @@ from .outcome import run_outcome
 from .signals import BAND_EDGE_S, actuator_rate_deg_s, rate_saturated_time, whirl_band
 
 __all__ = ["BAND_EDGE_S", "actuator_rate_deg_s", "rate_saturated_time", "whirl_band", "run_outcome", "identify",
-           "settling_time", "summarize", "mode_signals", "mode_summaries"]
+           "settling_time", "summarize", "mode_signals", "mode_summaries", "filtered_modes"]
 
 SETTLE_FRACTION = 0.05
 ID_GAP_S = 0.1         # identification starts this long after the doublet ends
@@ -68,7 +68,7 @@ def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarra
     }
 
 
-def summarize(result, omega_hint: float) -> dict:
+def summarize(result, omega_hint: float, basis=None) -> dict:
     """JSON-ready summary of a :class:`pyjsb_whirl.jsb.simulation.RunResult`.
 
     Damping is identified on the response after the doublet
@@ -77,6 +77,9 @@ def summarize(result, omega_hint: float) -> dict:
     near (the isolated nacelle's, :func:`pyjsb_whirl.core.flutter.critical_speed`);
     the rate limit is the run's own (``result.rate_limit_deg_s``). Every
     nacelle site of the run is reported (``<site>_theta``, ``<site>_psi``).
+    With ``basis`` (:class:`pyjsb_whirl.ident.modal_filter.ModalBasis`, the linear model's whirl
+    modes at the run's speed) each mode's entry also has ``filtered``: its damping from the modal
+    filter, with a 95 % interval (:func:`filtered_modes`).
     """
     opt = result.options
     t = result.column("time_s")
@@ -113,6 +116,9 @@ def summarize(result, omega_hint: float) -> dict:
     settled = settle and not all(map(math.isnan, settle)) and not result.diverged
     out["settling_time_s"] = float(np.nanmax(settle)) if settled else math.nan      # a diverged run never settles
     out["modes"] = mode_summaries(result, t, after, omega_hint, t >= t_after)
+    if basis is not None:
+        for name, entry in filtered_modes(result, basis, t, after, omega_hint).items():
+            out["modes"][name]["filtered"] = entry
     out["outcome"] = run_outcome(result, omega_hint)
     ranked = [(m["zeta"], name) for name, m in out["modes"].items() if not math.isnan(m["zeta"])]
     if ranked:
@@ -121,6 +127,27 @@ def summarize(result, omega_hint: float) -> dict:
         out["frequency_rad_s"] = out["modes"][name]["frequency_rad_s"]
     else:
         out["zeta"], out["critical_mode"], out["frequency_rad_s"] = math.nan, None, math.nan
+    return out
+
+
+def filtered_modes(result, basis, t, after, omega_hint: float) -> dict:
+    """Each backward whirl mode's damping by the modal filter (:mod:`pyjsb_whirl.ident.modal_filter`),
+    keyed by the run's mode coordinate it belongs to (``basis.symmetry``: the linear model's naming,
+    so that time domain and linear model name the modes alike).
+
+    The channels are each site's nacelle angles and rates, high-passed to the whirl band
+    (:func:`whirl_band`, zero phase: it leaves the poles as they are), in the window after the
+    excitation. Entries: :meth:`~pyjsb_whirl.ident.modal_filter.ModalEstimate.to_dict` and ``name``
+    (the linear model's name of the mode). A mode whose record is too short has ``ok`` False.
+    """
+    if after.sum() <= 40:
+        return {}
+    y = np.array([whirl_band(t, result.column(c), omega_hint)[after] for c in basis.channels])
+    found = basis.identify(t[after], y)
+    out = {}
+    for name, sym, direction in zip(basis.names, basis.symmetry, basis.direction):
+        if direction == "backward" and sym in result.mode_weights:
+            out[sym] = {"name": name, **found[name].to_dict()}
     return out
 
 

@@ -13,6 +13,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..core.descriptor import Descriptor
 from ..core.flutter import gyroscopic_frequencies, whirl_direction
+from ..ident.modal_filter import ModalBasis
 from ..jsb.coupling import MODES
 from .assembly import LinearModel
 
@@ -126,6 +127,23 @@ def mode_table(model: LinearModel, system: Descriptor, controller_poles=()) -> l
     for e, name in zip(lat_real, ("roll", "spiral")):
         e["name"] = name
     return out
+
+
+#: the logged channels of each site the modal filter projects (log columns ``<site>_<q>``)
+FILTER_QUANTITIES = ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s")
+
+
+def whirl_basis(model: LinearModel, system: Descriptor, table: list[dict]) -> ModalBasis:
+    """The whirl modes of :func:`mode_table` ``table`` of ``system`` as a modal filter's basis
+    (:class:`pyjsb_whirl.ident.modal_filter.ModalBasis`) on every site's nacelle angles and rates: as
+    many modes (with their conjugates) as channels, so the projection is square."""
+    channels = tuple(f"{s}_{q}" for s in model.sites for q in FILTER_QUANTITIES)
+    rows = [system.states.index(c) for c in channels]
+    whirl = [e for e in table if e["kind"] == "whirl" and e["eigenvalue"].imag > 0]
+    return ModalBasis(channels=channels, names=tuple(e["name"] for e in whirl),
+                      symmetry=tuple(e["symmetry"] for e in whirl), direction=tuple(e["direction"] for e in whirl),
+                      poles=tuple(complex(e["eigenvalue"]) for e in whirl),
+                      shapes=np.array([np.asarray(e["vector"])[rows] for e in whirl]).T)
 
 
 def _mac(u, v) -> float:

@@ -99,7 +99,7 @@ def simulate(speed_mps: float | None = None, script: str | Path | None = None, *
 
 def boundary(model: str = "coupled", *, settings: dict | None = None, params=None, root=None,
              tol: float | None = None, qualify: str | None = None, workers: int = 1, dt_levels: int | None = None,
-             **kwargs) -> dict:
+             identification: str | None = None, **kwargs) -> dict:
     """The critical whirl-flutter speed: ``model`` "coupled" (JSBSim runs, every mode),
     "isolated" (eigenvalues, aircraft fixed) or "linear" (the linear coupled model).
 
@@ -111,15 +111,18 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
     halvings of dt at each mode's crossing for its discretisation error (``dt_error_estimate_pct``,
     ``critical_speed_extrapolated_mps``; :mod:`pyjsb_whirl.study.convergence`; default
     ``convergence.DEFAULT_LEVELS``, 0: none), as ``flutter --model coupled --dt-levels N``.
+    ``identification`` (coupled only): "coordinates" (default) or "modal-filter"
+    (:data:`pyjsb_whirl.study.experiment.IDENTIFICATIONS`), as ``--identification``.
     """
     from ..ident.boundary import check_tol
     from ..core.processes import check_workers
     cfg = config(settings, params, root, **kwargs)
     if model not in ("coupled", "isolated", "linear"):
         raise UserError(f"unknown model '{model}'; valid models: coupled, isolated, linear")
-    if model != "coupled" and (qualify is not None or workers != 1 or tol is not None or dt_levels is not None):
-        raise UserError(f"tol, qualify, workers and dt_levels are not used by the {model} model: they shape the "
-                        f"coupled aircraft's JSBSim search; use model='coupled'")
+    if model != "coupled" and (qualify is not None or workers != 1 or tol is not None or dt_levels is not None
+                               or identification is not None):
+        raise UserError(f"tol, qualify, workers, dt_levels and identification are not used by the {model} model: "
+                        f"they shape the coupled aircraft's JSBSim search; use model='coupled'")
     if model == "coupled":
         from .experiment import coupled_boundary
         from ..linear.analysis import predictions_for
@@ -131,7 +134,9 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
         if qualify is not None:
             from .qualify import qualified_speed, spec_cases
             spec_cases(qualify)
-        doc = coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg), dt_levels=levels)
+        from .experiment import check_identification
+        ident = check_identification("coordinates" if identification is None else identification)
+        doc = coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg), dt_levels=levels, identification=ident)
         if qualify is not None:
             q = qualified_speed(cfg, qualify, upper=doc["critical_speed_mps"], workers=workers)
             q.pop("_verdicts")

@@ -19,13 +19,68 @@ from ..jsb.config import Config
 SATURATION_ALLOWANCE_S = 0.05   # rate-limited time a stable loop may spend (doublet-edge kicks)
 
 
+#: how a run's damping is identified: the modes' coordinates (the multi-channel pencil of (L +- R)/2,
+#: :func:`pyjsb_whirl.ident.analysis.mode_summaries`), or the modal filter on the linear model's shapes
+#: with the record lengthened until its interval excludes zero (:func:`run_summary`)
+IDENTIFICATIONS = ("coordinates", "modal-filter")
+#: the longest record a modal-filter run is lengthened to, s (issue 23: "cap it, e.g. 60 s")
+MAX_RECORD_S = 60.0
+
+
+def check_identification(name: str) -> str:
+    if name not in IDENTIFICATIONS:
+        raise UserError(f"unknown identification {name!r}; valid: {', '.join(IDENTIFICATIONS)}")
+    return name
+
+
 def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint: float | None = None,
-                excitation: str | None = None) -> dict:
-    """Simulate at ``speed`` and summarise (damping per mode, peaks, actuator rates, settling)."""
+                excitation: str | None = None, modal_filter: bool = False, until_decided=(),
+                record_s: float | None = None) -> dict:
+    """Simulate at ``speed`` and summarise (damping per mode, peaks, actuator rates, settling).
+
+    With ``modal_filter`` each mode's damping is also identified by the modal filter on the linear
+    model's mode shapes at ``speed`` (:func:`modal_basis`; ``modes[<mode>]["filtered"]``). With
+    ``until_decided`` (mode names; the filter is then on) a run in which one of these modes has a
+    95 % interval that includes zero is run again with its record doubled, up to
+    :data:`MAX_RECORD_S`; ``record_s`` (default ``t_end``) is the first record's length, and the
+    summary's ``record_s`` and ``runs`` say what it took.
+    """
     hint = omega_hint or whirl_hint(cfg.nacelle, speed)
     options = cfg.options if excitation is None else cfg.options.replace(excitation=excitation)
-    res = simulate_speed(speed, cfg.nacelle, options, cfg.gains if gains is None else gains, root=cfg.root)
-    return summarize(res, omega_hint=hint)
+    if record_s is not None:
+        options = options.replace(t_end=record_s)
+    gains = cfg.gains if gains is None else gains
+    basis = modal_basis(cfg, speed, gains) if modal_filter or until_decided else None
+    runs = 0
+    while True:
+        res = simulate_speed(speed, cfg.nacelle, options, gains, root=cfg.root)
+        runs += 1
+        s = summarize(res, omega_hint=hint, basis=basis)
+        if not until_decided or res.diverged or options.t_end >= MAX_RECORD_S or decided(s, until_decided):
+            break
+        options = options.replace(t_end=min(2.0 * options.t_end, MAX_RECORD_S))
+    if basis is not None:
+        s["record_s"], s["runs"] = options.t_end, runs
+    return s
+
+
+def decided(summary: dict, modes) -> bool:
+    """Whether each of ``modes`` that the modal filter identified has an interval that excludes zero
+    (a mode it could not identify, or a run without the filter, has nothing a longer record decides)."""
+    for m in modes:
+        f = summary["modes"][m].get("filtered", {})
+        if f.get("ok") and not f["decided"]:
+            return False
+    return True
+
+
+def modal_basis(cfg: Config, speed: float, gains: dict | None = None):
+    """The linear model's whirl modes at ``speed``, the loop closed as ``cfg`` runs it with ``gains``
+    (:func:`pyjsb_whirl.linear.modes.whirl_basis`): the modal filter's basis."""
+    from ..linear.analysis import table_at
+    from ..linear.modes import whirl_basis
+    given = None if gains is None or gains is cfg.gains else gains
+    return whirl_basis(*table_at(cfg, speed, given))
 
 
 #: the excitation that reaches each whirl mode alone (a fallback when another mode diverged first)
@@ -34,7 +89,7 @@ MODE_EXCITATION = {"symmetric": "elevator", "antisymmetric": "antisymmetric"}
 
 def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
                      gains: dict | None = None, report_run: bool = True, predictions: dict | None = None,
-                     prediction_step: float = 0.15, dt_levels: int = 0) -> dict:
+                     prediction_step: float = 0.15, dt_levels: int = 0, identification: str = "coordinates") -> dict:
     """Coupled critical speed of every whirl mode of ``cfg`` and of the aircraft (the lowest).
 
     Open or closed loop per ``cfg.options.control``. Each mode's boundary is
@@ -49,6 +104,9 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     crossing is run again at up to ``dt_levels`` halvings of dt and its discretisation error
     estimated (:mod:`pyjsb_whirl.study.convergence`: ``dt_error_estimate_pct``,
     ``critical_speed_extrapolated_mps``).
+    ``identification`` (:data:`IDENTIFICATIONS`): "modal-filter" searches on each mode's damping by
+    the modal filter, every run's record lengthened until the interval excludes zero (at most
+    :data:`MAX_RECORD_S`); its history then holds each run's interval and record.
     ``predictions`` (mode -> speed) start each mode's bracket at its
     predicted speed with a step of ``prediction_step`` m/s; by default (no
     ``guess`` either) they are the linear model's
@@ -65,12 +123,23 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         from ..linear.analysis import predictions_for
         predictions = predictions_for(cfg)
     gains = cfg.gains if gains is None else gains
+    filtered = check_identification(identification) == "modal-filter"
     cache: dict = {}
+    n_runs = [0]
 
-    def summary_at(v: float, excitation: str | None = None) -> dict:
-        if (v, excitation) not in cache:
-            cache[(v, excitation)] = run_summary(cfg, v, gains, hint, excitation)
-        return cache[(v, excitation)]
+    def summary_at(v: float, excitation: str | None = None, mode: str | None = None) -> dict:
+        # with the modal filter a cached run whose record did not decide this mode is run longer
+        # (the longer record then serves every mode at this speed)
+        s = cache.get((v, excitation))
+        longer = (filtered and mode is not None and s is not None and not s["diverged"]
+                  and s["record_s"] < MAX_RECORD_S and not decided(s, (mode,)))
+        if s is None or longer:
+            s = run_summary(cfg, v, gains, hint, excitation, modal_filter=filtered,
+                            until_decided=(mode,) if filtered and mode else (),
+                            record_s=min(2.0 * s["record_s"], MAX_RECORD_S) if longer else None)
+            n_runs[0] += s.get("runs", 1)
+            cache[(v, excitation)] = s
+        return s
 
     lo, hi = TRIM_SPEED_RANGE_MPS
     if guess is None:
@@ -79,12 +148,12 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     modes, searched = [], {}
     for mode in MODES:
         def evaluate(v: float, mode=mode):
-            s = summary_at(v)
+            s = summary_at(v, mode=mode)
             if s.get("diverged") and not s["modes"][mode].get("dominant") and cfg.options.excitation == "all":
                 # another mode grew to the amplitude bound: its large motion leaks into this mode's
                 # coordinate (eq 23 is not linear) and shortens the record; excite this mode alone
-                s = summary_at(v, MODE_EXCITATION[mode])
-            return effective_zeta(s, mode), s["modes"][mode]["frequency_rad_s"]
+                s = summary_at(v, MODE_EXCITATION[mode], mode)
+            return effective_zeta(s, mode, identification=identification), s["modes"][mode]["frequency_rad_s"]
 
         entry = {"name": f"whirl {mode}", "symmetry": mode,
                  "predicted_speed_mps": (predictions or {}).get(mode)}
@@ -93,9 +162,14 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
                 b = find_boundary(evaluate, predictions[mode], lo, hi, tol=tol, step=prediction_step)
             else:
                 b = find_boundary(evaluate, guess, lo, hi, tol=tol)
+            history = [{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in sorted(b.history)]
+            if filtered:
+                for h in history:
+                    run = cache.get((h["speed_mps"], None), {})
+                    f = run.get("modes", {}).get(mode, {}).get("filtered", {})
+                    h.update(zeta_ci=f.get("zeta_ci"), record_s=run.get("record_s"))
             entry.update(critical_speed_mps=b.critical_speed_mps, frequency_rad_s=b.frequency_rad_s,
-                         bracket_mps=list(b.bracket),
-                         history=[{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in sorted(b.history)])
+                         bracket_mps=list(b.bracket), history=history)
             searched[mode] = b
             entry["simulations"] = b.simulations
         except NoBoundary as exc:
@@ -112,7 +186,7 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     for (v, exc), s in sorted(cache.items(), key=lambda kv: kv[0][0]):
         if v < crit["critical_speed_mps"] - tol:
             for mode in MODES:
-                z = effective_zeta(s, mode)
+                z = effective_zeta(s, mode, identification=identification)
                 if s["modes"][mode].get("excited") and z < 0:
                     warnings.append(f"the {mode} mode is unstable (zeta {z:.4f}) at {v:g} m/s, below the "
                                     f"boundary found ({crit['critical_speed_mps']:.3f} m/s)")
@@ -124,18 +198,22 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         "frequency_rad_s": crit["frequency_rad_s"],
         "bracket_mps": crit["bracket_mps"],
         "modes": modes,
-        "simulations": len(cache),
+        "simulations": n_runs[0],
         "isolated_critical_speed_mps": iso_speed,
         "history": crit["history"],
         "warnings": warnings,
     }
+    if filtered:
+        doc["identification"] = identification
+        doc["records_s"] = sorted({s["record_s"] for s in cache.values()})
     if dt_levels:
         from .convergence import estimate
         runs = []
 
         def zeta_at(c, v, mode):
             runs.append(v)
-            return effective_zeta(run_summary(c, v, gains, hint), mode)
+            return effective_zeta(run_summary(c, v, gains, hint, until_decided=(mode,) if filtered else ()), mode,
+                                  identification=identification)
         estimate(cfg, doc, zeta_at, dt_levels)
         doc["simulations"] += len(runs)
     if report_run:
@@ -159,7 +237,8 @@ def require_whirl(cfg: Config):
     return iso
 
 
-def effective_zeta(summary: dict, mode: str | None = None, allowance_s: float = SATURATION_ALLOWANCE_S) -> float:
+def effective_zeta(summary: dict, mode: str | None = None, allowance_s: float = SATURATION_ALLOWANCE_S,
+                   identification: str = "coordinates") -> float:
     """A whirl mode's damping (default: the least damped mode's), counted negative once the
     controller saturates its actuators.
 
@@ -172,13 +251,17 @@ def effective_zeta(summary: dict, mode: str | None = None, allowance_s: float = 
     the speed where the loop first saturates when that comes before the
     linear zero crossing. A run that diverged in this mode (its dominant
     mode) or saturated, and whose damping could not be identified, counts as
-    unstable; one that diverged in another mode gives NaN (unknown).
+    unstable; one that diverged in another mode gives NaN (unknown). With ``identification``
+    "modal-filter" a mode's damping is the modal filter's where it identified one.
     """
     if mode is None:
         z, dominant = summary["zeta"], True
     else:
         m = summary["modes"][mode]
         z, dominant = m["zeta"], m.get("dominant", False)
+        f = m.get("filtered", {})
+        if identification == "modal-filter" and f.get("ok"):
+            z = f["zeta"]
     sat = max(summary.get("rate_saturated_s", {}).values(), default=0.0)
     over = sat / allowance_s if sat > allowance_s else 0.0
     if math.isnan(z) and ((summary.get("diverged") and dominant) or over > 0):

@@ -167,6 +167,20 @@ def _runs_of(values) -> list[tuple[float, float]]:
     return out
 
 
+#: a modal-filter point whose identified shape has a MAC below this with the linear model's is not drawn as the mode
+MIN_MAC = 0.5
+
+
+def _filtered_damping(sel, mode: str):
+    """(zeta, lo, hi, mac) arrays of the modal filter's columns for ``mode``, or None when the sweep
+    has none (a table of an earlier version, or every case unidentified)."""
+    cols = [f"zeta_{mode}_filtered", f"zeta_{mode}_filtered_lo", f"zeta_{mode}_filtered_hi", f"mac_{mode}"]
+    if not set(cols) <= set(sel.columns):
+        return None
+    arrays = [sel[c].to_numpy(float) for c in cols]
+    return None if np.all(np.isnan(arrays[0])) else arrays
+
+
 def figure11(df, path, open_loop_critical: float | None = None,
              closed_loop_critical: float | None = None) -> Figure:
     """The paper's Figure 11 from a sweep DataFrame (:func:`pyjsb_whirl.study.sweep.sweep`).
@@ -174,10 +188,15 @@ def figure11(df, path, open_loop_critical: float | None = None,
     Upper row: peak nacelle pitch and yaw deviation, deg (log scale), against
     airspeed; middle row: the damping ratio of each whirl mode (left
     symmetric, right antisymmetric: the paper's figure has one, this aircraft
-    two): the headline damping of the sweep (``zeta_<mode>``: both modes'
-    coordinates by the modal matrix pencil, line) and the oscillation peaks
-    of the mode's pitch coordinate (the paper's method, dots), with the
-    zero-damping line. Open loop red, closed loop blue.
+    two): the damping the modal filter identifies (``zeta_<mode>_filtered``:
+    the logged states projected on the linear model's mode shapes,
+    :mod:`pyjsb_whirl.ident.modal_filter`; line) with its 95 % confidence
+    band, and the oscillation peaks of the mode's pitch coordinate (the
+    paper's method, dots), with the zero-damping line. A point whose
+    identified shape is not the mode's (MAC below :data:`MIN_MAC`) is a
+    hollow circle, not joined to the line. A sweep without the filter's
+    columns draws the modal matrix pencil's ``zeta_<mode>`` instead. Open
+    loop red, closed loop blue.
 
     A diverged run's record is cut at the amplitude bound, so its damping
     fit is not drawn: its case is a cross in the "diverged" row under the
@@ -219,14 +238,33 @@ def figure11(df, path, open_loop_critical: float | None = None,
             if div.any():
                 ax.plot(v[div], y[div], "x", color=color, ms=7, mew=1.5, label=f"{label}, diverged")
         row_y = loops.index(control)
-        for ax, ax_d, prefix in ((ax_zt, ax_dt, "zeta_symmetric"), (ax_zp, ax_dp, "zeta_antisymmetric")):
+        for ax, ax_d, mode in ((ax_zt, ax_dt, "symmetric"), (ax_zp, ax_dp, "antisymmetric")):
+            prefix = f"zeta_{mode}"
             pk = sel[f"{prefix}_peak"].to_numpy(float)
-            pc = (sel[prefix] if prefix in sel else sel[f"{prefix}_pencil"]).to_numpy(float)
-            ok_pk, ok_pc = ~np.isnan(pk) & ~div, ~np.isnan(pc) & ~div
-            failed = int(np.sum(~ok_pk & ~ok_pc & ~div))
-            note = f", {failed} not identified" if failed else ""
-            ax.plot(v[ok_pc], pc[ok_pc], "-", color=color, lw=1.4, label=f"{label} (matrix pencil{note})")
-            ax.plot(v[ok_pk], pk[ok_pk], "o", color=color, ms=3, label=f"{label} (peaks)")
+            ok_pk = ~np.isnan(pk) & ~div
+            filtered = _filtered_damping(sel, mode)
+            if filtered is not None:
+                # the modal filter's damping and its 95 % band; a point whose identified shape is
+                # not the linear model's (MAC below MIN_MAC) is another mode's pole: marked, not joined
+                z, lo, hi, mac = filtered
+                ok = ~np.isnan(z) & ~div
+                shape_ok = ok & ~(mac < MIN_MAC)
+                other = ok & (mac < MIN_MAC)
+                failed = int(np.sum(~ok_pk & ~ok & ~div))
+                note = f", {failed} not identified" if failed else ""
+                ax.fill_between(v[shape_ok], lo[shape_ok], hi[shape_ok], color=color, alpha=0.25, lw=0,
+                                label=f"{label}: 95 % interval")
+                ax.plot(v[shape_ok], z[shape_ok], "-", color=color, lw=1.4, label=f"{label} (modal filter{note})")
+                if other.any():
+                    ax.plot(v[other], z[other], "o", mfc="none", color=color, ms=5,
+                            label=f"{label}: shape not the mode's (MAC < {MIN_MAC})")
+            else:
+                pc = (sel[prefix] if prefix in sel else sel[f"{prefix}_pencil"]).to_numpy(float)
+                ok_pc = ~np.isnan(pc) & ~div
+                failed = int(np.sum(~ok_pk & ~ok_pc & ~div))
+                note = f", {failed} not identified" if failed else ""
+                ax.plot(v[ok_pc], pc[ok_pc], "-", color=color, lw=1.4, label=f"{label} (matrix pencil{note})")
+            ax.plot(v[ok_pk], pk[ok_pk], "o", color=color, ms=3, label=f"{label} (peaks, the paper's method)")
             if div.any():
                 ax_d.plot(v[div], np.full(int(div.sum()), row_y), "x", color=color, ms=7, mew=1.5,
                           gid="diverged", label=f"{label}, diverged")

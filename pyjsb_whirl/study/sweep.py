@@ -51,7 +51,8 @@ from ..core.processes import START_METHODS, resolve_start_method  # noqa: F401 (
 CSV_NAME = "sweep.csv"
 MODE_COLUMNS = [f"{q}_{m}{s}" for m in MODES for q, s in (
     ("zeta", ""), ("zeta", "_peak"), ("zeta", "_pencil"), ("zeta", "_psi_peak"), ("zeta", "_psi_pencil"),
-    ("frequency", "_rad_s"))]
+    ("frequency", "_rad_s"), ("zeta", "_filtered"), ("zeta", "_filtered_lo"), ("zeta", "_filtered_hi"),
+    ("mac", ""))]
 COLUMNS = [
     "speed_mps", "control", "diverged", "reason", "zeta", "critical_mode",
     *MODE_COLUMNS,
@@ -69,13 +70,13 @@ _UNIT_SUFFIXES = (("_deg_s", "deg/s"), ("_rad_s", "rad/s"), ("_1_s", "1/s"), ("_
 
 def column_unit(name: str) -> str | None:
     """The unit of a sweep column: None for a text column, "1" for a dimensionless number
-    (damping ratios, fractions of the run)."""
+    (damping ratios, MACs, fractions of the run)."""
     if name in TEXT_COLUMNS:
         return None
     for suffix, unit in _UNIT_SUFFIXES:
         if name.endswith(suffix):
             return unit
-    if name == "zeta" or name.startswith("zeta_"):
+    if name == "zeta" or name.startswith(("zeta_", "mac_")):
         return "1"
     raise KeyError(f"no unit for sweep column {name!r}")
 
@@ -172,7 +173,9 @@ def summary_row(summary: dict) -> dict:
     (``zeta_<mode>``: the modes' coordinates analysed together, see
     :func:`pyjsb_whirl.ident.analysis.mode_summaries`), by the peak fit and
     the single-channel matrix pencil on its pitch coordinate and (``_psi_``)
-    its yaw coordinate, and its frequency; ``zeta`` and ``critical_mode``
+    its yaw coordinate, and its frequency; by the modal filter (``zeta_<mode>_filtered``, its 95 %
+    interval ``_lo`` .. ``_hi`` and ``mac_<mode>``, the MAC of the identified shape with the linear
+    model's: :func:`pyjsb_whirl.ident.analysis.filtered_modes`); ``zeta`` and ``critical_mode``
     are the least damped mode's. Peak angles are the largest of every
     nacelle site's deviations from trim.
     """
@@ -192,6 +195,10 @@ def summary_row(summary: dict) -> dict:
                          f"zeta_{m}_psi_peak": e.get("psi_zeta_peak", nan),
                          f"zeta_{m}_psi_pencil": e.get("psi_zeta_pencil", nan),
                          f"frequency_{m}_rad_s": e.get("frequency_rad_s", nan)})
+        f = e.get("filtered", {})
+        lo, hi = f.get("zeta_ci", (nan, nan))
+        per_mode.update({f"zeta_{m}_filtered": f.get("zeta", nan), f"zeta_{m}_filtered_lo": lo,
+                         f"zeta_{m}_filtered_hi": hi, f"mac_{m}": f.get("mac", nan)})
 
     rates = summary.get("peak_actuator_rate_deg_s", {})
     diverged = bool(summary.get("diverged"))
@@ -252,7 +259,7 @@ def run_case(case_runner: Callable, cfg: Config, speed: float, control: str) -> 
 
 def _default_runner(cfg: Config, speed: float) -> dict:
     from .experiment import run_summary
-    return run_summary(cfg, speed)
+    return run_summary(cfg, speed, modal_filter=True)
 
 
 # ---------------------------------------------------------------- the CSV
