@@ -89,14 +89,14 @@ def test_the_designs_turbulence_rms_is_the_descriptor_models():
     same loop: the same RMS surface rates (1e-6); the angles, which carry the quasi-static share of the
     pilot-held slow modes (shifted on each assembly's own eigenvectors), within 0.5 % (measured 0.27 %)."""
     from pyjsb_whirl.jsb import fcs
-    from pyjsb_whirl.linear import per_side
+    from pyjsb_whirl.linear.structures import per_side
     from pyjsb_whirl.study import design
     cfg = build_config(controller="any")
     surfaces = ("aileron", "rudder")
     defaults = fcs.declared_defaults(cfg.root)
     plant = design.plant_grid(cfg, [40.0, 41.0], surfaces)
     ctrl = design.structure_fn("per-side", 2)[0]((per_side.gain_matrix(defaults, surfaces) /
-                                                  design.PER_SIDE_SCALE).ravel(), 0.0)
+                                                  per_side.SCALE).ravel(), 0.0)
     turb = gust_linear.Turbulence.of("moderate", qualify.TEST_ALTITUDE_M)
     rates, angles = design.turbulence_rms(plant, 0, ctrl, turb)
     model = assembly.linearize(build_config(control="on"), 40.0)

@@ -8,6 +8,7 @@ from pyjsb_whirl.core import flutter
 from pyjsb_whirl.core.params import NacelleParams
 from pyjsb_whirl.jsb import fcs
 from pyjsb_whirl.linear import analysis, assembly, controllers, margins
+from pyjsb_whirl.linear.structures import paper
 from pyjsb_whirl.study.config import build_config
 from pyjsb_whirl.study.experiment import coupled_boundary
 
@@ -68,7 +69,7 @@ def test_closed_loop_by_descriptor_equals_python_control_interconnect():
     cfg = build_config(control="on")
     m = assembly.linearize(cfg, 40.0)
     settings = {**fcs.declared_defaults(cfg.root), **cfg.gains}
-    ctrl = controllers.paper_controller(m.sites, settings, cfg.options.dt)
+    ctrl = paper.paper_controller(m.sites, settings, cfg.options.dt)
     ours = controllers.closed_loop(m, ctrl).eigenvalues()
     a, b, c, d = m.plant.standard()
     plant = control.ss(a, b, c, d, inputs=m.plant.inputs, outputs=m.plant.outputs, name="plant")
@@ -121,7 +122,7 @@ def test_closed_loop_aircraft_boundary_agrees_with_the_time_domain(sets):
 def test_margins_are_computed_from_the_loop_response():
     cfg = build_config(sets=["formulation=paper"], control="on")
     m = assembly.linearize(cfg, 38.1)
-    ctrl = controllers.paper_controller(m.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, 0.0025)
+    ctrl = paper.paper_controller(m.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, 0.0025)
     mg = margins.margins(m, ctrl)
     assert set(mg) == {"aileron_rad", "rudder_rad"}
     # the gain margin is where |L| = 1/GM at the phase crossover: check it on the response itself

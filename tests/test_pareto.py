@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from pyjsb_whirl.jsb import fcs
-from pyjsb_whirl.linear import per_side
+from pyjsb_whirl.linear.structures import per_side
 from pyjsb_whirl.study import pareto, qualify
 from pyjsb_whirl.study.api import config
 

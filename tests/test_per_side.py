@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from pyjsb_whirl.core.errors import UserError
-from pyjsb_whirl.linear import analysis, per_side
+from pyjsb_whirl.linear import analysis
+from pyjsb_whirl.linear.structures import paper, per_side
 from pyjsb_whirl.study import design
 from pyjsb_whirl.study.config import build_config
 from pyjsb_whirl.study.experiment import run_summary
@@ -79,7 +80,7 @@ def test_linear_block_is_the_design_law():
     model, system, _ = analysis.system_at(cfg, 44.0)
     plant = design.plant_grid(cfg, [44.0], ("aileron", "rudder"))
     K = per_side.gain_matrix(GAINS | ANGLES, ("aileron", "rudder"))
-    M = design.closed_matrix(plant.A[0], plant.B[0], plant.Cy, design._lag_matrices(K, 0.005, 0.008))
+    M = design.closed_matrix(plant.A[0], plant.B[0], plant.Cy, per_side.lag_matrices(K, 0.005, 0.008))
     assert _same_spectrum(np.linalg.eigvals(M), system.eigenvalues())
 
 
@@ -88,10 +89,10 @@ def test_paper_matrices_match_the_paper_controller():
     model, system, _ = analysis.system_at(cfg, 40.0)
     from pyjsb_whirl.jsb import fcs
     d = {**fcs.declared_defaults(cfg.root), **cfg.gains}
-    x = [d[f"{s}.{k}"] / sc for s in ("aileron", "rudder") for k, sc in zip(("kp", "ki", "kd"), design.PAPER_SCALE)]
+    x = [d[f"{s}.{k}"] / sc for s in ("aileron", "rudder") for k, sc in zip(("kp", "ki", "kd"), paper.SCALE)]
     plant = design.plant_grid(cfg, [40.0], ("aileron", "rudder"))
-    M = design.closed_matrix(plant.A[0], plant.B[0], plant.Cy, design.paper_matrices(x, 0.005))
-    washouts = -design.WASHOUT_RAD_S * np.ones(4)      # the design plant's angle washouts (unused by the PID)
+    M = design.closed_matrix(plant.A[0], plant.B[0], plant.Cy, paper.paper_matrices(x, 0.005))
+    washouts = -per_side.WASHOUT_RAD_S * np.ones(4)      # the design plant's angle washouts (unused by the PID)
     assert _same_spectrum(np.linalg.eigvals(M), np.r_[system.eigenvalues(), washouts])
 
 
@@ -177,8 +178,8 @@ def test_margin_test_sees_a_destabilising_gain():
     cfg = build_config()
     plant = design.plant_grid(cfg, [38.0, 40.0], ("aileron", "rudder"))
     K = per_side.gain_matrix(GAINS, ("aileron", "rudder"))
-    good = design.loop_margins(plant, design._lag_matrices(K, 0.0, 0.008), 39.0)
-    bad = design.loop_margins(plant, design._lag_matrices(-K, 0.0, 0.008), 39.0)
+    good = design.loop_margins(plant, per_side.lag_matrices(K, 0.0, 0.008), 39.0)
+    bad = design.loop_margins(plant, per_side.lag_matrices(-K, 0.0, 0.008), 39.0)
     assert design.margins_ok(good)
     assert not design.margins_ok(bad)
 
@@ -190,7 +191,7 @@ def test_jsbsim_boundary_brackets_the_linear_one():
     cfg = build_config(None, _sets(DESIGN), control="on")
     v = design.critical_speed(design.plant_grid(cfg, np.arange(46.0, 52.1, 2.0), ("aileron", "rudder")),
                               design.structure_fn("per-side", 2)[0](
-                                  (per_side.gain_matrix(DESIGN, ("aileron", "rudder")) / design.PER_SIDE_SCALE).ravel(),
+                                  (per_side.gain_matrix(DESIGN, ("aileron", "rudder")) / per_side.SCALE).ravel(),
                                   0.0), fine=True)
     assert 48.0 < v < 49.5
     below, above = run_summary(cfg, 0.97 * v), run_summary(cfg, 1.03 * v)

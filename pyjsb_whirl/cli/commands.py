@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 from ..core.processes import START_METHODS
-from ..jsb.structures import STRUCTURES
+from ..linear.structures import REGISTRY as STRUCTURES      # live: a structure registered later is a choice too
 from .design import cmd_design, cmd_tune
 from .envelope import cmd_envelope, cmd_limit_cycles, cmd_pareto
 from .flutter import cmd_flutter
@@ -182,7 +182,7 @@ COMMANDS = (
                     "sensor lag), then checked in JSBSim at dt, dt/2 and dt/4.",
         epilog="example: pyjsb-whirl design --structure per-side --out out/design",
         arguments=(
-            arg("--structure", choices=tuple(STRUCTURES), default="per-side",
+            arg("--structure", choices=STRUCTURES, default="per-side",
                 help="the controller designed: the paper's PID (eqs 25-26) or the per-side gain matrix"),
             arg("--out", metavar="DIR", help="folder for gains.json, design.json and gains.toml (load with --params)"),
             arg("--write", action="store_true", help="write the gains as the defaults in systems/"),

@@ -22,12 +22,13 @@ def cmd_envelope(args) -> int:
         if any(item.split("=", 1)[0].strip() == "structure" for item in args.set or []):
             raise UserError("--set structure is not used with --controllers: each controller of the list sets it")
         names = [c.strip() for c in args.controllers.split(",") if c.strip()]
-        bad = [c for c in names if c not in env.CONTROLLERS] or ([] if names else [args.controllers])
+        choices = env.controllers()
+        bad = [c for c in names if c not in choices] or ([] if names else [args.controllers])
         if bad:
-            raise UserError(f"unknown controller '{bad[0]}' in --controllers; valid: {', '.join(env.CONTROLLERS)}")
+            raise UserError(f"unknown controller '{bad[0]}' in --controllers; valid: {', '.join(choices)}")
         configs = {}
         for c in dict.fromkeys(names):
-            control, extra = env.CONTROLLERS[c]
+            control, extra = choices[c]
             configs[c] = build_config(args.params, (args.set or []) + extra, root=args.root, control=control,
                                       controller="any" if control == "off" else "in force")
     fam = env.family(args.disturbance)

@@ -19,6 +19,25 @@ belong in :data:`DEFAULTS` too, or the check fails (it names them).
 
 Signal flow and conventions are in the file's own header (:data:`HEADER`).
 
+The controller structures (one module each in ``pyjsb_whirl/linear/structures/``, which holds
+everything else of a structure: its name and code, settings, linear block and design variables)
+have their blocks here, because the file is one JSBSim system whose components run in the order
+written and whose declarations are grouped by topic: a structure's blocks are interleaved with
+the shared sensing, shaping and servo channels, and this layer cannot import the linear one.
+Each structure's place:
+
+* ``paper`` (code 0): its settings in :func:`declarations` (``source``, the PID gains, the
+  derivative filter), its sensed rates in :func:`sensing_channel`, its PIDs in :func:`pid_channel`;
+* ``per-side`` (code 1): its settings in :func:`declarations` (``per-side.*``, ``k.*``), its law in
+  :func:`per_side_channel` and :func:`_per_side_row`;
+* the choice between them: the ``structure`` declaration and its comment in :func:`declarations`
+  (each code listed as ``CODE = NAME``, which ``tests/test_structures.py`` holds to the registry),
+  the per-side gate ``per-side/on`` and the switch ``<surface>-cmd-rad`` at the end of
+  :func:`pid_channel` (``structure LT 0.5``: the PID; ``per-side/on``: the gain matrix).
+
+A new structure adds its settings to :data:`DEFAULTS` and :func:`declarations`, its channel to
+:func:`generate` and a test of its code to that switch.
+
 References (the command shaping of :func:`limiter_channel`, setting ``rate-limiter``)
 -------------------------------------------------------------------------------------
 * Rundqwist, L., Hillgren, R. (1996). Phase compensation of rate limiters in JAS 39 Gripen.

@@ -2,8 +2,10 @@
 
 * :mod:`~pyjsb_whirl.linear.assembly` - the whole aircraft at one speed as a
   descriptor system (airframe, nacelles, their loads);
-* :mod:`~pyjsb_whirl.linear.controllers`, :mod:`~pyjsb_whirl.linear.per_side` -
-  the FCS system's laws as blocks joined by signal names;
+* :mod:`~pyjsb_whirl.linear.structures` - the controller structures, one module
+  each (:mod:`~pyjsb_whirl.linear.structures.paper`, :mod:`~pyjsb_whirl.linear.structures.per_side`):
+  the FCS system's laws as blocks joined by signal names, and their design variables;
+  :mod:`~pyjsb_whirl.linear.controllers` the block of the structure in force;
 * :mod:`~pyjsb_whirl.linear.modes` - every eigenvalue named, modes tracked
   across speeds;
 * :mod:`~pyjsb_whirl.linear.margins` - loop-at-a-time return ratios and margins;

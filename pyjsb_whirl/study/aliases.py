@@ -30,11 +30,16 @@ from __future__ import annotations
 import math
 
 from ..core.errors import UserError
-from ..jsb.structures import STRUCTURES as _registry
+from ..linear import structures
 
 SURFACE_SETS = {"aileron,rudder": 0.0, "aileron,rudder,elevator": 1.0}
-#: ``structure``'s values: each structure's name and code (:mod:`pyjsb_whirl.jsb.structures`)
-STRUCTURES = {**{s.name: s.code for s in _registry.values()}, **{f"{s.code:g}": s.code for s in _registry.values()}}
+
+
+def structure_values() -> dict:
+    """``structure``'s values: each registered structure's name and its code (written ``1``), by value
+    (:data:`pyjsb_whirl.linear.structures.REGISTRY`)."""
+    registry = structures.REGISTRY.values()
+    return {**{s.name: s.code for s in registry}, **{f"{s.code:g}": s.code for s in registry}}
 NAMES = ("sensor.lag_s", "sensor.delay_s", "sensor.noise", "actuator.rate_limit_deg_s",
          "actuator.backlash_deg", "actuator.bandwidth_hz", "surfaces", "structure")
 
@@ -105,8 +110,8 @@ def expand(name: str, value) -> dict:
                        f"surfaces must be one of {' or '.join(SURFACE_SETS)}, got {value!r}")
         return {"use-elevator": code}
     if name == "structure":
-        code = _choice(str(value).strip(), {0.0: "0", 1.0: "1"}, STRUCTURES,
-                       f"structure must be paper or per-side, got {value!r}")
+        code = _choice(str(value).strip(), {s.code: f"{s.code:g}" for s in structures.REGISTRY.values()},
+                       structure_values(), f"structure must be {structures.names_text()}, got {value!r}")
         return {"structure": code}
     raise KeyError(name)
 

@@ -20,6 +20,7 @@ from ..jsb import fcs, gain_sets
 from ..jsb.config import Config
 from ..jsb.fdm import find_script, script_dt_and_end
 from ..jsb.paths import ROOT
+from ..linear import structures
 from . import aliases, settings
 
 
@@ -38,9 +39,9 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     """Merge defaults, the TOML file, then ``--set`` items (later wins).
 
     ``root`` is the JSBSim root directory (default: the one the package ships, :data:`pyjsb_whirl.jsb.paths.ROOT`).
-    ``controller``: the structure whose settings the command reads ("paper",
-    "per-side"; "in force": the ``structure`` setting or the system's default;
-    "any": a command that runs both), for :func:`pyjsb_whirl.study.settings.for_structure`.
+    ``controller``: the structure whose settings the command reads (a name of
+    :data:`pyjsb_whirl.linear.structures.REGISTRY`; "in force": the ``structure`` setting or the
+    system's default; "any": a command that runs several), for :func:`pyjsb_whirl.study.settings.for_structure`.
     ``script``: the JSBSim script the configuration runs (in the working
     folder, else in ``root``: :func:`pyjsb_whirl.jsb.fdm.find_script`); the
     FCS then runs at its ``<run dt>``, not the ``dt`` option, and the delay in
@@ -125,12 +126,12 @@ def build_config(params_file: str | None = None, sets: list[str] | None = None,
     check_model(nacelle)                # each value valid alone; now the coefficients they give are finite
     cfg = Config(nacelle, options, gains, root, given)
     declared = fcs.declared_defaults(root)
-    code = gains.get("structure", declared.get("structure", 0.0))
+    in_force = structures.in_force({**declared, **gains})
     if controller == "in force":
-        settings.for_structure(cfg, settings.STRUCTURE_NAMES.get(code, "paper"), default="structure" not in gains)
+        settings.for_structure(cfg, in_force.name, default="structure" not in gains)
     elif controller != "any":
         settings.for_structure(cfg, controller)
-    if settings.STRUCTURE_NAMES.get(code) == "per-side":
+    if in_force.gain_sets:
         _apply_gain_set(cfg, gains.get("use-elevator", declared.get("use-elevator", 0.0)),
                         closed=options.control == "on")
     return cfg

@@ -50,7 +50,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import control
 import numpy as np
 from scipy.optimize import minimize
 
@@ -62,7 +61,8 @@ from ..jsb.coupling import MODES
 from ..jsb.simulation import simulate_speed
 from ..ident.analysis import actuator_rate_deg_s, summarize
 from ..core import processes
-from ..linear import analysis, assembly, controllers, per_side
+from ..linear import analysis, assembly, structures
+from ..linear.structures import per_side
 from ..jsb.config import Config
 from .experiment import whirl_hint
 
@@ -122,7 +122,7 @@ def plant_grid(cfg: Config, speeds, surfaces) -> Plant:
     Ca = np.zeros((na, len(states)))
     for i, name in enumerate(per_side.rate_inputs()):
         (Cr if i < 4 else Ca)[i % 4, states.index(name)] = 1.0
-    w = WASHOUT_RAD_S
+    w = per_side.WASHOUT_RAD_S
     As = [np.block([[A, np.zeros((A.shape[0], na))], [w * Ca, -w * np.eye(na)]]) for A in As]
     Bs = [np.vstack([B, np.zeros((na, B.shape[1]))]) for B in Bs]
     Bel = [np.concatenate([b, np.zeros(na)]) for b in Bel]
@@ -134,25 +134,6 @@ def plant_grid(cfg: Config, speeds, surfaces) -> Plant:
         x_off[states.index(f"{site}_theta_rad")] = w_th * delta
         x_off[states.index(f"{site}_psi_rad")] = w_ps * delta
     return Plant(np.asarray(speeds, float), As, Bs, Cy, tuple(surfaces), states, Bel, x_off)
-
-
-ROLLOFF_S = 0.008
-WASHOUT_RAD_S = 1.0        # the angle terms' washout (per_side.py)
-
-
-def _case(case):
-    """A design case: a sensor lag (s), or (lag, delay) in s."""
-    return tuple(case) if isinstance(case, (tuple, list)) else (float(case), 0.0)
-
-
-def _lag_matrices(K, case, rolloff=None):
-    """Controller (Ac, Bc, Cc, Dc) of the per-side law: the roll-off, then a case's sensor lag and
-    delay (2nd-order Pade) on each command."""
-    lag, delay = _case(case)
-    f = per_side.lags(ROLLOFF_S if rolloff is None else rolloff, lag)
-    if delay > 0:
-        f = control.series(f, control.tf2ss(control.tf(*control.pade(delay, 2))))
-    return per_side.filtered_gain(K, f)
 
 
 def doublet_rates(plant: Plant, k: int, ctrl, options) -> np.ndarray:
@@ -311,60 +292,11 @@ def margins_ok(margins) -> bool:
                min(m["phase_margin_lag_deg"], m["phase_margin_lead_deg"]) >= PM_DEG - 1e-6 for m in margins)
 
 
-PAPER_SCALE = np.array([1.0, 10.0, 0.01])
-#: per-side search variables are the gains over this: rate gains rad/(rad/s), angle gains 10 rad/rad
-PER_SIDE_SCALE = np.r_[np.ones(4), 10.0 * np.ones(4)]     # kp, ki, kd: the search variables are gains / scale
-
-
-def paper_matrices(x, case, nf: float = 100.0, n_sites: int = 2):
-    """The paper's structure (eqs 25-26) as (Ac, Bc, Cc, Dc) on the four rates: mean pitch rate ->
-    PID -> aileron, mean yaw rate -> PID -> rudder, each PID that of
-    :func:`pyjsb_whirl.linear.controllers.pid_matrices`, an optional first-order sensor lag tau;
-    ``x`` = (kp, ki, kd) of the aileron then the rudder, over PAPER_SCALE.
-    The same law as :func:`pyjsb_whirl.linear.controllers.paper_controller` (tested against it)."""
-    g = np.asarray(x, float).reshape(2, 3) * PAPER_SCALE
-    tau = _case(case)[0]            # (the frame-delay case is checked on the per-side structure only)
-    blocks = []
-    for axis in range(2):
-        kp, ki, kd = g[axis]
-        w = np.zeros((1, 8))                 # the rates (the first 4 measurements)
-        w[0, axis:4:2] = 1.0 / n_sites
-        Ap, Bp, Cp, Dp = controllers.pid_matrices(kp, ki, kd, nf)
-        if tau > 0:      # lag state xl' = (w y - xl) / tau, e = xl
-            A = np.block([[np.array([[-1.0 / tau]]), np.zeros((1, 2))], [Bp, Ap]])
-            B = np.vstack([w / tau, np.zeros((2, 8))])
-            C = np.hstack([Dp, Cp])
-            D = np.zeros((1, 8))
-        else:
-            A, B, C, D = Ap, Bp @ w, Cp, Dp @ w
-        blocks.append((A, B, C, D))
-    from scipy.linalg import block_diag
-    return (block_diag(*[b[0] for b in blocks]), np.vstack([b[1] for b in blocks]),
-            block_diag(*[b[2] for b in blocks]), np.vstack([b[3] for b in blocks]))
-
-
 def structure_fn(structure: str, n_surfaces: int):
-    """(ctrl(x, tau), number of variables, x -> settings) of a structure."""
-    if structure == "per-side":
-        def K_of(x):
-            return np.asarray(x).reshape(n_surfaces, 8) * PER_SIDE_SCALE
-
-        def ctrl(x, tau):
-            return _lag_matrices(K_of(x), tau)
-
-        def settings(x):
-            return {"structure": 1.0, "per-side.rolloff-s": ROLLOFF_S, "per-side.washout-rad_s": WASHOUT_RAD_S,
-                    **per_side.gain_settings(K_of(x), per_side.SURFACE_NAMES[:n_surfaces])}
-        return ctrl, 8 * n_surfaces, settings
-    if structure == "paper":
-        if n_surfaces != 2:
-            raise UserError("the paper's structure drives the aileron and the rudder only (surfaces=aileron,rudder)")
-
-        def settings(x):
-            g = (np.asarray(x, float).reshape(2, 3) * PAPER_SCALE).ravel()
-            return {"structure": 0.0, "source": 2.0, **dict(zip(fcs.PAPER_GAINS, map(float, g)))}
-        return paper_matrices, 6, settings
-    raise UserError(f"structure must be paper or per-side, got {structure!r}")
+    """(ctrl(x, case), number of variables, x -> settings) of a structure
+    (:attr:`pyjsb_whirl.linear.structures.Structure.design`)."""
+    d = structures.named(structure).design(n_surfaces)
+    return d.ctrl, d.n, d.settings
 
 
 def worst_real_ctrl(plant, ctrl_fn, x, target, lags):
@@ -600,10 +532,7 @@ REAL_AIR_STABLE_TO = 1.25
 
 def shipped_variables(settings: dict, structure: str, surfaces) -> np.ndarray:
     """The search variables of the gains ``settings`` hold for ``structure`` (the real-air search's start)."""
-    if structure == "per-side":
-        return (per_side.gain_matrix(settings, surfaces) / PER_SIDE_SCALE).ravel()
-    g = np.array([settings[n] for n in fcs.PAPER_GAINS]).reshape(2, 3)
-    return (g / PAPER_SCALE).ravel()
+    return structures.named(structure).shipped(settings, surfaces)
 
 
 def check_evaluations(n) -> int | None:
@@ -636,7 +565,7 @@ def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: i
     check_rk4_step(cfg.nacelle, float(speeds[-1]), cfg.options.dt)
     policy.for_design(cfg, check)
     key = gain_sets.configuration(cfg.options.rotation, 1.0 if "elevator" in surfaces else 0.0)
-    if write and structure == "per-side" and key != gain_sets.DEFAULT:
+    if write and structures.named(structure).gain_sets and key != gain_sets.DEFAULT:
         raise UserError(f"--write sets the system file's defaults, the gains of {gain_sets.name(*gain_sets.DEFAULT)}; "
                         f"the gains of {gain_sets.name(*key)} are a set of pyjsb_whirl/jsb/gain_sets.py: "
                         f"write them with --out DIR and load them with --params DIR/gains.toml")
@@ -690,9 +619,9 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     if start not in STARTS:
         raise UserError(f"unknown design start '{start}'; valid starts: {', '.join(STARTS)}")
     use_elevator = {**fcs.declared_defaults(cfg.root), **cfg.gains}.get("use-elevator", 0.0)
-    if start == "shipped" and structure == "per-side" and \
+    if start == "shipped" and structure in structures.REGISTRY and structures.REGISTRY[structure].gain_sets and \
             gain_sets.configuration(cfg.options.rotation, use_elevator) in gain_sets.BLOCKED:
-        raise UserError("--start shipped: no per-side gains are shipped for this configuration "
+        raise UserError(f"--start shipped: no {structure} gains are shipped for this configuration "
                         "(jsb.gain_sets.BLOCKED); start from zeros")
     if qualify is not None:
         from .qualify import spec_cases

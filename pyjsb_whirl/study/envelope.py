@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 from ..core.errors import UserError
 from ..jsb.config import Config
+from ..linear import structures
 from .qualify import TEST_ALTITUDE_M, run_case
 
 BRACKET_RATIO = 1.05
@@ -130,8 +131,10 @@ def envelope(cfg: Config, speeds, disturbance: str = "gust", overrides: dict | N
             "small_signal_boundary_mps": small_signal_mps, "control": cfg.options.control, "speeds": rows}
 
 
-#: the controllers ``envelope --controllers`` compares: label -> (control, extra settings)
-CONTROLLERS = {"off": ("off", []), "paper": ("on", ["structure=paper"]), "per-side": ("on", ["structure=per-side"])}
+def controllers() -> dict:
+    """The controllers ``envelope --controllers`` compares: label -> (control, extra settings); the open
+    loop, then every structure of the registry (:data:`pyjsb_whirl.linear.structures.REGISTRY`)."""
+    return {"off": ("off", []), **{name: ("on", [f"structure={name}"]) for name in structures.REGISTRY}}
 
 
 def envelope_for(cfg: Config, speeds, disturbance: str, workers: int = 1, dask_address: str | None = None) -> dict:

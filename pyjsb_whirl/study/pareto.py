@@ -52,7 +52,8 @@ from ..core.errors import UserError
 from ..core.options import DISTURBANCE_OPTIONS
 from ..jsb import fcs
 from ..jsb.config import Config
-from ..linear import analysis, controllers
+from ..linear import analysis, controllers, structures
+from ..linear.structures import per_side
 from . import qualify, settings
 
 #: the family of controllers of this study, by name (module docstring)
@@ -109,9 +110,9 @@ def check_config(cfg: Config) -> None:
     """Refuse what the study sets itself: the loop (each point closes it, the open loop is the reference),
     a structure other than the per-side matrix, and the disturbances (the spec's)."""
     settings.refuse(cfg.given, ["control"], "pareto", "every point closes the loop; the open loop is drawn beside")
-    code = {**fcs.declared_defaults(cfg.root), **cfg.gains}.get("structure", 1.0)
-    if settings.STRUCTURE_NAMES.get(code) != "per-side":
-        raise UserError("pareto scales the per-side gain matrix; --set structure=paper is not used by it")
+    in_force = structures.in_force({**fcs.declared_defaults(cfg.root), **cfg.gains})
+    if in_force is not per_side.STRUCTURE:
+        raise UserError(f"pareto scales the per-side gain matrix; --set structure={in_force.name} is not used by it")
     settings.refuse(cfg.given, DISTURBANCE_OPTIONS, "pareto", "the disturbance spec (--qualify) sets the "
                     "disturbances, flown by its test pilot")
 

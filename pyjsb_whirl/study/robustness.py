@@ -20,7 +20,8 @@ import numpy as np
 
 from ..core.errors import UserError
 from ..jsb import fcs
-from ..linear import analysis, assembly, bounds, controllers, modes, per_side
+from ..linear import analysis, assembly, bounds, controllers, modes
+from ..linear.structures import paper, per_side
 from . import design
 from .config import build_config
 from .experiment import coupled_boundary
@@ -38,11 +39,6 @@ SERVO_HZ = (0.0, 50.0, 20.0, 10.0)          # 0: ideal servo
 MOUNT = (("k_theta", "k_psi"), ("c_theta", "c_psi"))
 
 
-def _paper_x(settings):
-    return [settings[f"{s}.{k}"] / sc for s in ("aileron", "rudder")
-            for k, sc in zip(("kp", "ki", "kd"), design.PAPER_SCALE)]
-
-
 def linear_rows(gains: dict, sets=(), speeds=None) -> list[dict]:
     """Critical speeds (linear) of the open loop, the paper's PID (declared defaults) and the per-side
     gains, against sensor lag and the mount's stiffness and damping."""
@@ -54,7 +50,7 @@ def linear_rows(gains: dict, sets=(), speeds=None) -> list[dict]:
         for f in (0.8, 1.2):
             base = _build(None, list(sets)).nacelle
             variants.append((f"{'+'.join(names)} x{f:g}", [f"{n}={getattr(base, n) * f}" for n in names]))
-    paper = {**fcs.declared_defaults(), **gains}
+    pid = {**fcs.declared_defaults(), **gains}
     for label, extra in variants:
         cfg = _build(None, list(sets) + extra)
         plant = design.plant_grid(cfg, speeds, surfaces)
@@ -62,9 +58,9 @@ def linear_rows(gains: dict, sets=(), speeds=None) -> list[dict]:
         ro = gains.get("per-side.rolloff-s", 0.0)
         lags = LAGS_S if label == "nominal" else (0.0,)
         for lag in lags:
-            open_ = design.critical_speed(plant, design._lag_matrices(np.zeros_like(K), 0.0, 0.0), fine=True)
-            ps = design.critical_speed(plant, design._lag_matrices(K, lag, ro), fine=True)
-            pp = design.critical_speed(plant, design.paper_matrices(_paper_x(paper), lag), fine=True) \
+            open_ = design.critical_speed(plant, per_side.lag_matrices(np.zeros_like(K), 0.0, 0.0), fine=True)
+            ps = design.critical_speed(plant, per_side.lag_matrices(K, lag, ro), fine=True)
+            pp = design.critical_speed(plant, paper.paper_matrices(paper.shipped(pid), lag), fine=True) \
                 if len(surfaces) == 2 else float("nan")
             rows.append({"case": label, "lag_ms": lag * 1e3, "open_mps": open_, "paper_mps": pp, "per_side_mps": ps})
     return rows
@@ -79,7 +75,7 @@ def jsbsim_rows(gains: dict, sets=(), tol=0.2, which=tuple(JSBSIM_CASES)) -> lis
     """Per-side closed loop (structure 1) in JSBSim against rate limit, backlash and servo bandwidth:
     coupled_boundary."""
     rows = []
-    gains = {**gains, "structure": 1.0}
+    gains = {**gains, "structure": per_side.STRUCTURE.code}
     for name, values, key in (JSBSIM_CASES[w] for w in which):
         for v in values:
             cfg = _build(None, list(sets) + [f"{k}={x}" for k, x in gains.items()] + [f"{key}={v}"],
@@ -164,7 +160,7 @@ def inputs(gains_file: str | None, sets=()) -> tuple[dict, list[str]]:
 def check_rows(gains: dict, sets, speed: float) -> list[dict]:
     """The per-side gains in JSBSim at 0.99 and 1.01 of ``speed``, dt, dt/2, dt/4
     (:func:`pyjsb_whirl.study.design.verify`); ``sets`` all the settings given."""
-    return design.verify(_build(None, list(sets)), {**gains, "structure": 1.0}, speed, workers=1)
+    return design.verify(_build(None, list(sets)), {**gains, "structure": per_side.STRUCTURE.code}, speed, workers=1)
 
 
 def lqr_rows(gains: dict, sets=()) -> list[dict]:

@@ -23,54 +23,45 @@ not have (``tune``, ``reproduce``, ``airframe``, ``sweep --control``,
 
 And by the controller structure (:func:`for_structure`, called by
 :func:`pyjsb_whirl.study.config.build_config`): the FCS system runs one
-structure at a time, so a gain of the other one would be read by nothing.
-The paper's PID (``structure=paper``) reads :data:`PAPER_ONLY`, the per-side
-law (``per-side``, the default) the names under :data:`PER_SIDE_PREFIXES` and
-the elevator (``surfaces=aileron,rudder,elevator``); a given setting of the
-structure not in force is refused. The sensor model, the servos and the rate
-limit act in both.
+structure at a time, so a gain of another one would be read by nothing. Each
+structure of the registry (:mod:`pyjsb_whirl.linear.structures`) names the
+settings it alone reads (the paper's PID its gains, the derivative filter and
+the rate source; the per-side law the names under ``k.`` and ``per-side.``)
+and whether it drives the elevator (``surfaces=aileron,rudder,elevator``); a
+given setting of a structure not in force is refused. The sensor model, the
+servos and the rate limit act in all.
 """
 from __future__ import annotations
 
 from ..core.errors import UserError
 from ..core.options import DISTURBANCE_OPTIONS, option_names
 from ..jsb import fcs
-from ..jsb.structures import BY_CODE, PAPER, PER_SIDE
+from ..linear import structures
 from . import aliases
 
 SCRIPT_OWNED = ("dt", "t_end", "altitude_m", "doublet_deg", "doublet_start_s", "doublet_step_s")
 
 
-#: the paper PID's settings (eqs 25-26): its gains, the derivative filter, the rate source
-PAPER_ONLY = PAPER.settings
-#: the per-side law's settings: its gain matrix and its filters
-PER_SIDE_PREFIXES = PER_SIDE.prefixes
-#: the structures' names by code (:mod:`pyjsb_whirl.jsb.structures`)
-STRUCTURE_NAMES = {code: s.name for code, s in BY_CODE.items()}
-
-
 def for_structure(cfg, structure: str, default: bool = False) -> None:
-    """Refuse a given setting that ``structure`` ("paper" or "per-side") does not read.
+    """Refuse a given setting that ``structure`` (a name of :data:`pyjsb_whirl.linear.structures.REGISTRY`)
+    does not read: another structure's own (its names in their order, then its prefixes in the order
+    given), and the elevator if ``structure`` does not drive it.
 
     ``default``: the structure is the system's default, not the user's choice (said in the message).
     """
     chosen = "the default" if default else "chosen"
-    if structure == "per-side":
-        hint = "add --set structure=paper to run the paper's PID, or set the per-side gains k.*"
-        for name in PAPER_ONLY:
+    this = structures.named(structure)
+    for other in structures.REGISTRY.values():
+        if other is this:
+            continue
+        for name in [*other.settings, *(n for n in cfg.given if n.startswith(other.prefixes))]:
             if name in cfg.given:
-                raise UserError(f"{cfg.given[name]} is not used by the per-side controller structure ({chosen}): "
-                                f"it is a setting of the paper's PID; {hint}")
-    elif structure == "paper":
-        hint = "the paper's PID reads aileron.k*, rudder.k*; add --set structure=per-side for the gain matrix"
-        for name, where in cfg.given.items():
-            if name.startswith(PER_SIDE_PREFIXES):
-                raise UserError(f"{where} is not used by the paper's controller structure ({chosen}): "
-                                f"it is a setting of the per-side law; {hint}")
+                raise UserError(f"{cfg.given[name]} is not used by the {this.title} ({chosen}): "
+                                f"it is a setting of {other.law}; {this.hint}")
+    if this.no_elevator is not None:
         for name in ("surfaces", "use-elevator"):
             if name in cfg.given and cfg.gains.get("use-elevator", 0.0) >= 0.5:
-                raise UserError(f"{cfg.given[name]} is not used by the paper's controller structure ({chosen}): "
-                                f"its two PIDs drive the aileron and the rudder only; add --set structure=per-side")
+                raise UserError(f"{cfg.given[name]} is not used by the {this.title} ({chosen}): {this.no_elevator}")
 
 
 def refuse(given: dict, names, command: str, why: str) -> None:
@@ -169,7 +160,7 @@ def for_design(cfg, check: bool = True) -> None:
     nacelle offset (its check excites every mode), and with ``check`` off the JSBSim runs' own options."""
     refuse(cfg.given, ["control"], "design", "it closes the loop itself (the JSBSim check runs control on)")
     refuse(cfg.given, ["structure"], "design", "the structure designed is --structure")
-    searched = [n for n in cfg.given if n in PAPER_ONLY or n.startswith(PER_SIDE_PREFIXES)]
+    searched = [n for n in cfg.given if structures.owner(n) is not None]
     refuse(cfg.given, searched, "design", "it is one of the settings the design searches")
     refuse(cfg.given, SENSOR_AND_SERVO, "design", "its linear model holds its own cases (sensor lag 0 and 5 ms, "
            "one frame of delay) and no servo or backlash; check a model of them with linear --control on")

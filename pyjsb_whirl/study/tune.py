@@ -19,6 +19,7 @@ from scipy.optimize import minimize
 from ..core.errors import UserError
 from ..jsb import fcs
 from ..jsb.config import Config
+from ..linear.structures import paper
 from .experiment import coupled_boundary, require_whirl
 
 GAIN_NAMES = fcs.PAPER_GAINS      # the gains tune searches (the CLI refuses them as --set)
@@ -86,8 +87,9 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
 
     def objective(x):
         gains = dict(zip(GAIN_NAMES, (x * SCALE).tolist()))
-        settings = {**cfg.gains, **gains, "structure": 0.0}   # the user's other settings stay in force;
-        try:                                                     # the PID gains act in the paper's structure
+        # the user's other settings stay in force; the PID gains act in the paper's structure
+        settings = {**cfg.gains, **gains, "structure": paper.STRUCTURE.code}
+        try:
             doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=settings)
             docs = [doc] + [coupled_boundary(f, guess=doc["critical_speed_mps"], tol=tol, gains=settings,
                                              report_run=False) | {"peak_deflection_deg": doc["peak_deflection_deg"]}

@@ -1,4 +1,5 @@
-"""The per-side controller as a linear block: the same law the FCS system runs.
+"""The per-side controller structure (code 1): its law as a linear block, the same the FCS system runs,
+and its design variables.
 
 ``systems/whirl-suppression.xml`` with ``whirl/control/structure`` = 1: each
 surface command is a static combination of the four nacelle rates
@@ -32,10 +33,17 @@ terms by 1 % in gain and 1 deg in phase).
 """
 from __future__ import annotations
 
-import control
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from ..core.descriptor import Descriptor
+from ..filters import lags, servo_tau
+from . import Design, Structure, design_case
+
+if TYPE_CHECKING:
+    import control
+
+    from ...core.descriptor import Descriptor
 
 SURFACE_NAMES = ("aileron", "rudder", "elevator")
 SIDES = ("left", "right")
@@ -83,25 +91,11 @@ def gain_settings(K: np.ndarray, surfaces=SURFACE_NAMES, sites=SIDES) -> dict:
     return {gain_name(u, s, a, k): float(K[i, c]) for i, u in enumerate(surfaces) for c, (s, a, k) in enumerate(cols)}
 
 
-def lags(*taus) -> control.StateSpace:
-    """First-order lags 1/(tau s + 1) in series (those with tau > 0), SISO."""
-    sys = control.ss([], [], [], [[1.0]])
-    for tau in taus:
-        if tau > 0:
-            sys = control.series(sys, control.tf2ss(control.tf([1.0], [tau, 1.0])))
-    return sys
-
-
-def servo_tau(settings: dict) -> float:
-    """The servo's time constant 1/(2 pi f), s, of ``servo.bandwidth-hz`` f (0: ideal servo)."""
-    f = settings.get("servo.bandwidth-hz", 0.0)
-    return 1.0 / (2.0 * np.pi * f) if f > 0 else 0.0
-
-
 def command_filter(settings: dict, dt: float) -> control.StateSpace:
     """The filter on every surface command (SISO, unit DC gain): the roll-off
     ``per-side.rolloff-s`` and the servo (``servo.bandwidth-hz``), then the sensor model's lag and
     delay (while ``sensor-model`` is on)."""
+    import control
     sys = lags(settings.get("per-side.rolloff-s", 0.0), servo_tau(settings))
     if settings.get("sensor-model", 0.0) < 0.5:
         return sys
@@ -118,6 +112,7 @@ def per_side_controller(sites, settings: dict, dt: float, K: np.ndarray | None =
 
     ``K`` (surfaces x 8) overrides the gains of ``settings`` (the design loop uses it).
     """
+    from ...core.descriptor import Descriptor
     surfaces = surfaces_of(settings)
     K = gain_matrix(settings, surfaces, sites) if K is None else np.atleast_2d(np.asarray(K, float))
     surfaces = surfaces[:K.shape[0]]
@@ -153,3 +148,50 @@ def filtered_gain(K: np.ndarray, f: control.StateSpace):
     n = m * nf
     return (np.asarray(A, float).reshape(n, n), np.asarray(B, float).reshape(n, p),
             np.asarray(C, float).reshape(m, n), D)
+
+
+# ---------------------------------------------------------------- the design's variables
+
+#: the design's fixed filters: the roll-off on every command (s) and the angle terms' washout (rad/s)
+ROLLOFF_S = 0.008
+WASHOUT_RAD_S = 1.0
+#: the search variables are the gains over this: rate gains rad/(rad/s), angle gains 10 rad/rad
+SCALE = np.r_[np.ones(4), 10.0 * np.ones(4)]
+
+
+def lag_matrices(K, case, rolloff=None):
+    """Controller (Ac, Bc, Cc, Dc) of the per-side law with gains K on the design plant's eight
+    measurements: the roll-off (``ROLLOFF_S`` unless given), then a design case's sensor lag and delay
+    (2nd-order Pade) on each command."""
+    import control
+    lag, delay = design_case(case)
+    f = lags(ROLLOFF_S if rolloff is None else rolloff, lag)
+    if delay > 0:
+        f = control.series(f, control.tf2ss(control.tf(*control.pade(delay, 2))))
+    return filtered_gain(K, f)
+
+
+def design(n_surfaces: int) -> Design:
+    """The variables: K (n_surfaces x 8) over SCALE, row by row."""
+    def K_of(x):
+        return np.asarray(x).reshape(n_surfaces, 8) * SCALE
+
+    def ctrl(x, case):
+        return lag_matrices(K_of(x), case)
+
+    def settings(x):
+        return {"structure": STRUCTURE.code, "per-side.rolloff-s": ROLLOFF_S, "per-side.washout-rad_s": WASHOUT_RAD_S,
+                **gain_settings(K_of(x), SURFACE_NAMES[:n_surfaces])}
+    return Design(ctrl, 8 * n_surfaces, settings)
+
+
+def shipped(settings: dict, surfaces) -> np.ndarray:
+    """The design variables of the gains ``settings`` hold (missing gains are 0)."""
+    return (gain_matrix(settings, surfaces) / SCALE).ravel()
+
+
+STRUCTURE = Structure(
+    "per-side", 1.0, title="per-side controller structure", law="the per-side law",
+    hint="add --set structure=paper to run the paper's PID, or set the per-side gains k.*",
+    controller=per_side_controller, gain_names=lambda settings: tuple(gain_names(surfaces_of(settings))),
+    design=design, shipped=shipped, prefixes=("k.", "per-side."), gain_sets=True)
