@@ -94,7 +94,8 @@ SLOW = {
     "test_outputs.py": {"test_reproduce_may_rewrite_its_own_outputs_and_nothing_else"},
     "test_params_cli.py": {"test_console_json_contract"},
     "test_pareto.py": {"test_cli_refusals", "test_front_on_stubbed_runs",
-                       "test_linear_boundary_at_a_0_is_the_open_loops_and_rises_with_authority"},
+                       "test_linear_boundary_at_a_0_is_the_open_loops_and_rises_with_authority",
+                       "test_turbulence_rates_of_the_shipped_loop_and_of_a_0"},
     "test_per_side.py": {
         "test_design_cli_bad_input_is_one_line_and_exit_2", "test_jsbsim_boundary_brackets_the_linear_one",
         "test_jsbsim_closed_loop_agrees_with_linear",

@@ -111,6 +111,17 @@ def test_linear_boundary_at_a_0_is_the_open_loops_and_rises_with_authority():
     assert open_loop + 1.0 < half < 48.83 - 1.0
 
 
+def test_turbulence_rates_of_the_shipped_loop_and_of_a_0():
+    """The linear RMS surface rates in turbulence at 40 m/s: a rate per surface the shipped loop drives; at a = 0
+    none (the open loop flutters from 38.16 m/s), and 0 below the open loop's boundary (no command)."""
+    cfg = config(control="on")
+    rates = pareto.turbulence_rates(cfg)
+    assert set(rates) == {"aileron", "rudder"} and all(0 < r < math.inf for r in rates.values())
+    zero = pareto.scaled_config(cfg, 0.0)
+    assert pareto.turbulence_rates(zero) is None
+    assert pareto.turbulence_rates(zero, speed=36.0) == {"aileron": 0.0, "rudder": 0.0}
+
+
 def _cli(*args):
     return subprocess.run([sys.executable, "-m", "pyjsb_whirl", *args], capture_output=True, text=True)
 

@@ -52,7 +52,7 @@ from ..core.errors import UserError
 from ..core.options import DISTURBANCE_OPTIONS
 from ..jsb import fcs
 from ..jsb.config import Config
-from ..linear import analysis, controllers, structures
+from ..linear import analysis, assembly, controllers, structures
 from ..linear.structures import per_side
 from . import qualify, settings
 
@@ -147,9 +147,9 @@ def turbulence_rates(cfg: Config, level: str = "moderate", speed: float = RMS_SP
     """RMS surface rates (deg/s) of ``cfg``'s closed loop in ``level`` turbulence at ``speed``, linear model
     (:func:`pyjsb_whirl.linear.gust_linear.response_rms`); None where the loop is unstable there."""
     from ..linear.gust_linear import Turbulence, response_rms
-    model = linear.linearize(cfg, speed)
-    ctrl = linear.controller(model.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt)
-    rms = response_rms(linear.closed_loop(model, ctrl), speed,
+    model = assembly.linearize(cfg, speed)
+    ctrl = controllers.controller(model.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt)
+    rms = response_rms(controllers.closed_loop(model, ctrl), speed,
                        Turbulence.of(level, qualify.TEST_ALTITUDE_M))
     if rms is None:
         return None
