@@ -152,7 +152,8 @@ def filtered_gain(K: np.ndarray, f: control.StateSpace):
 
 # ---------------------------------------------------------------- the design's variables
 
-#: the design's fixed filters: the roll-off on every command (s) and the angle terms' washout (rad/s)
+#: the design's fixed filters: the roll-off on every command (s) and the angle terms' washout (rad/s),
+#: which the design plant holds as states (:func:`pyjsb_whirl.study.design.plant_grid`)
 ROLLOFF_S = 0.008
 WASHOUT_RAD_S = 1.0
 #: the search variables are the gains over this: rate gains rad/(rad/s), angle gains 10 rad/rad
