@@ -15,7 +15,8 @@ def cmd_run(args) -> int:
     from ..core.onset import whirl_hint
     from ..core.outputs import check_target
     from ..jsb.fdm import check_aircraft, find_script, script_dt_and_end
-    from ..jsb.simulation import FLIGHT_LOG, simulate_script
+    from ..jsb.flight_log import FLIGHT_LOG
+    from ..jsb.simulation import simulate_script
 
     cfg = config(args, control=args.control, script=args.script)     # the FCS runs at the script's step
     honoured.for_control_off(cfg)

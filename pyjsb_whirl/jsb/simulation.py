@@ -23,15 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core import outputs
-from ..core.jsonout import jsonable
 from ..core.errors import UserError
 from ..core.flutter import check_step
 from ..core.options import RunOptions
 from ..core.params import NacelleParams
 from ..core.validation import check_options, check_run_size, unstable_step_message
 from ..core.fastkernel import BEYOND_BOUND, CHECK_ROW
-from . import fcs
+from . import fcs, flight_log
 from .coupling import WhirlCoupling, log_columns
 from .disturbance import Disturbances
 from .pilot import Pilot
@@ -42,8 +40,7 @@ from .paths import ROOT
 from .sites import read_sites
 from .units import KGM3_PER_SLUGFT3, M_PER_FT, N_PER_LBF
 
-__all__ = ["RunResult", "Simulation", "simulate_speed", "simulate_script", "write_log_csv",
-           "TRIM_SPEED_RANGE_MPS"]
+__all__ = ["RunResult", "Simulation", "simulate_speed", "simulate_script", "TRIM_SPEED_RANGE_MPS"]
 
 
 @dataclass
@@ -79,6 +76,11 @@ class RunResult:
         Per whirl mode ("symmetric", "antisymmetric"), the weights
         (w_theta, w_psi) per site that make the mode's coordinate
         (:func:`pyjsb_whirl.jsb.coupling.mode_weights`).
+
+    The run's data only: its flight log's table, DataFrame and files are
+    made by :mod:`pyjsb_whirl.jsb.flight_log`; :meth:`to_frame` and
+    :meth:`write_csv` are that module's :func:`~pyjsb_whirl.jsb.flight_log.frame`
+    and :func:`~pyjsb_whirl.jsb.flight_log.write`, for this run.
     """
 
     log: np.ndarray
@@ -105,79 +107,16 @@ class RunResult:
                 "xml_sha256": model_digest(c["root"], c["aircraft"])}
 
     def column(self, name: str) -> np.ndarray:
+        """The logged column ``name`` (one of ``columns``), a view of ``log``."""
         return self.log[:, self.columns.index(name)]
 
-    def table(self) -> tuple[list, np.ndarray]:
-        """The flight log as written: ``columns`` plus the actuator rates (deg/s, from positions)."""
-        from ..ident.analysis import actuator_rate_deg_s
-        t = self.column("time_s")
-        rates = [actuator_rate_deg_s(t, self.column(f"{s}_pos_deg")) for s in ("aileron", "rudder")]
-        data = np.column_stack([self.log, *rates]) if len(self.log) else np.empty((0, len(self.columns) + 2))
-        return self.columns + ["aileron_rate_deg_s", "rudder_rate_deg_s"], data
-
     def to_frame(self, index: bool = False):
-        """The flight log as a DataFrame, the same columns as the CSV; ``index``: indexed by ``time_s``.
-
-        ``attrs`` holds the run's speed, whether it diverged and why, its
-        outcome after its disturbances (:func:`pyjsb_whirl.ident.outcome.run_outcome`:
-        "decays", "limit-cycle" or "diverges", growth rate, amplitudes,
-        time on the rate limit), trim, options, nacelle parameters,
-        controller settings, sites and metadata.
-        """
-        import dataclasses
-        import pandas as pd
-        from ..core.onset import whirl_hint
-        from ..ident.outcome import run_outcome
-        columns, data = self.table()
-        df = pd.DataFrame(data, columns=columns)
-        if index:
-            df = df.set_index("time_s")
-        params = NacelleParams(**self.config["nacelle"]) if self.config else NacelleParams()
-        df.attrs.update(speed_mps=self.speed_mps, diverged=self.diverged, reason=self.reason,
-                        outcome=run_outcome(self, whirl_hint(params, self.speed_mps)), trim=dict(self.trim),
-                        options=dataclasses.asdict(self.options), sites=list(self.sites),
-                        nacelle=dict(self.config.get("nacelle", {})), settings=dict(self.config.get("settings", {})),
-                        meta=dict(self.meta))
-        return df
+        """The flight log as a DataFrame: :func:`pyjsb_whirl.jsb.flight_log.frame` of this run."""
+        return flight_log.frame(self, index)
 
     def write_csv(self, path: str | Path, inputs=()) -> None:
-        """Write the flight log (:meth:`table`) and, beside it, its metadata ``<path>.json``.
-
-        ``inputs``: files the run read, which neither file may replace
-        (:func:`pyjsb_whirl.core.outputs.atomic_output`). The metadata is the
-        run's configuration and outcome (:attr:`meta`, the trim, the sites,
-        diverged or not), so the log can be read back and rerun.
-        """
-        import json
-        columns, data = self.table()
-        meta_path = metadata_path(path)
-        outputs.check_target(meta_path, LOG_METADATA, inputs)
-        write_log_csv(path, columns, data, inputs)
-        doc = {"format": "pyjsb_whirl flight log metadata", "log": Path(path).name, "columns": columns,
-               **self.meta, "speed_mps": self.speed_mps, "diverged": self.diverged, "reason": self.reason,
-               "trim": self.trim, "sites": list(self.sites), "rate_limit_deg_s": self.rate_limit_deg_s}
-        outputs.write_text(meta_path, json.dumps(jsonable(doc), indent=2, allow_nan=False) + "\n",
-                           LOG_METADATA, inputs)
-
-
-#: a flight log starts with its header, whose first column is the time
-FLIGHT_LOG = outputs.starts_with("flight log", b"time_s,")
-LOG_METADATA = outputs.Kind("flight log metadata", lambda head: b'"pyjsb_whirl flight log metadata"' in head)
-
-
-def metadata_path(path: str | Path) -> Path:
-    """Where a flight log's metadata goes: ``log.csv`` -> ``log.csv.json``."""
-    path = Path(path)
-    return path.with_name(path.name + ".json")
-
-
-
-def write_log_csv(path: str | Path, columns, log: np.ndarray, inputs=()) -> None:
-    """Write a flight log atomically, never over an input or another kind of file
-    (:func:`pyjsb_whirl.core.outputs.atomic_output`)."""
-    with outputs.atomic_output(path, FLIGHT_LOG, inputs) as fh:
-        fh.write(",".join(columns) + "\n")
-        np.savetxt(fh, log, delimiter=",", fmt="%.10g")
+        """Write the flight log and its metadata ``<path>.json``: :func:`pyjsb_whirl.jsb.flight_log.write`."""
+        flight_log.write(self, path, inputs)
 
 
 class Simulation:
