@@ -102,9 +102,9 @@ def test_design_write_is_refused_for_a_set_that_is_not_the_files(tmp_path):
 def test_every_shipped_set_raises_the_boundary_and_destabilises_nothing_below_it(key):
     """Issue 18: >= 1.10 x the open loop's boundary, and below it every mode but the pilot's is stable."""
     open_, closed = _analysed(key, "off"), _analysed(key, "on")
-    v_open, v = open_["critical_speed_mps"], closed["critical_speed_mps"]
+    v_open, v = open_.critical_speed_mps, closed.critical_speed_mps
     assert v is not None and v >= 1.10 * v_open, (v, v_open)
-    for other in closed["other_instabilities"]:
+    for other in closed.other_instabilities:
         # an instability below the boundary is the pilot's alone: slower than PILOT_1_S
         if other["critical_speed_mps"] < v:
             assert other["left_to_pilot"], other
@@ -120,7 +120,7 @@ def test_in_jsbsim_every_mode_decays_just_below_a_sets_boundary(key):
     from pyjsb_whirl.jsb.simulation import simulate_speed
     from pyjsb_whirl.study.experiment import whirl_hint
     cfg = build_config(sets=_sets(key) + ["excitation=all", "t_end=8"], control="on")
-    v = 0.98 * _analysed(key, "on")["critical_speed_mps"]
+    v = 0.98 * _analysed(key, "on").critical_speed_mps
     res = simulate_speed(v, cfg.nacelle, cfg.options, cfg.gains, root=cfg.root)
     assert not res.diverged
     modes = summarize(res, omega_hint=whirl_hint(cfg.nacelle))["modes"]

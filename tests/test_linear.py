@@ -52,8 +52,8 @@ def test_a_crossing_between_veering_modes_is_refined_on_a_coarse_grid():
     cfg = build_config(control="on")
     coarse = analysis.analyse(cfg, list(np.arange(30.0, 50.01, 2.0)), tol=1e-3, workers=1, airframe="direct")
     fine = analysis.analyse(cfg, list(np.arange(47.0, 50.01, 0.5)), tol=1e-3, workers=1, airframe="direct")
-    assert coarse["critical_speed_mps"] == pytest.approx(fine["critical_speed_mps"], abs=2e-3)
-    tab = analysis.table_at(cfg, coarse["critical_speed_mps"])[2]
+    assert coarse.critical_speed_mps == pytest.approx(fine.critical_speed_mps, abs=2e-3)
+    tab = analysis.table_at(cfg, coarse.critical_speed_mps)[2]
     assert min(abs(e["eigenvalue"].real) for e in tab if e["kind"] == "whirl") < 0.02
 
 

@@ -16,7 +16,7 @@ FORK = "fork" in multiprocessing.get_all_start_methods()
 
 
 def spectra(doc):
-    return [np.array([e["eigenvalue"] for e in table]) for table in doc["_tables"]]
+    return [np.array([e["eigenvalue"] for e in table]) for table in doc.tables]
 
 
 @pytest.mark.parametrize("sets", [[], ["flow=aircraft", "base_motion=paper", "control=on"]])
@@ -27,12 +27,12 @@ def test_analyse_in_workers_equals_analyse_here(sets):
     speeds = [36.0, 44.0, 60.0, 68.0]
     here = analysis.analyse(cfg, speeds, workers=1)
     there = analysis.analyse(cfg, speeds, workers=2)
-    assert here["critical_speed_mps"] is not None            # a crossing: the refinement ran in the workers
-    assert analysis.public(there) == analysis.public(here)                  # floats compared exactly
+    assert here.critical_speed_mps is not None            # a crossing: the refinement ran in the workers
+    assert there.to_dict() == here.to_dict()                                # floats compared exactly
     for a, b in zip(spectra(there), spectra(here)):
         assert np.array_equal(a, b)
-    assert there["_tracks"] == here["_tracks"]
-    for a, b in zip(there["_models"], here["_models"]):
+    assert there.tracks == here.tracks
+    for a, b in zip(there.models, here.models):
         assert np.array_equal(a.plant.A, b.plant.A) and np.array_equal(a.plant.E, b.plant.E)
 
 

@@ -207,9 +207,10 @@ def test_bad_input(tmp_path, runs):
 # ---------------------------------------------------------------- V-g and V-f
 
 def linear_doc(speeds=np.linspace(30.0, 50.0, 21)):
-    """An :func:`pyjsb_whirl.linear.analysis.analyse` document (modes, per-speed tables, tracks) shaped like
+    """An :func:`pyjsb_whirl.linear.analysis.analyse` result (modes, per-speed tables, tracks) shaped like
     the closed loop's: a backward whirl mode crossing zero near another, a heavily damped antisymmetric
-    and forward whirl, an airframe mode whose damping leaves the whirl modes' range, a real root."""
+    and forward whirl, an airframe mode whose damping leaves the whirl modes' range, a real root; and the
+    modes it was made of (name: symmetry, damping ratio, frequency, critical speed)."""
     v = np.asarray(speeds, float)
     modes = {   # name: (symmetry, damping ratio, frequency rad/s, critical speed)
         "whirl backward symmetric": ("symmetric", 0.02 * (38.3 - v), 55.0 - 0.2 * (v - 30), 38.3),
@@ -221,22 +222,27 @@ def linear_doc(speeds=np.linspace(30.0, 50.0, 21)):
     }
     tables = [[{"damping_ratio": float(z[k]), "frequency_rad_s": float(f[k])} for _, z, f, _ in modes.values()]
               for k in range(len(v))]
-    return {"control": "on", "speeds": [{"speed_mps": float(s)} for s in v],
-            "modes": [{"name": n, "symmetry": sym, "critical_speed_mps": vc} for n, (sym, _, _, vc) in modes.items()],
-            "_tables": tables, "_tracks": [[i] * len(v) for i in range(len(modes))], "_values": modes}
+    from pyjsb_whirl.linear.analysis import LinearAnalysis
+    doc = LinearAnalysis(control="on", critical_speed_mps=38.2, critical_mode="antisymmetric",
+                         whirl_critical_speed_mps=38.2, whirl_critical_mode="antisymmetric",
+                         modes=[{"name": n, "symmetry": sym, "critical_speed_mps": vc}
+                                for n, (sym, _, _, vc) in modes.items()],
+                         other_instabilities=[], speeds=[{"speed_mps": float(s)} for s in v],
+                         tables=tables, tracks=[[i] * len(v) for i in range(len(modes))])
+    return doc, modes
 
 
 def test_vg_damping_axis_holds_every_whirl_mode_and_marks_the_rest_at_the_edge(tmp_path):
-    doc = linear_doc()
+    doc, values = linear_doc()
     fig = plots.vg_vf_figure(doc, tmp_path / "vg.png")
     check_png(tmp_path / "vg.png")
     ax_g, ax_f = fig.axes[:2]
     lo, hi = ax_g.get_ylim()
-    for name, (_, z, _, _) in doc["_values"].items():
+    for name, (_, z, _, _) in values.items():
         if name.startswith("whirl"):
             assert lo <= z.min() and z.max() <= hi, name
     # the Dutch roll's damping runs above the whirl modes' range: marked at the top edge with its value
-    z_dr = doc["_values"]["Dutch roll"][1]
+    z_dr = values["Dutch roll"][1]
     assert z_dr.max() > hi
     marks = [t.get_text() for t in ax_g.texts if t.get_gid() == "off-scale"]
     assert marks == [f"\u03b6 {z_dr.max():.2f}"]
@@ -244,14 +250,14 @@ def test_vg_damping_axis_holds_every_whirl_mode_and_marks_the_rest_at_the_edge(t
     assert [tuple(ln.get_xydata()[0]) for ln in edge] == [(50.0, hi)]
     # every whirl mode in the legend, the legend outside the axes (it hides no mode)
     legend = fig.legends[0]
-    assert {n for n in doc["_values"] if n.startswith("whirl")} <= {t.get_text() for t in legend.get_texts()}
+    assert {n for n in values if n.startswith("whirl")} <= {t.get_text() for t in legend.get_texts()}
     fig.canvas.draw()
     r = fig.canvas.get_renderer()
     assert not legend.get_window_extent(r).overlaps(ax_g.get_window_extent(r))
 
 
 def test_vg_crossing_labels_apart_and_beside_their_lines(tmp_path):
-    doc = linear_doc()
+    doc, values = linear_doc()
     fig = plots.vg_vf_figure(doc, tmp_path / "vg.png")
     ax_g = fig.axes[0]
     fig.canvas.draw()
@@ -269,22 +275,22 @@ def test_vg_crossing_labels_apart_and_beside_their_lines(tmp_path):
 
 
 def test_vf_frequency_axis_linear_hz_by_default_log_rad_s_on_request(tmp_path):
-    doc = linear_doc()
+    doc, values = linear_doc()
     fig = plots.vg_vf_figure(doc, tmp_path / "vg.png")
     ax_f = fig.axes[1]
     assert ax_f.get_yscale() == "linear" and "Hz" in ax_f.get_ylabel()
     lo, hi = ax_f.get_ylim()
     for name in ("whirl backward symmetric", "whirl backward antisymmetric", "Dutch roll"):
-        f_hz = doc["_values"][name][2] / (2 * math.pi)
+        f_hz = values[name][2] / (2 * math.pi)
         assert lo <= f_hz.min() and f_hz.max() <= hi, name
     marks = []
     for name in ("whirl forward symmetric", "whirl forward antisymmetric"):
-        f_fw = doc["_values"][name][2] / (2 * math.pi)
+        f_fw = values[name][2] / (2 * math.pi)
         assert f_fw.min() > hi
         marks.append(f"{name}: {f_fw.min():.1f}-{f_fw.max():.1f} Hz")
     assert sorted(t.get_text() for t in ax_f.texts if t.get_gid() == "off-scale") == sorted(marks)
     # the backward whirl band fills a good part of the axis (on a log axis it had an eighth)
-    band = doc["_values"]["whirl backward symmetric"][2] / (2 * math.pi)
+    band = values["whirl backward symmetric"][2] / (2 * math.pi)
     assert band.min() / hi > 0.25
 
     fig = plots.vg_vf_figure(doc, tmp_path / "vg_log.png", frequency_axis="log")

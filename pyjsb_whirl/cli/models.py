@@ -23,9 +23,9 @@ def cmd_linear(args) -> int:
     if args.plot:
         folder = plot_folder(args.plot, linear_figures.FILES)       # every target before any figure, or any analysis
     doc = analysis.analyse(cfg, speeds, airframe=args.airframe)
-    out = analysis.public(doc)
+    out = doc.to_dict()
     if args.export:
-        write_export(args.export, [s["speed_mps"] for s in doc["speeds"]], analysis.analysed_systems(cfg, doc),
+        write_export(args.export, doc.grid_speeds, analysis.analysed_systems(cfg, doc),
                      cfg.options.control, [args.params])
         out["export"] = str(args.export)
     if args.plot:

@@ -3,13 +3,14 @@
 :func:`analyse` linearises over a grid (:func:`pyjsb_whirl.linear.assembly.linearize`),
 closes the loop where the controller is on (:mod:`pyjsb_whirl.linear.controllers`),
 names and tracks the modes (:mod:`pyjsb_whirl.linear.modes`) and refines each
-crossing by Brent's method; :func:`aircraft_critical_speed` searches the trim
+crossing by Brent's method, into a :class:`LinearAnalysis`; :func:`aircraft_critical_speed` searches the trim
 range for the aircraft's boundary, :func:`predict` and :func:`predictions_for`
 give the JSBSim search its start, :func:`root_locus` moves the gains.
 """
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import brentq
@@ -22,6 +23,69 @@ from ..jsb.coupling import MODES
 from .assembly import DEFAULT_AIRFRAME, LinearModel, linearize
 from .controllers import closed_loop, controller, gain_names_in_force, scaled_settings
 from .modes import NEUTRAL_1_S, _mac, mode_table, track
+
+
+@dataclass(frozen=True)
+class LinearAnalysis:
+    """The linear model over a grid of speeds (:func:`analyse`): every mode tracked, each one's critical speed.
+
+    Attributes
+    ----------
+    control : {"off", "on"}
+        Open loop, or closed by the controller in force.
+    critical_speed_mps : float or None
+        The lowest speed where a mode the controller answers for becomes unstable (not the pilot's
+        slow modes, :data:`PILOT_1_S`); None where none does in the grid.
+    critical_mode : str or None
+        That mode: a whirl mode's symmetry, else the mode's name.
+    whirl_critical_speed_mps, whirl_critical_mode : float or None, str or None
+        The lowest whirl mode's crossing and its symmetry (or name).
+    modes : list of dict
+        Per tracked mode: ``name``, ``symmetry`` (None for the airframe's), ``critical_speed_mps``
+        and ``frequency_rad_s`` there (None: no crossing), in the order of ``tracks``.
+    other_instabilities : list of dict
+        Every non-whirl crossing: ``name``, ``critical_speed_mps``, ``magnitude_1_s`` (|eigenvalue|
+        there) and ``left_to_pilot``.
+    speeds : list of dict
+        Per grid speed (ascending): ``speed_mps`` and ``eigenvalues``, each tracked mode's ``mode``,
+        ``symmetry``, ``real``, ``imag`` (1/s) and ``damping_ratio``.
+    tables : list of list of dict
+        Per grid speed, the mode table (:func:`pyjsb_whirl.linear.modes.mode_table`: eigenvalue,
+        eigenvector, name, kind, frequency, damping ratio of each mode).
+    tracks : list of list of int or None
+        Per mode (as ``modes``), its row in each speed's table (None where the track has no row).
+    models : list of LinearModel
+        Per grid speed, the open-loop model (:class:`pyjsb_whirl.linear.assembly.LinearModel`).
+
+    :meth:`to_dict` is the JSON document (``pyjsb-whirl linear --json``): every field but the
+    tables, tracks and models, which hold arrays and objects JSON has no form for.
+    """
+
+    control: str
+    critical_speed_mps: float | None
+    critical_mode: str | None
+    whirl_critical_speed_mps: float | None
+    whirl_critical_mode: str | None
+    modes: list
+    other_instabilities: list
+    speeds: list
+    tables: list = field(default_factory=list, repr=False)
+    tracks: list = field(default_factory=list, repr=False)
+    models: list = field(default_factory=list, repr=False)
+
+    @property
+    def grid_speeds(self) -> list[float]:
+        """The grid speeds analysed, m/s, ascending."""
+        return [s["speed_mps"] for s in self.speeds]
+
+    def to_dict(self) -> dict:
+        """The JSON-ready document: ``model`` ("linear"), ``control``, the critical speeds and modes,
+        ``modes``, ``other_instabilities``, ``speeds``."""
+        return {"model": "linear", "control": self.control,
+                "critical_speed_mps": self.critical_speed_mps, "critical_mode": self.critical_mode,
+                "whirl_critical_speed_mps": self.whirl_critical_speed_mps,
+                "whirl_critical_mode": self.whirl_critical_mode,
+                "modes": self.modes, "other_instabilities": self.other_instabilities, "speeds": self.speeds}
 
 
 #: an instability slower than this (1/s; time constant above 2 s) is the pilot's to fly (phugoid, spiral,
@@ -57,10 +121,10 @@ def _system_of(cfg: Config, model: LinearModel, settings: dict | None = None):
     return model, model.plant, ()
 
 
-def analysed_systems(cfg: Config, doc: dict, settings: dict | None = None) -> list[Descriptor]:
+def analysed_systems(cfg: Config, doc: LinearAnalysis, settings: dict | None = None) -> list[Descriptor]:
     """The system whose eigenvalues :func:`analyse` reports, at each of its grid speeds: the open-loop
     plant, or with ``control`` on the loop closed by the controller in force (as :func:`system_at`)."""
-    return [_system_of(cfg, model, settings)[1] for model in doc["_models"]]
+    return [_system_of(cfg, model, settings)[1] for model in doc.models]
 
 
 def table_at(cfg: Config, speed: float, settings: dict | None = None, *, airframe: str = DEFAULT_AIRFRAME):
@@ -156,7 +220,7 @@ def _refined_crossing(cfg: Config, settings, lo: float, hi: float, vec0, tol: fl
 
 
 def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = True, tol: float = 1e-3,
-            workers: int | None = None, *, airframe: str = DEFAULT_AIRFRAME) -> dict:
+            workers: int | None = None, *, airframe: str = DEFAULT_AIRFRAME) -> LinearAnalysis:
     """Eigenvalues of every mode against airspeed, tracked and named; each mode's critical speed.
 
     The aircraft's critical speed (``critical_speed_mps``, ``critical_mode``) is the lowest speed where
@@ -236,18 +300,14 @@ def analyse(cfg: Config, speeds, settings: dict | None = None, refine: bool = Tr
             eig.append({"mode": m["name"], "symmetry": m["symmetry"], "real": lam.real, "imag": lam.imag,
                         "damping_ratio": tables[k][j]["damping_ratio"]})
         per_speed.append({"speed_mps": v, "eigenvalues": eig})
-    return {
-        "model": "linear",
-        "control": cfg.options.control,
-        "critical_speed_mps": low["critical_speed_mps"] if low else None,
-        "critical_mode": ((low["symmetry"] if low["kind"] == "whirl" else None) or low["name"]) if low else None,
-        "whirl_critical_speed_mps": low_whirl["critical_speed_mps"] if low_whirl else None,
-        "whirl_critical_mode": low_whirl["symmetry"] or low_whirl["name"] if low_whirl else None,
-        "modes": [{k: m[k] for k in ("name", "symmetry", "critical_speed_mps", "frequency_rad_s")} for m in modes],
-        "other_instabilities": others,
-        "speeds": per_speed,
-        "_tables": tables, "_tracks": tracks, "_models": models,
-    }
+    return LinearAnalysis(
+        control=cfg.options.control,
+        critical_speed_mps=low["critical_speed_mps"] if low else None,
+        critical_mode=((low["symmetry"] if low["kind"] == "whirl" else None) or low["name"]) if low else None,
+        whirl_critical_speed_mps=low_whirl["critical_speed_mps"] if low_whirl else None,
+        whirl_critical_mode=low_whirl["symmetry"] or low_whirl["name"] if low_whirl else None,
+        modes=[{k: m[k] for k in ("name", "symmetry", "critical_speed_mps", "frequency_rad_s")} for m in modes],
+        other_instabilities=others, speeds=per_speed, tables=tables, tracks=tracks, models=models)
 
 
 def predict(cfg: Config, around: float, half_width: float = 6.0, step: float = 2.0, tol: float = 0.01, *,
@@ -333,7 +393,7 @@ def aircraft_critical_speed(cfg: Config, tol: float = 0.01, step: float = 2.0, *
         grid = sorted({*np.arange(a, b, step).tolist(), b})
         doc = analyse(cfg, grid, tol=tol, workers=1, airframe=airframe)
         out["linearisations"] += len(grid)
-        reals = [_whirl_real_max(t) for t in doc["_tables"]]
+        reals = [_whirl_real_max(t) for t in doc.tables]
         k = next((i for i, r in enumerate(reals) if r >= 0), None)
         if k == 0:
             if a <= lo:
@@ -347,11 +407,11 @@ def aircraft_critical_speed(cfg: Config, tol: float = 0.01, step: float = 2.0, *
             continue
         v0, v1 = grid[k - 1], grid[k]
         out.update(modes=whirl_predictions(doc), status="ok")
-        vc = doc["whirl_critical_speed_mps"]          # the whirl's boundary (a map of whirl flutter)
+        vc = doc.whirl_critical_speed_mps             # the whirl's boundary (a map of whirl flutter)
         if vc is not None and v0 <= vc <= v1:
-            low = next(m for m in doc["modes"] if m["critical_speed_mps"] == vc)
+            low = next(m for m in doc.modes if m["critical_speed_mps"] == vc)
             return {**out, "critical_speed_mps": vc, "frequency_rad_s": low["frequency_rad_s"],
-                    "critical_mode": doc["whirl_critical_mode"]}
+                    "critical_mode": doc.whirl_critical_mode}
         root = _largest_whirl_root(cfg, v0, v1, tol, airframe)
         sym = root["critical_mode"]
         out["modes"][sym] = min(out["modes"].get(sym, math.inf), root["critical_speed_mps"])
@@ -373,10 +433,10 @@ def _largest_whirl_root(cfg: Config, lo: float, hi: float, tol: float, airframe:
             "critical_mode": g.last.get("symmetry") or g.last["name"]}
 
 
-def whirl_predictions(doc: dict) -> dict:
-    """The lowest critical speed per whirl-mode symmetry of an :func:`analyse` document."""
+def whirl_predictions(doc: LinearAnalysis) -> dict:
+    """The lowest critical speed per whirl-mode symmetry of an :func:`analyse` result."""
     out = {}
-    for m in doc["modes"]:
+    for m in doc.modes:
         if m["symmetry"] in MODES and m["critical_speed_mps"] is not None and m["name"].startswith("whirl"):
             out[m["symmetry"]] = min(out.get(m["symmetry"], math.inf), m["critical_speed_mps"])
     return out
@@ -398,7 +458,3 @@ def root_locus(cfg: Config, speed: float, scales, settings: dict | None = None, 
                                                         "imag": e["eigenvalue"].imag} for e in tab]})
     return out
 
-
-def public(doc: dict) -> dict:
-    """The JSON part of an :func:`analyse` document (no matrices or tracks)."""
-    return {k: v for k, v in doc.items() if not k.startswith("_")}

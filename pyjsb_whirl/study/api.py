@@ -149,8 +149,7 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
         from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
         honoured.for_linear(cfg)
         lo, hi = TRIM_SPEED_RANGE_MPS
-        doc = analyse(cfg, [lo + i * (hi - lo) / 50 for i in range(51)])
-        return {k: v for k, v in doc.items() if not k.startswith("_")}
+        return analyse(cfg, [lo + i * (hi - lo) / 50 for i in range(51)]).to_dict()
 
 
 def envelope(speeds, disturbance: str = "gust", *, settings: dict | None = None, params=None, root=None,
@@ -223,9 +222,12 @@ def linear(speeds, *, settings: dict | None = None, params=None, root=None, expo
            **kwargs) -> dict:
     """The linear coupled model over ``speeds``: every mode named and tracked, each one's critical speed.
 
-    Returns the document of ``pyjsb-whirl linear --json`` plus ``"models"``:
+    Returns the document of ``pyjsb-whirl linear --json`` as a plain dict
+    (:meth:`pyjsb_whirl.linear.analysis.LinearAnalysis.to_dict`) plus ``"models"``:
     the open-loop :class:`~pyjsb_whirl.core.descriptor.Descriptor` at each speed
-    (``model.to_statespace()`` gives it as a python-control ``StateSpace``).
+    (``model.to_statespace()`` gives it as a python-control ``StateSpace``). The
+    typed result, with the mode tables and tracks, is
+    :func:`pyjsb_whirl.linear.analysis.analyse`'s.
     ``export``: a ``.mat`` or ``.npz`` file to write the analysed system to at
     every speed, as ``pyjsb-whirl linear --export`` (:mod:`pyjsb_whirl.linear.linear_export`).
     """
@@ -236,13 +238,10 @@ def linear(speeds, *, settings: dict | None = None, params=None, root=None, expo
     if export is not None:
         from ..linear.linear_export import check_export, write_export
         check_export(export)
-    doc = analyse(cfg, speeds)
+    res = analyse(cfg, speeds)
     if export is not None:
-        write_export(export, [s["speed_mps"] for s in doc["speeds"]], analysed_systems(cfg, doc), cfg.options.control)
-    doc["models"] = [m.plant for m in doc.pop("_models")]
-    doc.pop("_tables")
-    doc.pop("_tracks")
-    return doc
+        write_export(export, res.grid_speeds, analysed_systems(cfg, res), cfg.options.control)
+    return {**res.to_dict(), "models": [m.plant for m in res.models]}
 
 
 def _grid_config(settings, params, root, control, model, kwargs):

@@ -18,20 +18,20 @@ FILES = ("vg_vf.png", "loops.png", "root_locus.png")
 LOCUS_SCALES = np.linspace(0.0, 3.0, 31)
 
 
-def open_loop_critical_speed(cfg: Config, doc: dict, speeds, open_loop: Callable[[], Config], *,
+def open_loop_critical_speed(cfg: Config, doc: analysis.LinearAnalysis, speeds, open_loop: Callable[[], Config], *,
                              airframe: str = DEFAULT_AIRFRAME) -> float:
     """The open loop's critical speed: ``doc``'s (:func:`pyjsb_whirl.linear.analysis.analyse` of ``cfg``) with
     control off, else the lowest whirl mode's linear prediction of ``open_loop()`` (the configuration with
     control off); the middle of ``speeds`` when there is none."""
     if cfg.options.control == "off":
-        v = doc["critical_speed_mps"]
+        v = doc.critical_speed_mps
     else:
         pred = analysis.predictions_for(open_loop(), airframe=airframe)
         v = min(pred.values()) if pred else None
     return v or speeds[len(speeds) // 2]
 
 
-def write(cfg: Config, doc: dict, speeds, folder: Path, open_loop: Callable[[], Config], *,
+def write(cfg: Config, doc: analysis.LinearAnalysis, speeds, folder: Path, open_loop: Callable[[], Config], *,
           airframe: str = DEFAULT_AIRFRAME, frequency_axis: str = "hz") -> dict:
     """Write :data:`FILES` into ``folder`` (checked writable by the caller); the document's additions:
     ``margins_at_open_loop_critical_speed`` (its speed, each loop's margins) and ``figures`` (their paths)."""

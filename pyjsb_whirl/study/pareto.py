@@ -134,7 +134,7 @@ def small_signal_boundary(cfg: Config, tol: float = 0.01) -> dict:
     if top > lo:
         grid = sorted({*[lo + 2.0 * k for k in range(int((top - lo) / 2.0) + 1)], min(hi, top + 2.0)})
         doc = analysis.analyse(cfg, grid, refine=False, workers=1)
-        others = [o for o in doc["other_instabilities"] if not o["left_to_pilot"]
+        others = [o for o in doc.other_instabilities if not o["left_to_pilot"]
                   and o["critical_speed_mps"] is not None and o["critical_speed_mps"] < top]
     first = min(others, key=lambda o: o["critical_speed_mps"], default=None)
     v, mode = (first["critical_speed_mps"], first["name"]) if first else (vw, w["critical_mode"])

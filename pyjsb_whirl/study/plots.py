@@ -308,7 +308,7 @@ def _edge_marks(ax, marks, limits, span_x: float) -> None:
                         va=va, ha="left", bbox=LABEL_BOX, zorder=6, gid="off-scale")
 
 
-def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = False,
+def vg_vf_figure(doc, path, title: str | None = None, whirl_only: bool = False,
                  frequency_axis: str = "hz") -> Figure:
     """V-g and V-f diagrams of the linear model (:func:`pyjsb_whirl.linear.analysis.analyse`).
 
@@ -329,8 +329,8 @@ def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = F
 
     Parameters
     ----------
-    doc : dict
-        An :func:`~pyjsb_whirl.linear.analysis.analyse` document (with its tables and tracks).
+    doc : pyjsb_whirl.linear.analysis.LinearAnalysis
+        An :func:`~pyjsb_whirl.linear.analysis.analyse` result (its modes, tables and tracks).
     path : path
         PNG file to write.
     title : str, optional
@@ -352,10 +352,10 @@ def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = F
         raise UserError(f"frequency_axis must be one of {', '.join(FREQUENCY_AXES)}, got {frequency_axis!r}")
     hz = frequency_axis == "hz"
     fscale = 1.0 / (2.0 * math.pi) if hz else 1.0
-    speeds = [s["speed_mps"] for s in doc["speeds"]]
-    tables, tracks = doc["_tables"], doc["_tracks"]
+    speeds = doc.grid_speeds
+    tables, tracks = doc.tables, doc.tracks
     series = []
-    for m, track in zip(doc["modes"], tracks):
+    for m, track in zip(doc.modes, tracks):
         whirl = m["name"].startswith("whirl")
         if whirl_only and not whirl:
             continue
@@ -432,7 +432,7 @@ def vg_vf_figure(doc: dict, path, title: str | None = None, whirl_only: bool = F
     for ax in (ax_g, ax_f):
         ax.grid(True, which="both", alpha=0.4)
     fig.legend(*ax_g.get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=8)
-    fig.suptitle(title or f"V-g and V-f, linear model, control {doc.get('control')}")
+    fig.suptitle(title or f"V-g and V-f, linear model, control {doc.control}")
     _save(fig, path)
     return fig
 

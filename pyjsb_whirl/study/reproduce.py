@@ -131,7 +131,7 @@ def _reproduce(cfg: Config, out: Path, speeds, workers: int, log) -> dict:
         doc = analysis.analyse(_with_control(cfg, control), [30.0 + 0.5 * i for i in range(41)])
         plots.vg_vf_figure(doc, out / f"vg_vf_{control}.png",
                            title=f"V-g and V-f, linear model, control {control} (consistent formulation)")
-        vg[control] = {m["name"]: m["critical_speed_mps"] for m in doc["modes"] if m["name"].startswith("whirl")}
+        vg[control] = {m["name"]: m["critical_speed_mps"] for m in doc.modes if m["name"].startswith("whirl")}
         log(f"linear model, control {control}: " + ", ".join(f"{k} {_fmt(v, 2)}" for k, v in vg[control].items()))
     df = sweep(cfg, speeds, ("off", "on"), out, workers=workers, progress=False)
     log(f"sweep: {len(df)} cases -> {out / 'sweep.csv'}")

@@ -133,7 +133,7 @@ def mode_rows(speeds=None) -> list[dict]:
             cfg = _build(None, [f"formulation={form}"] + sets, control=ctl)
             doc = analysis.analyse(cfg, speeds)
             rows.append({"formulation": form, "controller": label, **analysis.whirl_predictions(doc),
-                         "aircraft": doc["critical_speed_mps"],
+                         "aircraft": doc.critical_speed_mps,
                          "activity": activity_per_mode(cfg) if ctl == "on" else None})
     return rows
 
