@@ -59,7 +59,7 @@ def main() -> None:
     t1 = timed_sweep(1, rss_recording_runner)
     t2 = timed_sweep(2)
     t2_spawn = timed_sweep(2, start_method="spawn")
-    runs = {c: coupled_boundary(build_config(control=c), tol=0.05, report_run=False)["simulations"]
+    runs = {c: coupled_boundary(build_config(control=c), tol=0.05, report_run=False).simulations
             for c in ("off", "on")}
     res = {
         "bare_step_us": step["bare_step_us"],

@@ -49,9 +49,9 @@ def main() -> None:
     t_pred, pred = timed(lambda: analysis.predict(cfg, 38.1))
     t_lin_td, ltd = timed(lambda: coupled_boundary(cfg, predictions=pred, report_run=False))
     res.update({
-        "time_domain_search_s": t_td, "time_domain_search_runs": td["simulations"],
+        "time_domain_search_s": t_td, "time_domain_search_runs": td.simulations,
         "linear_prediction_s": t_pred, "search_from_prediction_s": t_lin_td,
-        "search_from_prediction_runs": ltd["simulations"],
+        "search_from_prediction_runs": ltd.simulations,
         "sweep_81_over_time_domain_search": res["linear_sweep_fglinearization_s"] / t_td,
     })
     emit(res, args.json)

@@ -85,7 +85,7 @@ def qualification_wall_s(workers: int = 2) -> dict:
     from pyjsb_whirl.study.experiment import coupled_boundary
     from pyjsb_whirl.study.qualify import qualified_speed
     cfg = config()
-    upper = coupled_boundary(cfg, report_run=False)["critical_speed_mps"]
+    upper = coupled_boundary(cfg, report_run=False).critical_speed_mps
     t = time.perf_counter()
     q = qualified_speed(cfg, "moderate", upper=upper, workers=workers)
     return {"qualification_wall_s": time.perf_counter() - t, "qualification_runs": q["runs"],

@@ -73,12 +73,12 @@ def test_the_converged_open_loop_boundary_meets_the_linear_model():
     cfg = build_config()
     pred = predictions_for(cfg)
     doc = coupled_boundary(cfg, predictions=pred, report_run=False, dt_levels=1)
-    for m in doc["modes"]:
+    for m in doc.modes:
         assert m["dt_error_estimate_pct"] is not None, m.get("dt_note")
         assert 0 < m["dt_error_estimate_pct"] < 0.3
         assert m["critical_speed_extrapolated_mps"] == pytest.approx(pred[m["symmetry"]], rel=0.003)
-    assert doc["dt_error_estimate_pct"] == next(m["dt_error_estimate_pct"] for m in doc["modes"]
-                                                if m["symmetry"] == doc["critical_mode"])
+    assert doc.dt_error_estimate_pct == next(m["dt_error_estimate_pct"] for m in doc.modes
+                                             if m["symmetry"] == doc.critical_mode)
 
 
 def test_the_api_refuses_bad_levels_before_any_run():

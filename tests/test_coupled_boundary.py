@@ -14,28 +14,28 @@ def test_open_loop_boundary_close_to_isolated_and_bracketed(open_loop):
     """Default (consistent) formulation: both whirl modes found, each near the isolated nacelle;
     the aircraft's boundary is the lower of them."""
     d = open_loop
-    modes = {m["symmetry"]: m for m in d["modes"]}
+    modes = {m["symmetry"]: m for m in d.modes}
     assert set(modes) == {"symmetric", "antisymmetric"}
     for m in modes.values():
         lo, hi = m["bracket_mps"]
         assert hi - lo <= 0.05 + 1e-9 and lo <= m["critical_speed_mps"] <= hi
         # the 12 kg airframe barely loads the 0.45 kg nacelles: within 2 % of the isolated 38.12 m/s
-        assert m["critical_speed_mps"] == pytest.approx(d["isolated_critical_speed_mps"], rel=0.02)
+        assert m["critical_speed_mps"] == pytest.approx(d.isolated_critical_speed_mps, rel=0.02)
         assert m["frequency_rad_s"] == pytest.approx(54.7, rel=0.01)
         zs = {h["speed_mps"]: h["zeta"] for h in m["history"]}
         assert zs[lo] > 0 > zs[hi]
     low = min(modes.values(), key=lambda m: m["critical_speed_mps"])
-    assert d["critical_speed_mps"] == low["critical_speed_mps"] and d["critical_mode"] == low["symmetry"]
+    assert d.critical_speed_mps == low["critical_speed_mps"] and d.critical_mode == low["symmetry"]
 
 
 def test_halving_dt_moves_boundary_less_than_half_percent(open_loop):
     half = coupled_boundary(build_config(sets=["dt=0.00125"]), tol=0.05, report_run=False)
-    for a, b in zip(open_loop["modes"], half["modes"]):
+    for a, b in zip(open_loop.modes, half.modes):
         assert b["critical_speed_mps"] == pytest.approx(a["critical_speed_mps"], rel=0.005), a["symmetry"]
 
 
 def symmetric(doc):
-    return next(m for m in doc["modes"] if m["symmetry"] == "symmetric")["critical_speed_mps"]
+    return next(m for m in doc.modes if m["symmetry"] == "symmetric")["critical_speed_mps"]
 
 
 def test_halving_dt_moves_closed_loop_boundary_less_than_half_percent():

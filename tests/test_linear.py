@@ -98,10 +98,10 @@ def test_agrees_with_the_time_domain_search_per_mode(sets, control_):
     cfg = build_config(sets=sets, control=control_)
     pred = analysis.predict(cfg, 38.0, half_width=4.0)
     doc = coupled_boundary(cfg, predictions=pred, report_run=False)
-    for m in doc["modes"]:
+    for m in doc.modes:
         assert m["critical_speed_mps"] == pytest.approx(pred[m["symmetry"]], rel=0.005), m["symmetry"]
         assert m["simulations"] <= 4
-    assert doc["critical_speed_mps"] == pytest.approx(min(pred.values()), rel=0.005)
+    assert doc.critical_speed_mps == pytest.approx(min(pred.values()), rel=0.005)
 
 
 @pytest.mark.parametrize("sets", [["structure=paper"], ["structure=paper", "rotation=counter"],
@@ -114,8 +114,8 @@ def test_closed_loop_aircraft_boundary_agrees_with_the_time_domain(sets):
     pred = analysis.predictions_for(cfg)
     low = min(pred, key=pred.get)
     doc = coupled_boundary(cfg, predictions=pred, report_run=False)
-    assert doc["critical_mode"] == low
-    assert doc["critical_speed_mps"] == pytest.approx(pred[low], rel=0.005)
+    assert doc.critical_mode == low
+    assert doc.critical_speed_mps == pytest.approx(pred[low], rel=0.005)
 
 
 def test_margins_are_computed_from_the_loop_response():

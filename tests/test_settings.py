@@ -38,9 +38,11 @@ def test_tune_keeps_the_users_other_controller_settings(monkeypatch):
     seen = []
 
     def fake_boundary(cfg, guess=None, tol=0.05, gains=None, report_run=True):
+        from pyjsb_whirl.study.results import CoupledBoundary, CriticalRun
         seen.append(dict(gains))
-        return {"critical_speed_mps": 45.0, "peak_deflection_deg": {"aileron": 1.0, "rudder": 1.0},
-                "peak_actuator_rate_deg_s": {"aileron": 1.0, "rudder": 1.0}}
+        one = {"aileron": 1.0, "rudder": 1.0}
+        return CoupledBoundary("on", 45.0, "symmetric", 55.0, [44.95, 45.0], [], 1, 38.1, [],
+                               at_critical=CriticalRun(one, one, {}, one, 0.5))
 
     monkeypatch.setattr(tune_mod, "coupled_boundary", fake_boundary)
     cfg = build_config(sets=["rate-limit-deg_s=300", "sensor.lag-s=0.01"])

@@ -3,6 +3,7 @@ aircraft (JSBSim runs), and ``--match-speed``."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from ..core.errors import UserError
 from ..study import settings as honoured
@@ -102,16 +103,14 @@ def _flutter_coupled(args, cfg) -> int:
     if args.guess == "linear":
         from ..linear.analysis import predictions_for
         predictions = predictions_for(cfg)
-    doc = coupled_boundary(cfg, tol=tol, predictions=predictions, dt_levels=levels)
+    b = coupled_boundary(cfg, tol=tol, predictions=predictions, dt_levels=levels)
     if cfg.options.control == "on" and cfg.gain_set:
-        doc["gain_set"] = cfg.gain_set                  # jsb.gain_sets: the per-side gains of this configuration
+        b = replace(b, gain_set=cfg.gain_set)           # jsb.gain_sets: the per-side gains of this configuration
     if args.qualify is not None:
         from ..study.qualify import qualified_speed
-        q = qualified_speed(cfg, args.qualify, upper=doc["critical_speed_mps"], workers=args.workers,
-                            dask_address=args.dask)
-        q.pop("_verdicts")
-        doc.update(qualified_critical_speed_mps=q["qualified_critical_speed_mps"], qualified_by=q["set_by"],
-                   qualification=q)
+        b = b.qualified(qualified_speed(cfg, args.qualify, upper=b.critical_speed_mps, workers=args.workers,
+                                        dask_address=args.dask))
+    doc = b.to_dict()
     if args.json:
         print_json(doc)
         return 0

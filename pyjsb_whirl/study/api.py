@@ -111,6 +111,12 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
     halvings of dt at each mode's crossing for its discretisation error (``dt_error_estimate_pct``,
     ``critical_speed_extrapolated_mps``; :mod:`pyjsb_whirl.study.convergence`; default
     ``convergence.DEFAULT_LEVELS``, 0: none), as ``flutter --model coupled --dt-levels N``.
+
+    Returns the document as a plain dict, JSON-ready (``json.dump`` takes it) and indexed by the
+    keys ``--json`` prints, whichever model made it: the coupled model's is
+    :meth:`pyjsb_whirl.study.results.CoupledBoundary.to_dict`, the linear model's
+    :meth:`pyjsb_whirl.linear.analysis.LinearAnalysis.to_dict` (the typed results are those of
+    :func:`pyjsb_whirl.study.experiment.coupled_boundary` and :func:`pyjsb_whirl.linear.analysis.analyse`).
     """
     from ..ident.boundary import check_tol
     from ..core.processes import check_workers
@@ -131,13 +137,10 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
         if qualify is not None:
             from .qualify import qualified_speed, spec_cases
             spec_cases(qualify)
-        doc = coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg), dt_levels=levels)
+        b = coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg), dt_levels=levels)
         if qualify is not None:
-            q = qualified_speed(cfg, qualify, upper=doc["critical_speed_mps"], workers=workers)
-            q.pop("_verdicts")
-            doc.update(qualified_critical_speed_mps=q["qualified_critical_speed_mps"], qualified_by=q["set_by"],
-                       qualification=q)
-        return doc
+            b = b.qualified(qualified_speed(cfg, qualify, upper=b.critical_speed_mps, workers=workers))
+        return b.to_dict()
     if model == "isolated":
         honoured.for_isolated(cfg, None, None)
         from ..core.onset import DIVERGENCE, onset          # as the CLI: a slow precession is a divergence too

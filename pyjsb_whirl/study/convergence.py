@@ -97,13 +97,15 @@ def mode_estimate(cfg: Config, entry: dict, zeta_at, levels: int = DEFAULT_LEVEL
             "dt_converged": 100.0 * abs(speeds[-1] - ext) / ext <= max_pct}
 
 
-def estimate(cfg: Config, doc: dict, zeta_at, levels: int = DEFAULT_LEVELS, max_pct: float = MAX_ERROR_PCT) -> dict:
-    """Every found mode's estimate into ``doc`` (a :func:`pyjsb_whirl.study.experiment.coupled_boundary`
-    document) and the aircraft's (its critical mode's) at the top level; returns ``doc``."""
+def estimate(cfg: Config, modes: list, critical_mode: str, zeta_at, levels: int = DEFAULT_LEVELS,
+             max_pct: float = MAX_ERROR_PCT) -> dict:
+    """Every found mode's estimate into its entry of ``modes`` (the per-mode entries of a
+    :class:`pyjsb_whirl.study.results.CoupledBoundary`); returns the aircraft's, its critical mode's
+    (``critical_mode``, a symmetry): ``dt_error_estimate_pct`` and ``critical_speed_extrapolated_mps``."""
     merged = {**fcs.declared_defaults(cfg.root), **cfg.gains}
     delayed = cfg.options.control == "on" and merged.get("sensor-model", 0.0) >= 0.5 and \
         merged.get("sensor.delay-frames", 0.0) > 0
-    for m in doc["modes"]:
+    for m in modes:
         if m.get("critical_speed_mps") is None:
             continue
         if delayed:
@@ -111,7 +113,6 @@ def estimate(cfg: Config, doc: dict, zeta_at, levels: int = DEFAULT_LEVELS, max_
                      dt_note="a sensor delay of whole frames would shrink with the step")
             continue
         m.update(mode_estimate(cfg, m, lambda c, v, mode=m["symmetry"]: zeta_at(c, v, mode), levels, max_pct))
-    crit = next(m for m in doc["modes"] if m["symmetry"] == doc["critical_mode"])
-    doc["dt_error_estimate_pct"] = crit.get("dt_error_estimate_pct")
-    doc["critical_speed_extrapolated_mps"] = crit.get("critical_speed_extrapolated_mps")
-    return doc
+    crit = next(m for m in modes if m["symmetry"] == critical_mode)
+    return {"dt_error_estimate_pct": crit.get("dt_error_estimate_pct"),
+            "critical_speed_extrapolated_mps": crit.get("critical_speed_extrapolated_mps")}

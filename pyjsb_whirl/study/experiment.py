@@ -15,6 +15,7 @@ from ..jsb.coupling import MODES
 from ..ident.boundary import NoBoundary, find_boundary
 from ..jsb.simulation import TRIM_SPEED_RANGE_MPS, simulate_speed
 from ..jsb.config import Config
+from .results import CoupledBoundary, CriticalRun
 
 SATURATION_ALLOWANCE_S = 0.05   # rate-limited time a stable loop may spend (doublet-edge kicks)
 
@@ -34,7 +35,7 @@ MODE_EXCITATION = {"symmetric": "elevator", "antisymmetric": "antisymmetric"}
 
 def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
                      gains: dict | None = None, report_run: bool = True, predictions: dict | None = None,
-                     prediction_step: float = 0.15, dt_levels: int = 0) -> dict:
+                     prediction_step: float = 0.15, dt_levels: int = 0) -> CoupledBoundary:
     """Coupled critical speed of every whirl mode of ``cfg`` and of the aircraft (the lowest).
 
     Open or closed loop per ``cfg.options.control``. Each mode's boundary is
@@ -53,7 +54,9 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
     predicted speed with a step of ``prediction_step`` m/s; by default (no
     ``guess`` either) they are the linear model's
     (:func:`pyjsb_whirl.linear.analysis.predictions_for`); ``{}`` starts every
-    mode from ``guess`` (by default the isolated speed).
+    mode from ``guess`` (by default the isolated speed). Returns a
+    :class:`~pyjsb_whirl.study.results.CoupledBoundary` (``to_dict()``: the document of
+    ``pyjsb-whirl flutter --model coupled --json``).
     """
     iso = require_whirl(cfg)
     hint = iso.frequency_rad_s
@@ -116,19 +119,7 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
                 if s["modes"][mode].get("excited") and z < 0:
                     warnings.append(f"the {mode} mode is unstable (zeta {z:.4f}) at {v:g} m/s, below the "
                                     f"boundary found ({crit['critical_speed_mps']:.3f} m/s)")
-    doc = {
-        "model": "coupled",
-        "control": cfg.options.control,
-        "critical_speed_mps": crit["critical_speed_mps"],
-        "critical_mode": crit["symmetry"],
-        "frequency_rad_s": crit["frequency_rad_s"],
-        "bracket_mps": crit["bracket_mps"],
-        "modes": modes,
-        "simulations": len(cache),
-        "isolated_critical_speed_mps": iso_speed,
-        "history": crit["history"],
-        "warnings": warnings,
-    }
+    simulations, dt_estimate, at_critical = len(cache), {}, None
     if dt_levels:
         from .convergence import estimate
         runs = []
@@ -136,17 +127,19 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         def zeta_at(c, v, mode):
             runs.append(v)
             return effective_zeta(run_summary(c, v, gains, hint), mode)
-        estimate(cfg, doc, zeta_at, dt_levels)
-        doc["simulations"] += len(runs)
+        dt_estimate = estimate(cfg, modes, crit["symmetry"], zeta_at, dt_levels)
+        simulations += len(runs)
     if report_run:
         at = run_summary(cfg, crit["critical_speed_mps"], gains, hint)
-        doc["simulations"] += 1
-        doc["peak_actuator_rate_deg_s"] = at["peak_actuator_rate_deg_s"]
-        doc["peak_command_rate_deg_s"] = at["peak_command_rate_deg_s"]
-        doc["rate_saturated_s"] = at["rate_saturated_s"]
-        doc["peak_deflection_deg"] = {"aileron": at["peak_aileron_deg"], "rudder": at["peak_rudder_deg"]}
-        doc["settling_time_s"] = at["settling_time_s"]
-    return doc
+        simulations += 1
+        at_critical = CriticalRun(at["peak_actuator_rate_deg_s"], at["peak_command_rate_deg_s"],
+                                  at["rate_saturated_s"], {"aileron": at["peak_aileron_deg"],
+                                                           "rudder": at["peak_rudder_deg"]}, at["settling_time_s"])
+    return CoupledBoundary(control=cfg.options.control, critical_speed_mps=crit["critical_speed_mps"],
+                           critical_mode=crit["symmetry"], frequency_rad_s=crit["frequency_rad_s"],
+                           bracket_mps=crit["bracket_mps"], modes=modes, simulations=simulations,
+                           isolated_critical_speed_mps=iso_speed, history=crit["history"], warnings=warnings,
+                           dt_estimated=bool(dt_levels), **dt_estimate, at_critical=at_critical)
 
 
 def require_whirl(cfg: Config):

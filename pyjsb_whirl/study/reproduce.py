@@ -117,7 +117,7 @@ def _reproduce(cfg: Config, out: Path, speeds, workers: int, log) -> dict:
         fcfg = replace(cfg, options=cfg.options.replace(**opts))
         entry = {}
         for control in ("off", "on"):
-            doc = coupled_boundary(_with_control(fcfg, control))
+            doc = coupled_boundary(_with_control(fcfg, control)).to_dict()
             entry[control] = doc
             per = ", ".join(f"{m['symmetry']} {_fmt(m['critical_speed_mps'], 3)}" for m in doc["modes"])
             log(f"{form} formulation, control {control}: {doc['critical_speed_mps']:.3f} m/s in the "

@@ -85,10 +85,10 @@ def jsbsim_rows(gains: dict, sets=(), tol=0.2, which=tuple(JSBSIM_CASES)) -> lis
             cfg = _build(None, list(sets) + [f"{k}={x}" for k, x in gains.items()] + [f"{key}={v}"],
                                control="on")
             b = coupled_boundary(cfg, tol=tol)
-            rows.append({"parameter": name, "value": v, "critical_speed_mps": b["critical_speed_mps"],
-                         "critical_mode": b["critical_mode"],
-                         "modes": {m["symmetry"]: m["critical_speed_mps"] for m in b["modes"]},
-                         "peak_actuator_rate_deg_s": b.get("peak_actuator_rate_deg_s")})
+            rows.append({"parameter": name, "value": v, "critical_speed_mps": b.critical_speed_mps,
+                         "critical_mode": b.critical_mode,
+                         "modes": {m["symmetry"]: m["critical_speed_mps"] for m in b.modes},
+                         "peak_actuator_rate_deg_s": b.at_critical.peak_actuator_rate_deg_s})
     return rows
 
 

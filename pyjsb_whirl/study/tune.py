@@ -88,9 +88,10 @@ def tune(cfg: Config, max_evaluations: int = 120, tol: float = 0.1, start=None, 
         gains = dict(zip(GAIN_NAMES, (x * SCALE).tolist()))
         settings = {**cfg.gains, **gains, "structure": 0.0}   # the user's other settings stay in force;
         try:                                                     # the PID gains act in the paper's structure
-            doc = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=settings)
-            docs = [doc] + [coupled_boundary(f, guess=doc["critical_speed_mps"], tol=tol, gains=settings,
-                                             report_run=False) | {"peak_deflection_deg": doc["peak_deflection_deg"]}
+            b = coupled_boundary(cfg, guess=guess[0], tol=tol, gains=settings)
+            doc = b.to_dict()
+            docs = [doc] + [coupled_boundary(f, guess=b.critical_speed_mps, tol=tol, gains=settings,
+                                             report_run=False).to_dict() | {"peak_deflection_deg": doc["peak_deflection_deg"]}
                             for f in finer]
         except UserError:
             return 100.0          # no crossing in range or unidentifiable: reject
