@@ -34,11 +34,11 @@ def main() -> None:
         doc = design.design(cfg, check=False, max_evaluations=args.budget)
         runs.append((time.perf_counter() - t, doc))
     (t1, d1), (t2, d2) = runs
-    emit({"budget_evaluations": args.budget, "evaluations": d1["evaluations"],
+    emit({"budget_evaluations": args.budget, "evaluations": d1.evaluations,
           "design_s": t1, "design_again_s": t2,
-          "evaluations_per_s": d1["evaluations"] / t1,
-          "critical_speed_mps": d1["critical_speed_mps"]["lag 0"],
-          "same_gains_bit_for_bit": d1["settings"] == d2["settings"]}, args.json)
+          "evaluations_per_s": d1.evaluations / t1,
+          "critical_speed_mps": d1.critical_speed_mps["lag 0"],
+          "same_gains_bit_for_bit": d1.settings == d2.settings}, args.json)
 
 
 if __name__ == "__main__":

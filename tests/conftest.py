@@ -109,6 +109,8 @@ SLOW = {
         "test_envelope_on_a_dask_cluster_equals_the_local_one", "test_limit_cycles_refusals",
         "test_open_loop_below_the_isolated_boundary_survives_the_whole_default_spec",
         "test_unreachable_dask_scheduler_is_one_line"},
+    "test_results.py": {"test_the_linear_analysis_document_is_the_cli_json_of_before",
+                        "test_the_design_document_is_the_dict_of_before"},
     "test_settings.py": {"test_run_set_control_on_closes_the_loop"},
     "test_shipped_paths.py": {"test_run_finds_the_shipped_script_from_another_folder"},
     "test_signals.py": {

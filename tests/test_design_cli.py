@@ -128,12 +128,12 @@ def test_out_files_are_written_atomically_and_replace_their_own_kind(tmp_path):
             for _ in range(2)]
     assert sorted(os.listdir(out)) == ["design.json", "gains.json", "gains.toml"]
     loaded = build_config(str(out / "gains.toml"), controller="any").gains
-    assert {k: loaded[k] for k in docs[1]["settings"]} == docs[1]["settings"]     # --params OUT/gains.toml runs it
+    assert {k: loaded[k] for k in docs[1].settings} == docs[1].settings     # --params OUT/gains.toml runs it
     assert design.GAINS_KIND.test((out / "gains.json").read_bytes())
     assert design.DESIGN_KIND.test((out / "design.json").read_bytes())
-    assert json.loads((out / "gains.json").read_text()) == docs[1]["settings"] == docs[0]["settings"]
+    assert json.loads((out / "gains.json").read_text()) == docs[1].settings == docs[0].settings
     saved = json.loads((out / "design.json").read_text())
-    assert saved["evaluations"] == docs[1]["evaluations"] <= 40 and saved["budget_evaluations"] == 40
+    assert saved["evaluations"] == docs[1].evaluations <= 40 and saved["budget_evaluations"] == 40
 
 
 def test_flutter_guess_isolated_starts_no_linear_prediction(monkeypatch):

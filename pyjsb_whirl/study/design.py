@@ -47,7 +47,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import control
@@ -65,6 +65,7 @@ from ..core import processes
 from ..linear import analysis, assembly, controllers, per_side
 from ..jsb.config import Config
 from .experiment import whirl_hint
+from .results import DESIGN_FORMAT, Design, JSBSimCheck, qualification_document
 
 #: eigenvalues slower than this (1/s) are the pilot's (phugoid, spiral, heading): the analysis's rule
 SLOW_1_S = analysis.PILOT_1_S
@@ -575,7 +576,6 @@ STARTS = ("zeros", "shipped")
 MAX_EVALUATIONS = 10_000_000
 GAINS_FILE, DESIGN_FILE, PARAMS_FILE = "gains.json", "design.json", "gains.toml"
 PARAMS_HEADER = "# pyjsb_whirl design gains: load with --params FILE"
-DESIGN_FORMAT = "pyjsb_whirl design"
 #: what an earlier design wrote: gains.json a settings object with the structure first, design.json tagged
 GAINS_KIND = outputs.Kind("design gains file", lambda head: head.lstrip().startswith(b'{') and
                           b'"structure"' in head[:64])
@@ -663,7 +663,7 @@ def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: i
 def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Path | None = None,
            write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None,
            max_evaluations: int = DEFAULT_EVALUATIONS, inputs=(), objective: str = "small-signal",
-           qualify: str | None = None, start: str | None = None) -> dict:
+           qualify: str | None = None, start: str | None = None) -> Design:
     """Design ``structure`` on the linear model, check it in JSBSim; gains to ``out``/gains.json.
 
     ``objective``: "small-signal" raises the critical speed (every mode stable, margins, lags);
@@ -682,6 +682,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     design's own cases are lag 0, DESIGN_LAG_S and one frame of delay. With ``write`` the gains
     become the defaults of the system file. ``max_evaluations`` bounds the search (0: until a
     target fails; :func:`optimise`); ``inputs`` are files the outputs must not replace.
+    Returns a :class:`~pyjsb_whirl.study.results.Design` (``to_dict()``: the document of ``--json``).
     """
     t0 = time.perf_counter()
     if objective not in OBJECTIVES:
@@ -724,47 +725,36 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     settings = to_settings(x)
     below = np.nonzero(plant.speeds < v_crit)[0]
     k = int(below[-1]) if len(below) else 0
-    doc = {"format": DESIGN_FORMAT, "structure": structure, "surfaces": list(surfaces), "settings": settings,
-           "open_loop_critical_speed_mps": v_open, "critical_speed_mps": crit,
-           "increase_percent": {k_: 100 * (v / v_open - 1) for k_, v in crit.items()},
-           "margins_at_open_loop_critical_speed": loop_margins(plant, ctrl_fn(x, 0.0), v_open),
-           "linear_doublet_rates_at_mps": float(plant.speeds[k]),
-           "linear_doublet_peak_rate_deg_s": dict(zip(surfaces, map(float, doublet_rates(
-               plant, k, ctrl_fn(x, 0.0), cfg.options)))),
-           "objective": objective, "start": start, "evaluations": used, "budget_evaluations": budget or 0,
-           "design_seconds": time.perf_counter() - t0}
+    found = dict(structure=structure, surfaces=list(surfaces), settings=settings,
+                 open_loop_critical_speed_mps=v_open, critical_speed_mps=crit,
+                 increase_percent={k_: 100 * (v / v_open - 1) for k_, v in crit.items()},
+                 margins_at_open_loop_critical_speed=loop_margins(plant, ctrl_fn(x, 0.0), v_open),
+                 linear_doublet_rates_at_mps=float(plant.speeds[k]),
+                 linear_doublet_peak_rate_deg_s=dict(zip(surfaces, map(float, doublet_rates(
+                     plant, k, ctrl_fn(x, 0.0), cfg.options)))),
+                 objective=objective, start=start, evaluations=used, budget_evaluations=budget or 0,
+                 design_seconds=time.perf_counter() - t0)
     if check and math.isfinite(v_crit):
-        runs = verify(cfg, settings, v_crit, workers=workers)
-        doc["jsbsim"] = runs
-        doc["jsbsim_brackets_boundary"] = all(
-            (min(r["zeta"].values()) > 0) == (r["speed_mps"] < v_crit) for r in runs)
-        below = [r for r in runs if r["speed_mps"] < v_crit]
-        doc["jsbsim_peak_rate_below_boundary_deg_s"] = max(
-            max(r["peak_actuator_rate_deg_s"].values()) for r in below)
-        doc["jsbsim_peak_command_rate_below_boundary_deg_s"] = max(
-            max(r["peak_command_rate_deg_s"].values()) for r in below)
+        found["check"] = JSBSimCheck.of(verify(cfg, settings, v_crit, workers=workers), v_crit)
     if rule is not None:
-        doc["real_air_rule"] = {"level": REAL_AIR_LEVEL, "rate_limit_deg_s": rule.rate_limit_deg_s,
-                                "rate_factor": rule.rate_factor, "angle_deg": rule.angle_deg,
-                                "angle_factor": rule.angle_factor}
-        doc["linear_real_air_speed_mps"] = real_air_speed(plant, ctrl_fn(x, 0.0), rule)
-        doc["linear_real_air_speed_shipped_mps"] = real_air_speed(plant, ctrl_fn(x0, 0.0), rule)
+        found.update(real_air_rule={"level": REAL_AIR_LEVEL, "rate_limit_deg_s": rule.rate_limit_deg_s,
+                                    "rate_factor": rule.rate_factor, "angle_deg": rule.angle_deg,
+                                    "angle_factor": rule.angle_factor},
+                     linear_real_air_speed_mps=real_air_speed(plant, ctrl_fn(x, 0.0), rule),
+                     linear_real_air_speed_shipped_mps=real_air_speed(plant, ctrl_fn(x0, 0.0), rule))
     if qualify is not None and math.isfinite(v_crit):
         from .qualify import qualified_speed
         qcfg = Config(cfg.nacelle, cfg.options.replace(control="on"), {**cfg.gains, **settings}, cfg.root)
-        q = qualified_speed(qcfg, qualify, upper=v_crit, workers=workers)
-        q.pop("_verdicts", None)
-        doc["qualification"] = q
-        doc["qualified_critical_speed_mps"] = q["qualified_critical_speed_mps"]
-    doc["seconds"] = time.perf_counter() - t0
+        found["qualification"] = qualification_document(qualified_speed(qcfg, qualify, upper=v_crit, workers=workers))
+    result = Design(**found, seconds=time.perf_counter() - t0)
     if targets is not None:
         targets[0].parent.mkdir(parents=True, exist_ok=True)
         outputs.write_text(targets[0], json.dumps(settings, indent=1) + "\n", GAINS_KIND, inputs)
         outputs.write_text(targets[2], params_toml(settings), PARAMS_KIND, inputs)
-        outputs.write_text(targets[1], json.dumps(jsonable(doc), indent=1, allow_nan=True) + "\n",
+        outputs.write_text(targets[1], json.dumps(jsonable(result.to_dict()), indent=1, allow_nan=True) + "\n",
                            DESIGN_KIND, inputs)
-        doc["out"] = str(targets[0].parent)
+        result = replace(result, out=str(targets[0].parent))
     if write:
         fcs.write_defaults(settings, cfg.root)
-        doc["written"] = str(fcs.system_file(cfg.root))
-    return doc
+        result = replace(result, written=str(fcs.system_file(cfg.root)))
+    return result

@@ -1,14 +1,19 @@
-"""Typed results of the study layer: a coupled aircraft's boundary.
+"""Typed results of the study layer: a coupled aircraft's boundary, a controller design.
 
 Each is a dataclass whose :meth:`to_dict` is the JSON document the CLI prints
-(``pyjsb-whirl flutter --model coupled --json``), key for key in the same order. Lists of per-mode
+(``pyjsb-whirl flutter --model coupled --json``, ``pyjsb-whirl design --json``)
+and writes (``design.json``), key for key in the same order. Lists of per-mode
 entries and per-run rows stay dicts: their keys are the document's, and vary
 with what was run (a mode that was not found has a ``note``, one whose
 discretisation error was estimated has ``dt_levels``).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
+
+#: the ``format`` tag of a design's document (``design.json``), by which an earlier one is recognised
+DESIGN_FORMAT = "pyjsb_whirl design"
 
 
 def qualification_document(q: dict) -> dict:
@@ -139,3 +144,133 @@ class CoupledBoundary:
                        qualification=self.qualification)
         return doc
 
+
+@dataclass(frozen=True)
+class JSBSimCheck:
+    """A design's check in JSBSim (:func:`pyjsb_whirl.study.design.verify`): runs around the linear boundary.
+
+    Attributes
+    ----------
+    runs : list of dict
+        Per run: ``speed_mps``, ``dt_s``, ``diverged``, ``zeta`` and ``peak_actuator_rate_deg_s``,
+        ``peak_command_rate_deg_s`` per surface.
+    brackets_boundary : bool
+        Every run below the linear critical speed decays in every mode, every run above it does not.
+    peak_rate_below_boundary_deg_s, peak_command_rate_below_boundary_deg_s : float
+        The largest actuator and commanded rate of the runs below the linear critical speed.
+    """
+
+    runs: list
+    brackets_boundary: bool
+    peak_rate_below_boundary_deg_s: float
+    peak_command_rate_below_boundary_deg_s: float
+
+    @classmethod
+    def of(cls, runs: list, v_crit: float) -> "JSBSimCheck":
+        """The check of ``runs`` against the linear critical speed ``v_crit`` (m/s)."""
+        below = [r for r in runs if r["speed_mps"] < v_crit]
+        return cls(runs, all((min(r["zeta"].values()) > 0) == (r["speed_mps"] < v_crit) for r in runs),
+                   max(max(r["peak_actuator_rate_deg_s"].values()) for r in below),
+                   max(max(r["peak_command_rate_deg_s"].values()) for r in below))
+
+    def to_dict(self) -> dict:
+        return {"jsbsim": self.runs, "jsbsim_brackets_boundary": self.brackets_boundary,
+                "jsbsim_peak_rate_below_boundary_deg_s": self.peak_rate_below_boundary_deg_s,
+                "jsbsim_peak_command_rate_below_boundary_deg_s": self.peak_command_rate_below_boundary_deg_s}
+
+
+@dataclass(frozen=True)
+class Design:
+    """A controller designed on the linear model (:func:`pyjsb_whirl.study.design.design`).
+
+    Attributes
+    ----------
+    structure : {"paper", "per-side"}
+    surfaces : list of str
+        The surfaces the controller drives.
+    settings : dict
+        The designed controller settings (``--set`` names), as ``gains.json`` holds them.
+    open_loop_critical_speed_mps : float
+        The linear model's open-loop critical speed.
+    critical_speed_mps : dict
+        Per design case ("lag 0", "lag 20 ms", "delay 1 frame"), the closed loop's critical speed.
+    increase_percent : dict
+        Per case, 100 (closed / open - 1).
+    margins_at_open_loop_critical_speed : list of dict
+        Per loop (surface), its gain and phase margins there (:func:`pyjsb_whirl.study.design.loop_margins`).
+    linear_doublet_rates_at_mps : float
+        The grid speed (the last below the critical speed) of the linear doublet's surface rates.
+    linear_doublet_peak_rate_deg_s : dict
+        Per surface, the peak rate of the linear doublet response there.
+    objective : {"small-signal", "real-air"}
+    start : {"zeros", "shipped"}
+    evaluations, budget_evaluations : int
+        Evaluations of the linear objective spent, and allowed (0: until a target fails).
+    design_seconds : float
+        Wall time of the linear design, s.
+    seconds : float
+        Wall time of the whole call (check and qualification included), s.
+    check : JSBSimCheck or None
+        The JSBSim check; None: not run (``check`` off, or no finite critical speed).
+    real_air_rule : dict or None
+        The real-air objective's limits (its turbulence level, rate limit and factors); only with it
+        (``objective`` "real-air") are it and the two real-air speeds in the document.
+    linear_real_air_speed_mps, linear_real_air_speed_shipped_mps : float or None
+        The speed up to which the designed (shipped) gains keep the real-air rule.
+    qualification : dict or None
+        The designed loop's qualification in JSBSim (:func:`pyjsb_whirl.study.qualify.qualified_speed`).
+    out : str or None
+        The folder written (``gains.json``, ``design.json``, ``gains.toml``).
+    written : str or None
+        The system file whose defaults were set to the designed gains.
+
+    :meth:`to_dict` is the document of ``pyjsb-whirl design --json``; ``design.json`` holds it
+    without ``out`` and ``written`` (the file is written before either is known).
+    """
+
+    structure: str
+    surfaces: list
+    settings: dict
+    open_loop_critical_speed_mps: float
+    critical_speed_mps: dict
+    increase_percent: dict
+    margins_at_open_loop_critical_speed: list
+    linear_doublet_rates_at_mps: float
+    linear_doublet_peak_rate_deg_s: dict
+    objective: str
+    start: str
+    evaluations: int
+    budget_evaluations: int
+    design_seconds: float
+    seconds: float = math.nan
+    check: JSBSimCheck | None = None
+    real_air_rule: dict | None = None
+    linear_real_air_speed_mps: float | None = None
+    linear_real_air_speed_shipped_mps: float | None = None
+    qualification: dict | None = None
+    out: str | None = None
+    written: str | None = None
+
+    def to_dict(self) -> dict:
+        """The JSON-ready document (NaN as it is: ``jsonable`` makes it null)."""
+        doc = {"format": DESIGN_FORMAT, "structure": self.structure, "surfaces": self.surfaces,
+               "settings": self.settings, "open_loop_critical_speed_mps": self.open_loop_critical_speed_mps,
+               "critical_speed_mps": self.critical_speed_mps, "increase_percent": self.increase_percent,
+               "margins_at_open_loop_critical_speed": self.margins_at_open_loop_critical_speed,
+               "linear_doublet_rates_at_mps": self.linear_doublet_rates_at_mps,
+               "linear_doublet_peak_rate_deg_s": self.linear_doublet_peak_rate_deg_s,
+               "objective": self.objective, "start": self.start, "evaluations": self.evaluations,
+               "budget_evaluations": self.budget_evaluations, "design_seconds": self.design_seconds}
+        if self.check is not None:
+            doc.update(self.check.to_dict())
+        if self.real_air_rule is not None:
+            doc.update(real_air_rule=self.real_air_rule, linear_real_air_speed_mps=self.linear_real_air_speed_mps,
+                       linear_real_air_speed_shipped_mps=self.linear_real_air_speed_shipped_mps)
+        if self.qualification is not None:
+            doc.update(qualification=self.qualification,
+                       qualified_critical_speed_mps=self.qualification["qualified_critical_speed_mps"])
+        doc["seconds"] = self.seconds
+        for key in ("out", "written"):
+            if getattr(self, key) is not None:
+                doc[key] = getattr(self, key)
+        return doc
