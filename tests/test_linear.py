@@ -53,8 +53,8 @@ def test_a_crossing_between_veering_modes_is_refined_on_a_coarse_grid():
     cfg = build_config(control="on")
     coarse = analysis.analyse(cfg, list(np.arange(30.0, 50.01, 2.0)), tol=1e-3, workers=1, airframe="direct")
     fine = analysis.analyse(cfg, list(np.arange(47.0, 50.01, 0.5)), tol=1e-3, workers=1, airframe="direct")
-    assert coarse["critical_speed_mps"] == pytest.approx(fine["critical_speed_mps"], abs=2e-3)
-    tab = analysis.table_at(cfg, coarse["critical_speed_mps"])[2]
+    assert coarse.critical_speed_mps == pytest.approx(fine.critical_speed_mps, abs=2e-3)
+    tab = analysis.table_at(cfg, coarse.critical_speed_mps)[2]
     assert min(abs(e["eigenvalue"].real) for e in tab if e["kind"] == "whirl") < 0.02
 
 
@@ -99,10 +99,10 @@ def test_agrees_with_the_time_domain_search_per_mode(sets, control_):
     cfg = build_config(sets=sets, control=control_)
     pred = analysis.predict(cfg, 38.0, half_width=4.0)
     doc = coupled_boundary(cfg, predictions=pred, report_run=False)
-    for m in doc["modes"]:
+    for m in doc.modes:
         assert m["critical_speed_mps"] == pytest.approx(pred[m["symmetry"]], rel=0.005), m["symmetry"]
         assert m["simulations"] <= 4
-    assert doc["critical_speed_mps"] == pytest.approx(min(pred.values()), rel=0.005)
+    assert doc.critical_speed_mps == pytest.approx(min(pred.values()), rel=0.005)
 
 
 @pytest.mark.parametrize("sets", [["structure=paper"], ["structure=paper", "rotation=counter"],
@@ -115,8 +115,8 @@ def test_closed_loop_aircraft_boundary_agrees_with_the_time_domain(sets):
     pred = analysis.predictions_for(cfg)
     low = min(pred, key=pred.get)
     doc = coupled_boundary(cfg, predictions=pred, report_run=False)
-    assert doc["critical_mode"] == low
-    assert doc["critical_speed_mps"] == pytest.approx(pred[low], rel=0.005)
+    assert doc.critical_mode == low
+    assert doc.critical_speed_mps == pytest.approx(pred[low], rel=0.005)
 
 
 def test_margins_are_computed_from_the_loop_response():

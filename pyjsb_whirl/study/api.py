@@ -113,6 +113,12 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
     ``convergence.DEFAULT_LEVELS``, 0: none), as ``flutter --model coupled --dt-levels N``.
     ``identification`` (coupled only): "coordinates" (default) or "modal-filter"
     (:data:`pyjsb_whirl.study.experiment.IDENTIFICATIONS`), as ``--identification``.
+
+    Returns the document as a plain dict, JSON-ready (``json.dump`` takes it) and indexed by the
+    keys ``--json`` prints, whichever model made it: the coupled model's is
+    :meth:`pyjsb_whirl.study.results.CoupledBoundary.to_dict`, the linear model's
+    :meth:`pyjsb_whirl.linear.analysis.LinearAnalysis.to_dict` (the typed results are those of
+    :func:`pyjsb_whirl.study.experiment.coupled_boundary` and :func:`pyjsb_whirl.linear.analysis.analyse`).
     """
     from ..ident.boundary import check_tol
     from ..core.processes import check_workers
@@ -136,13 +142,10 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
             spec_cases(qualify)
         from .experiment import check_identification
         ident = check_identification("coordinates" if identification is None else identification)
-        doc = coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg), dt_levels=levels, identification=ident)
+        b = coupled_boundary(cfg, tol=tol, predictions=predictions_for(cfg), dt_levels=levels, identification=ident)
         if qualify is not None:
-            q = qualified_speed(cfg, qualify, upper=doc["critical_speed_mps"], workers=workers)
-            q.pop("_verdicts")
-            doc.update(qualified_critical_speed_mps=q["qualified_critical_speed_mps"], qualified_by=q["set_by"],
-                       qualification=q)
-        return doc
+            b = b.qualified(qualified_speed(cfg, qualify, upper=b.critical_speed_mps, workers=workers))
+        return b.to_dict()
     if model == "isolated":
         honoured.for_isolated(cfg, None, None)
         from ..core.onset import DIVERGENCE, onset          # as the CLI: a slow precession is a divergence too
@@ -154,8 +157,7 @@ def boundary(model: str = "coupled", *, settings: dict | None = None, params=Non
         from ..jsb.fdm import TRIM_SPEED_RANGE_MPS
         honoured.for_linear(cfg)
         lo, hi = TRIM_SPEED_RANGE_MPS
-        doc = analyse(cfg, [lo + i * (hi - lo) / 50 for i in range(51)])
-        return {k: v for k, v in doc.items() if not k.startswith("_")}
+        return analyse(cfg, [lo + i * (hi - lo) / 50 for i in range(51)]).to_dict()
 
 
 def envelope(speeds, disturbance: str = "gust", *, settings: dict | None = None, params=None, root=None,
@@ -228,9 +230,12 @@ def linear(speeds, *, settings: dict | None = None, params=None, root=None, expo
            **kwargs) -> dict:
     """The linear coupled model over ``speeds``: every mode named and tracked, each one's critical speed.
 
-    Returns the document of ``pyjsb-whirl linear --json`` plus ``"models"``:
+    Returns the document of ``pyjsb-whirl linear --json`` as a plain dict
+    (:meth:`pyjsb_whirl.linear.analysis.LinearAnalysis.to_dict`) plus ``"models"``:
     the open-loop :class:`~pyjsb_whirl.core.descriptor.Descriptor` at each speed
-    (``model.to_statespace()`` gives it as a python-control ``StateSpace``).
+    (``model.to_statespace()`` gives it as a python-control ``StateSpace``). The
+    typed result, with the mode tables and tracks, is
+    :func:`pyjsb_whirl.linear.analysis.analyse`'s.
     ``export``: a ``.mat`` or ``.npz`` file to write the analysed system to at
     every speed, as ``pyjsb-whirl linear --export`` (:mod:`pyjsb_whirl.linear.linear_export`).
     """
@@ -241,13 +246,10 @@ def linear(speeds, *, settings: dict | None = None, params=None, root=None, expo
     if export is not None:
         from ..linear.linear_export import check_export, write_export
         check_export(export)
-    doc = analyse(cfg, speeds)
+    res = analyse(cfg, speeds)
     if export is not None:
-        write_export(export, [s["speed_mps"] for s in doc["speeds"]], analysed_systems(cfg, doc), cfg.options.control)
-    doc["models"] = [m.plant for m in doc.pop("_models")]
-    doc.pop("_tables")
-    doc.pop("_tracks")
-    return doc
+        write_export(export, res.grid_speeds, analysed_systems(cfg, res), cfg.options.control)
+    return {**res.to_dict(), "models": [m.plant for m in res.models]}
 
 
 def _grid_config(settings, params, root, control, model, kwargs):
