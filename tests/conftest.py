@@ -92,6 +92,9 @@ SLOW = {
         "test_a_spawned_worker_uses_this_process_airframe_method", "test_analyse_in_workers_equals_analyse_here",
         "test_default_workers"},
     "test_outputs.py": {"test_reproduce_may_rewrite_its_own_outputs_and_nothing_else"},
+    "test_modal_filter.py": {"test_the_interval_covers_the_truth_as_often_as_it_claims",
+                             "test_time_domain_and_linear_model_agree_mode_by_mode",
+                             "test_a_record_is_lengthened_until_the_interval_excludes_zero"},
     "test_params_cli.py": {"test_console_json_contract"},
     "test_pareto.py": {"test_cli_refusals", "test_front_on_stubbed_runs",
                        "test_linear_boundary_at_a_0_is_the_open_loops_and_rises_with_authority",
@@ -102,6 +105,7 @@ SLOW = {
         "test_jsbsim_servo_is_the_lag_of_its_bandwidth_and_agrees_with_linear",
         "test_servo_is_the_first_order_lag_of_its_bandwidth_in_the_loop"},
     "test_plots.py": {"test_figure11", "test_figure11_from_real_sweep_frame", "test_time_response_figure",
+                      "test_figure11_draws_the_modal_filter_with_its_band_and_marks_a_foreign_shape",
                       "test_loop_figure_wraps_the_phase_marks_the_margins_and_adds_nyquist"},
     "test_qualify.py": {
         "test_api_refusals[<lambda>-unknown disturbance spec 'hard']",

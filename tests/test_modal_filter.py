@@ -182,3 +182,29 @@ def test_time_domain_and_linear_model_agree_mode_by_mode(filtered_runs):
 def test_a_growing_mode_is_decided_unstable(filtered_runs):
     f = filtered_runs["co off 40"]["modes"]["antisymmetric"]["filtered"]
     assert f["decided"] and f["zeta_ci"][1] < 0.0
+
+
+def test_the_sweep_row_carries_the_filters_damping_its_interval_and_mac(filtered_runs):
+    from pyjsb_whirl.study.sweep import COLUMNS, summary_row
+    s = filtered_runs["co on 44"]
+    row = summary_row(s)
+    f = s["modes"]["symmetric"]["filtered"]
+    assert row["zeta_symmetric_filtered"] == f["zeta"]
+    assert [row["zeta_symmetric_filtered_lo"], row["zeta_symmetric_filtered_hi"]] == f["zeta_ci"]
+    assert row["mac_symmetric"] == f["mac"] and row["zeta_symmetric_linear"] == f["linear_zeta"]
+    assert {"zeta_antisymmetric_filtered", "zeta_antisymmetric_filtered_lo", "mac_antisymmetric"} <= set(COLUMNS)
+
+
+def test_a_record_is_lengthened_until_the_interval_excludes_zero():
+    """Open loop at 38.1573 m/s, 0.0026 m/s above the antisymmetric mode's crossing: 6 s leave its
+    interval across zero (measured: -0.00023 [-0.00071, 0.00026]), 12 s decide it (-0.00004, interval
+    below zero). The summary says which record it took and how many runs."""
+    from pyjsb_whirl.study.config import build_config
+    from pyjsb_whirl.study.experiment import run_summary
+    cfg = build_config(None, [], control="off")
+    short = run_summary(cfg, 38.157332, modal_filter=True)
+    assert not short["modes"]["antisymmetric"]["filtered"]["decided"] and short["record_s"] == 6.0
+    s = run_summary(cfg, 38.157332, until_decided=("antisymmetric",))
+    f = s["modes"]["antisymmetric"]["filtered"]
+    assert f["decided"] and f["zeta_ci"][1] < 0.0
+    assert s["record_s"] == 12.0 and s["runs"] == 2 and s["duration_s"] > 11.9

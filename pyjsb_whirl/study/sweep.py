@@ -52,7 +52,7 @@ CSV_NAME = "sweep.csv"
 MODE_COLUMNS = [f"{q}_{m}{s}" for m in MODES for q, s in (
     ("zeta", ""), ("zeta", "_peak"), ("zeta", "_pencil"), ("zeta", "_psi_peak"), ("zeta", "_psi_pencil"),
     ("frequency", "_rad_s"), ("zeta", "_filtered"), ("zeta", "_filtered_lo"), ("zeta", "_filtered_hi"),
-    ("mac", ""))]
+    ("mac", ""), ("zeta", "_linear"))]
 COLUMNS = [
     "speed_mps", "control", "diverged", "reason", "zeta", "critical_mode",
     *MODE_COLUMNS,
@@ -174,8 +174,9 @@ def summary_row(summary: dict) -> dict:
     :func:`pyjsb_whirl.ident.analysis.mode_summaries`), by the peak fit and
     the single-channel matrix pencil on its pitch coordinate and (``_psi_``)
     its yaw coordinate, and its frequency; by the modal filter (``zeta_<mode>_filtered``, its 95 %
-    interval ``_lo`` .. ``_hi`` and ``mac_<mode>``, the MAC of the identified shape with the linear
-    model's: :func:`pyjsb_whirl.ident.analysis.filtered_modes`); ``zeta`` and ``critical_mode``
+    interval ``_lo`` .. ``_hi``, ``mac_<mode>``, the MAC of the identified shape with the linear
+    model's, and ``zeta_<mode>_linear``, the linear model's damping of the mode at that speed:
+    :func:`pyjsb_whirl.ident.analysis.filtered_modes`); ``zeta`` and ``critical_mode``
     are the least damped mode's. Peak angles are the largest of every
     nacelle site's deviations from trim.
     """
@@ -198,7 +199,8 @@ def summary_row(summary: dict) -> dict:
         f = e.get("filtered", {})
         lo, hi = f.get("zeta_ci", (nan, nan))
         per_mode.update({f"zeta_{m}_filtered": f.get("zeta", nan), f"zeta_{m}_filtered_lo": lo,
-                         f"zeta_{m}_filtered_hi": hi, f"mac_{m}": f.get("mac", nan)})
+                         f"zeta_{m}_filtered_hi": hi, f"mac_{m}": f.get("mac", nan),
+                         f"zeta_{m}_linear": f.get("linear_zeta", nan)})
 
     rates = summary.get("peak_actuator_rate_deg_s", {})
     diverged = bool(summary.get("diverged"))
