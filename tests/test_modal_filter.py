@@ -197,7 +197,7 @@ def test_the_sweep_row_carries_the_filters_damping_its_interval_and_mac(filtered
 
 def test_a_record_is_lengthened_until_the_interval_excludes_zero():
     """Open loop at 38.1573 m/s, 0.0026 m/s above the antisymmetric mode's crossing: 6 s leave its
-    interval across zero (measured: -0.00023 [-0.00071, 0.00026]), 12 s decide it (-0.00004, interval
+    interval across zero (measured: -0.00026 [-0.00064, 0.00013]), 12 s decide it (-0.00003, interval
     below zero). The summary says which record it took and how many runs."""
     from pyjsb_whirl.study.config import build_config
     from pyjsb_whirl.study.experiment import run_summary

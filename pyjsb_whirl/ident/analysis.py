@@ -117,7 +117,7 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
     out["settling_time_s"] = float(np.nanmax(settle)) if settled else math.nan      # a diverged run never settles
     out["modes"] = mode_summaries(result, t, after, omega_hint, t >= t_after)
     if basis is not None:
-        for name, entry in filtered_modes(result, basis, t, after, omega_hint).items():
+        for name, entry in filtered_modes(result, basis, t, t >= t_after).items():
             out["modes"][name]["filtered"] = entry
     out["outcome"] = run_outcome(result, omega_hint)
     ranked = [(m["zeta"], name) for name, m in out["modes"].items() if not math.isnan(m["zeta"])]
@@ -130,20 +130,22 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
     return out
 
 
-def filtered_modes(result, basis, t, after, omega_hint: float) -> dict:
+def filtered_modes(result, basis, t, raw) -> dict:
     """Each backward whirl mode's damping by the modal filter (:mod:`pyjsb_whirl.ident.modal_filter`),
     keyed by the run's mode coordinate it belongs to (``basis.symmetry``: the linear model's naming,
     so that time domain and linear model name the modes alike).
 
-    The channels are each site's nacelle angles and rates, high-passed to the whirl band
-    (:func:`whirl_band`, zero phase: it leaves the poles as they are), in the window after the
-    excitation. Entries: :meth:`~pyjsb_whirl.ident.modal_filter.ModalEstimate.to_dict` and ``name``
+    The channels are each site's nacelle angles and rates as deviations from the trim, from the
+    end of the excitation to the end of the record (``raw``). Not high-passed: the zero-phase
+    filter leaves the poles as they are, but its end transient sits where a growing mode is
+    largest (measured at 39 m/s open loop: -0.052 with it, -0.0176 without, against the linear
+    model's -0.0169); the airframe's slower motion gets poles of its own. Entries: :meth:`~pyjsb_whirl.ident.modal_filter.ModalEstimate.to_dict` and ``name``
     (the linear model's name of the mode). A mode whose record is too short has ``ok`` False.
     """
-    if after.sum() <= 40:
+    if raw.sum() <= 40:
         return {}
-    y = np.array([whirl_band(t, result.column(c), omega_hint)[after] for c in basis.channels])
-    found = basis.identify(t[after], y)
+    y = np.array([(result.column(c) - result.column(c)[0])[raw] for c in basis.channels])
+    found = basis.identify(t[raw], y)
     out = {}
     for name, sym, direction in zip(basis.names, basis.symmetry, basis.direction):
         if direction == "backward" and sym in result.mode_weights:
