@@ -85,7 +85,7 @@ def test_the_api_refuses_bad_levels_before_any_run():
     import pyjsb_whirl as pw
     with pytest.raises(UserError, match="--dt-levels must be a whole number"):
         pw.boundary(dt_levels=9)
-    with pytest.raises(UserError, match="dt_levels are not used by the isolated model"):
+    with pytest.raises(UserError, match="dt_levels and identification are not used by the isolated model"):
         pw.boundary(model="isolated", dt_levels=1)
 
 

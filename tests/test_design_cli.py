@@ -145,7 +145,7 @@ def test_flutter_guess_isolated_starts_no_linear_prediction(monkeypatch):
     from pyjsb_whirl.study import experiment
     seen = []
 
-    def fake_boundary(cfg, tol, predictions, dt_levels):
+    def fake_boundary(cfg, tol, predictions, dt_levels, identification):
         assert dt_levels == 2                # the default halvings of the discretisation estimate
         seen.append(predictions)
         raise pw_error("stop here")     # only the hand-over is tested

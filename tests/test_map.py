@@ -200,11 +200,14 @@ def test_the_api_refuses_what_the_cli_refuses(call, message):
 
 def test_the_isolated_model_loads_no_linear_model():
     """The isolated map and diagram take milliseconds a point: they must not pay python-control's import
-    (seconds), which only the coupled model needs."""
+    (seconds), which only the coupled model needs. Of the linear layer only the registry of controller
+    structures loads, with the filters its blocks share (the settings policy reads it; neither imports
+    python-control until a block is built)."""
     import subprocess
     import sys
     code = ("import sys, pyjsb_whirl as pw; pw.stability_map('k_theta=5:7:1', 'k_psi=5:7:1'); "
-            "pw.campbell('700:900:100'); print('control' in sys.modules, any(m.startswith('pyjsb_whirl.linear') for m in sys.modules))")
+            "pw.campbell('700:900:100'); print('control' in sys.modules, any(m.startswith('pyjsb_whirl.linear.') "
+            "and not m.startswith(('pyjsb_whirl.linear.structures', 'pyjsb_whirl.linear.filters')) for m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]
 

@@ -26,7 +26,7 @@ CROSSING_MPS = {"symmetric": 38.3, "antisymmetric": 38.2}
 SHIFT_PER_DT = 4.0
 
 
-def fake_summary(cfg, speed, gains=None, omega_hint=None, excitation=None) -> dict:
+def fake_summary(cfg, speed, gains=None, omega_hint=None, excitation=None, **identification) -> dict:
     """A run summary (:func:`pyjsb_whirl.ident.analysis.summarize`'s keys) without a run: each whirl
     mode's damping 0.01 per m/s below its crossing, the crossing SHIFT_PER_DT x dt above CROSSING_MPS."""
     dt = cfg.options.dt

@@ -48,6 +48,8 @@ Z95 = 1.959963984540054
 T3_975 = 3.182446305284263
 #: the shortest decimated window a coordinate is fitted on, samples (the latest window keeps 5/8 of it)
 WINDOW_SAMPLES = 48
+#: the later windows of a decaying mode start within the time it takes to decay by this many decades
+DECADES_SEEN = 3.0
 #: poles in the mode's band with less than this share of the band's most energetic pole are noise
 MIN_SHARE = 1e-6
 #: poles of a coordinate with less energy than this share of its most energetic one stay out of the interval's model
@@ -214,7 +216,8 @@ def fit_coordinate(t: np.ndarray, eta: np.ndarray, lam: complex, name: str = "")
 
     The 95 % interval is the wider of two: the fit's own (:func:`pole_covariance`, the noise in the
     record) and the spread of the same estimate from records that start later, by 1/8, 2/8 and 3/8
-    of the window (Student's t with 3 degrees of freedom on the four estimates): a simulated record
+    of the window, or of the time the mode takes to decay by :data:`DECADES_SEEN` decades if that
+    is shorter (Student's t with 3 degrees of freedom on the four estimates): a simulated record
     has no noise, and what is uncertain in it is the model (the other poles' fit, the excitation's
     transient), which the window's start shows.
     """
@@ -254,10 +257,15 @@ def fit_coordinate(t: np.ndarray, eta: np.ndarray, lam: complex, name: str = "")
     zeta = _zeta(pick)
     half = Z95 * math.sqrt(max(float(grad @ cov @ grad), 0.0))
     # the window's interval
+    # (starts within the span over which the mode itself decays by DECADES_SEEN: past it a decaying
+    # mode has left the record to the other poles)
+    span = float(td[-1] - td[0])
+    if pick.real < 0:
+        span = min(span, math.log(10.0 ** DECADES_SEEN) / -pick.real)
     later = []
     for k in (1, 2, 3):
-        cut = k * z.size // 8
-        p, _, _ = _pencil_pick(td[cut:], z[cut:], lam, noise)
+        cut = int(np.searchsorted(td, td[0] + k * span / 8.0))
+        p = _pencil_pick(td[cut:], z[cut:], lam, noise)[0] if z.size - cut >= 32 else None
         later.append(_zeta(p) if p is not None else math.nan)
     spread = np.array([zeta, *later])
     if np.all(np.isfinite(spread)):
