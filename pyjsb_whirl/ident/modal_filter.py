@@ -170,17 +170,16 @@ def pole_covariance(t: np.ndarray, eta: np.ndarray, poles: np.ndarray) -> np.nda
     block): the same numbers, but computed by least squares, so that other poles that are nearly
     collinear among themselves (an over-fitted pencil's) do not make the inverse indeterminate.
     """
-    tt = t - t[0]
-    basis = np.exp(np.outer(tt, poles))                                   # n x p
+    tt, basis = exponentials(t, poles)                                   # n x p
     c = np.linalg.lstsq(basis, eta, rcond=None)[0]
     resid = eta - basis @ c
     cols = []
     for j in range(poles.size):
         e = basis[:, j]
-        cols += [e, 1j * e, tt * c[j] * e, 1j * tt * c[j] * e]
+        cols += [e, 1j * e, tt[:, j] * c[j] * e, 1j * tt[:, j] * c[j] * e]
     jac = np.array(cols).T
     jr = np.vstack([jac.real, jac.imag])
-    n, p = 2 * tt.size, jr.shape[1]
+    n, p = jr.shape
     den = float(np.sum(np.abs(resid) ** 2))
     s2 = den / max(n - p, 1)
     rho = float(np.real(np.vdot(resid[:-1], resid[1:])) / den) if den > 0 else 0.0
@@ -308,16 +307,29 @@ def identified_shapes(t: np.ndarray, y: np.ndarray, poles) -> np.ndarray:
             same.add(int(np.argmin(d)))
     both = np.concatenate([poles, poles.conj(), np.delete(found, sorted(same))])
     # the fit on the decimated samples, as the pencil's own amplitudes (powers of z = exp(s q dt))
-    vander = damping._vandermonde(np.exp(both * dt * q), yd.shape[1])
-    amps = np.linalg.lstsq(vander, yd.T.astype(complex), rcond=None)[0]
+    td = dt * q * np.arange(yd.shape[1])
+    _, basis = exponentials(td, both)
+    amps = np.linalg.lstsq(basis, yd.T.astype(complex), rcond=None)[0]
     return amps[:poles.size].T
+
+
+def exponentials(t: np.ndarray, poles):
+    """Each pole's exponential over the record, ``exp(s (t - t_ref))``, with t_ref the start for a
+    decaying pole and the end for a growing one, so that no column exceeds 1 (a growing pole of a
+    60 s record would overflow from the start). A column's scale is an amplitude's: the fits and
+    correlations built on these do not depend on it. Returns (t - t_ref per column, columns)."""
+    t = np.asarray(t, float)
+    poles = np.asarray(poles, complex)
+    ref = np.where(poles.real > 0, t[-1], t[0])
+    tt = t[:, None] - ref[None, :]
+    return tt, np.exp(tt * poles[None, :])
 
 
 def exponential_correlation(t: np.ndarray, poles) -> np.ndarray:
     """|<e_j, e_k>| / (|e_j| |e_k|) of the modes' exponentials e_j(t) = exp(s_j t) over the record:
     1 for poles no record of this length tells apart (Delta s T << 1), small for well-separated ones."""
-    e = np.exp(np.outer(np.asarray(t, float) - t[0], np.asarray(poles, complex)))
-    e /= np.linalg.norm(e, axis=0)
+    e = exponentials(t, poles)[1]
+    e = e / np.linalg.norm(e, axis=0)
     return np.abs(e.conj().T @ e)
 
 
