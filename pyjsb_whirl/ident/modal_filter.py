@@ -24,7 +24,10 @@ and poles, e.g. Bates & Watts, "Nonlinear regression analysis and its
 applications", Wiley 1988, ch. 2), the residual variance inflated by the
 residual's lag-one autocorrelation rho by (1 + rho) / (1 - rho) (the
 variance of the mean of an AR(1) sequence, Bartlett 1946), since the
-residual left by the fit is coloured rather than white.
+residual left by the fit is coloured rather than white. A simulated record has
+no noise, and what is uncertain in it is the fit's model: the interval is
+widened to the spread of the same estimate from three later starts of the
+window (:func:`fit_coordinate`) where that is wider.
 
 A check of the shapes: a least-squares fit of the logged channels on the
 identified poles gives the record's mode shape at each (its complex
