@@ -208,3 +208,17 @@ def test_a_record_is_lengthened_until_the_interval_excludes_zero():
     f = s["modes"]["antisymmetric"]["filtered"]
     assert f["decided"] and f["zeta_ci"][1] < 0.0
     assert s["record_s"] == 12.0 and s["runs"] == 2 and s["duration_s"] > 11.9
+
+
+def test_a_run_the_linear_model_cannot_take_is_summarised_without_the_filter_and_says_why():
+    """The paper's PID without its derivative filter runs in JSBSim, but the linear model refuses it:
+    the run's summary has no filtered damping and a note saying why, and a run that asked for records
+    decided by the filter is refused."""
+    from pyjsb_whirl.core.errors import UserError
+    from pyjsb_whirl.study.config import build_config
+    from pyjsb_whirl.study.experiment import run_summary
+    cfg = build_config(None, ["structure=paper", "derivative-filter-rad_s=0", "t_end=2.0"], control="on")
+    s = run_summary(cfg, 36.0, modal_filter=True)
+    assert "derivative filter" in s["modal_filter_note"] and "filtered" not in s["modes"]["symmetric"]
+    with pytest.raises(UserError, match="derivative filter"):
+        run_summary(cfg, 36.0, until_decided=("symmetric",))

@@ -17,7 +17,7 @@ def cmd_run(args) -> int:
     from ..jsb.fdm import check_aircraft, find_script, script_dt_and_end
     from ..jsb.flight_log import FLIGHT_LOG
     from ..jsb.simulation import simulate_script
-    from ..study.experiment import modal_basis
+    from ..study.experiment import optional_basis
 
     cfg = config(args, control=args.control, script=args.script)     # the FCS runs at the script's step
     honoured.for_control_off(cfg)
@@ -30,7 +30,10 @@ def cmd_run(args) -> int:
     hint = whirl_hint(cfg.nacelle, res.speed_mps)
     if args.csv:
         res.write_csv(args.csv, inputs)
-    s = summarize(res, omega_hint=hint, basis=modal_basis(cfg, res.speed_mps))
+    basis, note = optional_basis(cfg, res.speed_mps)
+    if note:
+        print(f"{PROG}: note: {note}", file=sys.stderr)
+    s = summarize(res, omega_hint=hint, basis=basis)
     if args.json:
         print_json(s)
         return 0

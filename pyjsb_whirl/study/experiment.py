@@ -40,7 +40,8 @@ def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint
     """Simulate at ``speed`` and summarise (damping per mode, peaks, actuator rates, settling).
 
     With ``modal_filter`` each mode's damping is also identified by the modal filter on the linear
-    model's mode shapes at ``speed`` (:func:`modal_basis`; ``modes[<mode>]["filtered"]``). With
+    model's mode shapes at ``speed`` (:func:`modal_basis`; ``modes[<mode>]["filtered"]``; where
+    the linear model cannot be built, ``modal_filter_note`` says why: :func:`optional_basis`). With
     ``until_decided`` (mode names; the filter is then on) a run in which one of these modes has a
     95 % interval that includes zero is run again with its record doubled, up to
     :data:`MAX_RECORD_S`; ``record_s`` (default ``t_end``) is the first record's length, and the
@@ -51,7 +52,11 @@ def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint
     if record_s is not None:
         options = options.replace(t_end=record_s)
     gains = cfg.gains if gains is None else gains
-    basis = modal_basis(cfg, speed, gains) if modal_filter or until_decided else None
+    basis, note = None, ""
+    if until_decided:
+        basis = modal_basis(cfg, speed, gains)           # asked for: a model that cannot be built is an error
+    elif modal_filter:
+        basis, note = optional_basis(cfg, speed, gains)
     runs = 0
     while True:
         res = simulate_speed(speed, cfg.nacelle, options, gains, root=cfg.root)
@@ -62,6 +67,8 @@ def run_summary(cfg: Config, speed: float, gains: dict | None = None, omega_hint
         options = options.replace(t_end=min(2.0 * options.t_end, MAX_RECORD_S))
     if basis is not None:
         s["record_s"], s["runs"] = options.t_end, runs
+    if note:
+        s["modal_filter_note"] = note
     return s
 
 
@@ -73,6 +80,16 @@ def decided(summary: dict, modes) -> bool:
         if f.get("ok") and not f["decided"]:
             return False
     return True
+
+
+def optional_basis(cfg: Config, speed: float, gains: dict | None = None):
+    """(:func:`modal_basis`, "") or, where the linear model cannot be built for ``cfg`` (a setting it
+    refuses, e.g. the paper's PID without its derivative filter), (None, why): the run is summarised
+    without the modal filter, and says so, rather than failing for a check beside its result."""
+    try:
+        return modal_basis(cfg, speed, gains), ""
+    except UserError as exc:
+        return None, f"no modal filter: {exc}"
 
 
 def modal_basis(cfg: Config, speed: float, gains: dict | None = None):
