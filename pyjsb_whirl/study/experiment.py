@@ -92,13 +92,20 @@ def optional_basis(cfg: Config, speed: float, gains: dict | None = None):
         return None, f"no modal filter: {exc}"
 
 
+#: the airframe linearisation of the modal filter's basis: "direct" (converged central differences,
+#: :data:`pyjsb_whirl.linear.assembly.AIRFRAME_METHODS`) gives the same whirl modes as the default
+#: FGLinearization (damping ratios equal to 1e-5 at 44 m/s, open and closed loop) in 0.22 s instead
+#: of 0.8-1.0 s, paid by every run of a sweep
+BASIS_AIRFRAME = "direct"
+
+
 def modal_basis(cfg: Config, speed: float, gains: dict | None = None):
     """The linear model's whirl modes at ``speed``, the loop closed as ``cfg`` runs it with ``gains``
     (:func:`pyjsb_whirl.linear.modes.whirl_basis`): the modal filter's basis."""
     from ..linear.analysis import table_at
     from ..linear.modes import whirl_basis
     given = None if gains is None or gains is cfg.gains else gains
-    return whirl_basis(*table_at(cfg, speed, given))
+    return whirl_basis(*table_at(cfg, speed, given, airframe=BASIS_AIRFRAME))
 
 
 #: the excitation that reaches each whirl mode alone (a fallback when another mode diverged first)
