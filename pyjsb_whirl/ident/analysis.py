@@ -115,9 +115,10 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
     out["rate_saturated_s"] = saturated
     settled = settle and not all(map(math.isnan, settle)) and not result.diverged
     out["settling_time_s"] = float(np.nanmax(settle)) if settled else math.nan      # a diverged run never settles
-    out["modes"] = mode_summaries(result, t, after, omega_hint, t >= t_after)
+    raw = t >= t_after
+    out["modes"] = mode_summaries(result, t, after, omega_hint, raw)
     if basis is not None:
-        for name, entry in filtered_modes(result, basis, t, t >= t_after).items():
+        for name, entry in filtered_modes(result, basis, t, raw).items():
             out["modes"][name]["filtered"] = entry
     out["outcome"] = run_outcome(result, omega_hint)
     ranked = [(m["zeta"], name) for name, m in out["modes"].items() if not math.isnan(m["zeta"])]

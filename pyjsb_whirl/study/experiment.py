@@ -174,6 +174,7 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
         base = iso_speed if math.isfinite(iso_speed) else 0.5 * (lo + hi)
         guess = min(max(base * (1.0 if cfg.options.control == "off" else 1.15), lo), hi)
     modes, searched = [], {}
+    used: dict = {}                     # (mode, speed) -> the summary its damping was taken from
     for mode in MODES:
         def evaluate(v: float, mode=mode):
             s = summary_at(v, mode=mode)
@@ -181,6 +182,7 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
                 # another mode grew to the amplitude bound: its large motion leaks into this mode's
                 # coordinate (eq 23 is not linear) and shortens the record; excite this mode alone
                 s = summary_at(v, MODE_EXCITATION[mode], mode)
+            used[(mode, v)] = s
             return effective_zeta(s, mode, identification=identification), s["modes"][mode]["frequency_rad_s"]
 
         entry = {"name": f"whirl {mode}", "symmetry": mode,
@@ -193,8 +195,8 @@ def coupled_boundary(cfg: Config, guess: float | None = None, tol: float = 0.05,
             history = [{"speed_mps": v, "zeta": z, "frequency_rad_s": w} for v, z, w in sorted(b.history)]
             if filtered:
                 for h in history:
-                    run = cache.get((h["speed_mps"], None), {})
-                    f = run.get("modes", {}).get(mode, {}).get("filtered", {})
+                    run = used[(mode, h["speed_mps"])]
+                    f = run["modes"][mode].get("filtered", {})
                     h.update(zeta_ci=f.get("zeta_ci"), record_s=run.get("record_s"))
             entry.update(critical_speed_mps=b.critical_speed_mps, frequency_rad_s=b.frequency_rad_s,
                          bracket_mps=list(b.bracket), history=history)
