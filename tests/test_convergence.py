@@ -7,47 +7,53 @@ from pyjsb_whirl.core.errors import UserError
 from pyjsb_whirl.study import convergence
 from pyjsb_whirl.study.config import build_config
 
-V_LIMIT, C, SLOPE, DT = 40.0, 120.0, -0.05, 0.0025     # V(dt) = V_LIMIT + C dt: 40.3 m/s at dt
+V_LIMIT, SLOPE, DT = 40.0, -0.05, 0.0025
+#: the crossing's error c dt^p, 0.3 m/s (0.75 %) at dt, by the coupling's order p
+ORDERS = {"held": (1, 0.3 / DT), "predicted": (2, 0.3 / DT ** 2)}
 
 
-def _crossing(dt):
-    return V_LIMIT + C * dt
+def _crossing(dt, coupling="held"):
+    p, c = ORDERS[coupling]
+    return V_LIMIT + c * dt ** p
 
 
-def _entry(dt=DT, half_width=0.02):
-    """A mode's search document whose bracket holds the first-order crossing at ``dt``."""
-    v = _crossing(dt)
+def _entry(coupling="held", dt=DT, half_width=0.02):
+    """A mode's search document whose bracket holds the crossing of ``coupling``'s order at ``dt``."""
+    v = _crossing(dt, coupling)
     a, b = v - half_width, v + half_width * 1.5
     return {"symmetry": "antisymmetric", "bracket_mps": [a, b],
             "history": [{"speed_mps": a, "zeta": SLOPE * (a - v)}, {"speed_mps": b, "zeta": SLOPE * (b - v)}]}
 
 
 def _zeta_at(cfg, speed):
-    """Damping of the model: linear in speed, zero at the crossing of the run's step."""
-    return SLOPE * (speed - _crossing(cfg.options.dt))
+    """Damping of the model: linear in speed, zero at the crossing of the run's step and coupling."""
+    return SLOPE * (speed - _crossing(cfg.options.dt, cfg.options.coupling))
 
 
 def test_richardson_is_exact_for_an_error_of_its_order():
-    assert convergence.richardson(_crossing(0.01), _crossing(0.005)) == pytest.approx(V_LIMIT, abs=1e-12)
-    # second order: h^2 terms
+    assert convergence.richardson(_crossing(0.01), _crossing(0.005), 1) == pytest.approx(V_LIMIT, abs=1e-12)
     assert convergence.richardson(3.0 + 2 * 0.1 ** 2, 3.0 + 2 * 0.05 ** 2, order=2) == pytest.approx(3.0, abs=1e-12)
+    assert convergence.richardson(3.0 + 2 * 0.1 ** 2, 3.0 + 2 * 0.05 ** 2, order=1) != pytest.approx(3.0, abs=1e-3)
 
 
-def test_a_first_order_crossing_extrapolates_to_its_limit_and_names_its_error():
-    cfg = build_config()
-    out = convergence.mode_estimate(cfg, _entry(), _zeta_at, levels=3, max_pct=0.1)
+@pytest.mark.parametrize("coupling, levels", [("held", [1, 2, 4, 8]), ("predicted", [1, 2, 4])])
+def test_a_crossing_extrapolates_to_its_limit_by_the_couplings_order(coupling, levels):
+    """The estimate takes the order of the run's coupling (first held, second predicted)."""
+    cfg = build_config(None, [f"coupling={coupling}"])
+    out = convergence.mode_estimate(cfg, _entry(coupling), _zeta_at, levels=3, max_pct=0.1)
+    assert out["dt_order"] == ORDERS[coupling][0]
     assert out["critical_speed_extrapolated_mps"] == pytest.approx(V_LIMIT, rel=1e-12)
-    assert out["dt_error_estimate_pct"] == pytest.approx(100 * C * DT / V_LIMIT, rel=1e-9)   # 0.75 %
-    # the halving goes on while its last level is more than 0.1 % off the extrapolation: dt/2 (0.375 %),
-    # dt/4 (0.19 %), then dt/8 (0.094 %) stops it
-    assert [r["dt_s"] for r in out["dt_levels"]] == [DT, DT / 2, DT / 4, DT / 8]
+    assert out["dt_error_estimate_pct"] == pytest.approx(100 * 0.3 / V_LIMIT, rel=1e-9)   # 0.75 %
+    # the halving goes on while its last level is more than 0.1 % off the extrapolation: first order
+    # dt/2 (0.375 %), dt/4 (0.19 %), dt/8 (0.094 %); second order dt/2 (0.19 %), dt/4 (0.047 %)
+    assert [DT / r["dt_s"] for r in out["dt_levels"]] == pytest.approx(levels)
     for r in out["dt_levels"]:
-        assert r["critical_speed_mps"] == pytest.approx(_crossing(r["dt_s"]), rel=1e-12)
-    assert out["dt_converged"]           # dt/8 is within 0.094 % of the limit
-    short = convergence.mode_estimate(cfg, _entry(), _zeta_at, levels=2, max_pct=0.1)
-    assert len(short["dt_levels"]) == 3 and not short["dt_converged"]      # dt/4: still 0.19 % off
+        assert r["critical_speed_mps"] == pytest.approx(_crossing(r["dt_s"], coupling), rel=1e-12)
+    assert out["dt_converged"]
+    short = convergence.mode_estimate(cfg, _entry(coupling), _zeta_at, levels=1, max_pct=0.1)
+    assert len(short["dt_levels"]) == 2 and not short["dt_converged"]      # dt/2: still 0.19 % off or more
     assert short["critical_speed_extrapolated_mps"] == pytest.approx(V_LIMIT, rel=1e-12)
-    few = convergence.mode_estimate(cfg, _entry(), _zeta_at, levels=3, max_pct=1.0)
+    few = convergence.mode_estimate(cfg, _entry(coupling), _zeta_at, levels=3, max_pct=1.0)
     assert [r["dt_s"] for r in few["dt_levels"]] == [DT, DT / 2] and few["dt_converged"]
 
 

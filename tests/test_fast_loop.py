@@ -56,6 +56,10 @@ def _same(a, b):
     return np.array(a, dtype=np.float64).tobytes() == np.array(b, dtype=np.float64).tobytes()
 
 
+#: a predicted coupling's memory of a step before (kernel.MEMORY_NAMES), held
+MEMORY = (1.5, -2.5, 0.25, 0.125, -0.75, 0.5, 40.0, -30.0, 1.0)
+
+
 @pytest.mark.parametrize("compiled", [False, True], ids=["python", "numba"])
 def test_restated_functions_return_the_kernels_floats(compiled, jit):
     f = jit if compiled else vars(fastkernel)
@@ -68,9 +72,10 @@ def test_restated_functions_return_the_kernels_floats(compiled, jit):
         for mount in (False, True):
             for tilt in (False, True):
                 for gyro in (False, True):
-                    loads, signals = f["outputs"](k, c_end, x1, ch1, DT, 21.5, mount, tilt, gyro, 0.2248, 0.7376)
-                    ref = kernel.outputs(k, c_end, x1, ch1, DT, 21.5, mount, tilt, gyro, 0.2248, 0.7376)
-                    assert _same(loads + signals, ref)
+                    for predict, mem in ((False, MEMORY), (True, kernel.NO_MEMORY), (True, MEMORY)):
+                        args = (k, c_end, x1, ch1, DT, 21.5, mount, tilt, gyro, 0.2248, 0.7376, predict, mem)
+                        loads, signals, memory = f["outputs"](*args)
+                        assert _same(loads + signals + memory, kernel.outputs(*args))
         assert _same(f["magnitude_direction"](0.0, 0.0, 0.0, 2.0), kernel.magnitude_direction(0.0, 0.0, 0.0, 2.0))
 
 

@@ -144,13 +144,13 @@ def test_advance_fits_quadratics_through_both_ends(form):
 @pytest.mark.parametrize("tilt", [False, True])
 @pytest.mark.parametrize("sense", [1, -1])
 def test_outputs_against_independent_assembly(form, mount, tilt, sense):
-    """Mid-step rates, hub loads, the pivot moment (eqs 20 + 22 + gyro, or the mount), eq 23."""
+    """Held coupling: mid-step rates, hub loads, the pivot moment (eqs 20 + 22 + gyro, or the mount), eq 23."""
     p, k, c_ref, c = _setup({"sense": sense}, 37.0, 1.2, form)
     x, _ = next(_samples(seed=11))
     ch = _channels()
     b = kernel.base_of(k, ch)
     thrust, fu, mu = 6.0, 0.2248, 0.7376
-    o = kernel.outputs(k, c, x, ch, DT, thrust, mount, tilt, True, fu, mu)
+    o = kernel.outputs(k, c, x, ch, DT, thrust, mount, tilt, True, fu, mu, False, kernel.NO_MEMORY)
     fy, fz, my, mz, _, _ = nacelle.loads(p, c_ref, x, b, form)
     mth, mps = nacelle.mount_moment(p, x) if mount else nacelle.pivot_reaction(p, c_ref, x, b, form, gyro=True)
     np.testing.assert_allclose(o[:7], (fy, fz, my, mz, mth, mps, thrust), rtol=1e-10, atol=1e-12)
@@ -199,7 +199,7 @@ def test_gyroscopic_moment_is_minus_omega_cross_h():
 
 def test_zero_vector_gets_direction_x():
     p, k, c_ref, c = _setup({}, 37.0, 1.2, "kinematic")
-    o = kernel.outputs(k, c, (0.0,) * 4, (0.0,) * 12, DT, 0.0, False, True, False, 1.0, 1.0)
+    o = kernel.outputs(k, c, (0.0,) * 4, (0.0,) * 12, DT, 0.0, False, True, False, 1.0, 1.0, True, kernel.NO_MEMORY)
     assert o[15:19] == (0.0, 1.0, 0.0, 0.0) and o[19:23] == (0.0, 1.0, 0.0, 0.0)
 
 
@@ -208,12 +208,66 @@ def test_advance_and_outputs_is_advance_then_outputs():
     x, _ = next(_samples(seed=13))
     ch = _channels()
     rd = (ch[0] + 0.001, 0.5, ch[3], 0.1, ch[5], ch[6], -0.2, ch[9], 0.3, ch[11])
-    rest = (5.0, False, True, True, 0.2248, 0.7376)
-    cn = kernel.coefficients(k, 41.0, 1.19)
-    out = kernel.advance_and_outputs(k, c, x, ch, DT, cn, rd, *rest)
-    xc = kernel.advance(k, c, x, ch, DT, rd)
-    assert out == xc + kernel.outputs(k, cn, xc[:4], xc[4:], DT, *rest)
-    assert len(out) == len(kernel.STEP_NAMES) and all(math.isfinite(v) for v in out)
+    mem = (1.0, -2.0, 3.0, 0.1, -0.2, 0.3, 4.0, -5.0, 1.0)
+    for predict in (False, True):
+        rest = (5.0, False, True, True, 0.2248, 0.7376, predict, mem)
+        cn = kernel.coefficients(k, 41.0, 1.19)
+        out = kernel.advance_and_outputs(k, c, x, ch, DT, cn, rd, *rest)
+        xc = kernel.advance(k, c, x, ch, DT, rd)
+        assert out == xc + kernel.outputs(k, cn, xc[:4], xc[4:], DT, *rest)
+        assert len(out) == len(kernel.STEP_NAMES) and all(math.isfinite(v) for v in out)
+        assert (out[-len(mem):] == mem) is not predict          # held: the memory passes through
+
+
+def _free_response(k, c, x0, b, t, n=400):
+    """The nacelle's state at ``t`` from ``x0`` under the constant base motion ``b`` (RK4, n steps: exact to ~1e-14)."""
+    x = x0
+    for _ in range(n):
+        x = kernel.step(k, c, x, t / n, b, b, b)
+    return x
+
+
+@pytest.mark.parametrize("sense", [1, -1])
+def test_predicted_coupling_writes_the_values_of_the_next_instant(sense):
+    """coupling=predicted: what is written after the state of t is, to second order in dt, what
+    holds at t + dt, where JSBSim uses it: the FCS's angles and rates (Taylor's series to dt^2,
+    error O(dt^3)) and the force and moment on the airframe (2 F(t) - F(t - dt), error O(dt^2)),
+    checked against the nacelle's own motion from t - dt to t + dt, the errors' orders by halving
+    dt. Held (0.2's) writes the mid-step angles and the loads of t, one step late: first order."""
+    p, k, c_ref, c = _setup({"sense": sense}, 38.0, 1.2, "kinematic")
+    ch = _channels()
+    b = kernel.base_of(k, ch)
+    x_start = _free_response(k, c, (0.01, -0.008, 0.0, 0.0), b, 0.2, 4000)    # on its modes (no fast transient)
+    rest = (6.0, False, True, True, 1.0, 1.0)
+    sig = kernel.span(kernel.OUTPUT_NAMES, kernel.SIGNAL_NAMES)
+    mems = kernel.span(kernel.OUTPUT_NAMES, kernel.MEMORY_NAMES)
+
+    def vec(s, at):                                        # magnitude x direction
+        return np.array(s[at + 1:at + 4]) * s[at]
+
+    errs = {}
+    for dt in (0.004, 0.002, 0.001):
+        x_prev = x_start
+        x_now = _free_response(k, c, x_start, b, dt)
+        x_next = _free_response(k, c, x_start, b, 2 * dt)
+        for predict in (True, False):
+            first = kernel.outputs(k, c, x_prev, ch, dt, *rest, predict, kernel.NO_MEMORY)
+            o = kernel.outputs(k, c, x_now, ch, dt, *rest, predict, first[mems])
+            true = kernel.outputs(k, c, x_next, ch, dt, *rest, False, kernel.NO_MEMORY)[sig]
+            s = o[sig]
+            errs[predict, dt] = (np.abs(np.subtract(s[:4], x_next)).max() / np.abs(x_next).max(),
+                                 np.abs(vec(s, 8) - vec(true, 8)).max() / np.abs(vec(true, 8)).max(),
+                                 np.abs(vec(s, 12) - vec(true, 12)).max() / np.abs(vec(true, 12)).max())
+            if predict:                                    # the memory of t - dt, passed through when held
+                assert first[mems][-1] == 1.0
+                assert kernel.outputs(k, c, x_now, ch, dt, *rest, False, first[mems])[mems] == first[mems]
+    for j, order in enumerate((3, 2, 2)):                  # FCS signals, force, moment
+        for dt in (0.004, 0.002):
+            ratio = errs[True, dt][j] / errs[True, dt / 2][j]
+            assert 2 ** order * 0.8 < ratio < 2 ** (order + 1) * 1.25, (j, dt, ratio)   # at least that order
+            held = errs[False, dt][j] / errs[False, dt / 2][j]
+            assert 1.6 < held < 3.0, (j, dt, held)          # first order: half a step (FCS) or a step (loads) late
+        assert errs[True, 0.001][j] < 0.1 * errs[False, 0.001][j]     # an order of magnitude at dt/2.5
 
 
 @pytest.mark.parametrize("form", FORMS)
@@ -240,6 +294,7 @@ def test_named_contract_slices():
     """The coupling slices the kernel's tuples by name; every part is found once and in place."""
     assert kernel.span(kernel.STEP_NAMES, kernel.STATE_NAMES) == slice(0, 4)
     assert kernel.span(kernel.STEP_NAMES, kernel.CHANNEL_NAMES) == slice(4, 16)
-    assert kernel.span(kernel.STEP_NAMES, kernel.SIGNAL_NAMES).stop == len(kernel.STEP_NAMES)
+    assert kernel.span(kernel.STEP_NAMES, kernel.SIGNAL_NAMES).stop == kernel.span(kernel.STEP_NAMES, kernel.MEMORY_NAMES).start
+    assert kernel.span(kernel.STEP_NAMES, kernel.MEMORY_NAMES).stop == len(kernel.STEP_NAMES)
     with pytest.raises(ValueError):
         kernel.span(kernel.STEP_NAMES, ("hub_fy_n",))           # a load and a signal: ambiguous

@@ -219,18 +219,35 @@ def pivot_loads(k, c, x, b, mount, gyro):
     return fy, fz, my, mz, mth, mps, thdd, psdd
 
 
-def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit):
-    """:func:`pyjsb_whirl.core.kernel.outputs`: the 7 loads, then the 16 signals."""
+def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit, predict, mem):
+    """:func:`pyjsb_whirl.core.kernel.outputs`: the 7 loads, the 16 signals, the memory of t."""
     th, ps, thd, psd = x
     b = base_of(k, ch)
     fy, fz, my, mz, mth, mps, thdd, psdd = pivot_loads(k, c, x, b, mount, gyro)
     fbx, fby, fbz, mbx, mby, mbz = airframe_loads(th, ps, fy, fz, mth, mps, thrust if tilt else 0.0)
-    h = 0.5 * dt
+    if not predict:
+        h = 0.5 * dt
+        f = magnitude_direction(fbx, fby, fbz, force_unit)
+        m = magnitude_direction(mbx, mby, mbz, moment_unit)
+        return ((fy, fz, my, mz, mth, mps, thrust),
+                (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz,
+                 f[0], f[1], f[2], f[3], m[0], m[1], m[2], m[3]),
+                (mem[0], mem[1], mem[2], mem[3], mem[4], mem[5], mem[6], mem[7], mem[8]))
+    memory = (fbx, fby, fbz, mbx, mby, mbz, thdd, psdd, 1.0)
+    h2 = 0.5 * dt * dt
+    if mem[8] != 0.0:
+        fbx, fby, fbz = 2.0 * fbx - mem[0], 2.0 * fby - mem[1], 2.0 * fbz - mem[2]
+        mbx, mby, mbz = 2.0 * mbx - mem[3], 2.0 * mby - mem[4], 2.0 * mbz - mem[5]
+        jth, jps = (thdd - mem[6]) / dt, (psdd - mem[7]) / dt
+    else:
+        jth, jps = 0.0, 0.0
     f = magnitude_direction(fbx, fby, fbz, force_unit)
     m = magnitude_direction(mbx, mby, mbz, moment_unit)
     return ((fy, fz, my, mz, mth, mps, thrust),
-            (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz,
-             f[0], f[1], f[2], f[3], m[0], m[1], m[2], m[3]))
+            (th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd + h2 * jth,
+             psd + dt * psdd + h2 * jps, fy, fz, my, mz,
+             f[0], f[1], f[2], f[3], m[0], m[1], m[2], m[3]),
+            memory)
 
 
 def advance(k, c, x, ch, dt, rd):
@@ -258,14 +275,15 @@ def advance(k, c, x, ch, dt, rd):
 #: kernel's constants ``k`` (16), state ``x`` (4), channels ``ch`` (12) and coefficients ``c`` (11)
 #: of the current instant, room for the next coefficients (11), the loads (7), the hub's lever arm
 #: (3, ``flow=local``), the gust's offset at the hub, the engine's thrust as read (lbf), the first
-#: site with the same rotor (the coefficients do not depend on the sense: one set per rotor)
+#: site with the same rotor (the coefficients do not depend on the sense: one set per rotor), the
+#: predicted coupling's memory of the step before (9, :data:`pyjsb_whirl.core.kernel.MEMORY_NAMES`)
 S_PARTS = {"k": 16, "x": 4, "ch": 12, "c": 11, "c_next": 11, "loads": 7, "arm": 3, "gust_offset": 1,
-           "thrust_lbf": 1, "rotor": 1}
+           "thrust_lbf": 1, "rotor": 1, "memory": 9}
 _STARTS = [sum(list(S_PARTS.values())[:i]) for i in range(len(S_PARTS) + 1)]
-(SK, SX, SCH, SC, SCN, SLOADS, SARM, SGOFF, STHR, SROTOR, S_COLUMNS) = _STARTS
+(SK, SX, SCH, SC, SCN, SLOADS, SARM, SGOFF, STHR, SROTOR, SMEM, S_COLUMNS) = _STARTS
 #: the run's constants and switches ``P`` (switches 0.0 or 1.0), by index
 P_NAMES = ("dt", "force_unit", "moment_unit", "m_per_ft", "kgm3_per_slugft3", "n_per_lbf", "bound_rad",
-           "mount", "tilt", "gyro", "local", "pilot_at", "gust_at")
+           "mount", "tilt", "gyro", "local", "pilot_at", "gust_at", "predict")
 #: the properties :func:`step_and_log` takes, in order, after ``S``, ``P``, ``OUT``, ``rows`` and
 #: the step's switches (the names of :data:`pyjsb_whirl.jsb.coupling.AIRFRAME_INPUTS`)
 READ_ORDER = ("vt", "rho", "alpha", "beta", "alphadot", "betadot", "qi", "qdot", "ri", "rdot", "p", "q", "r",
@@ -391,6 +409,7 @@ def step_and_log(S, P, PIL, G, OUT, rows, n, advance_nacelles, gust, grate, aile
         gust, grate = (1 if G[1] != 0.0 else 2), G[12]
     if advance_nacelles:
         mount, tilt, gyro, local = P[7] != 0.0, P[8] != 0.0, P[9] != 0.0, P[10] != 0.0
+        predict = P[13] != 0.0
         rho_si = rho * P[4]
         al, be = alpha, -beta                                   # the paper's beta = -beta_JSBSim
         ald, bed = alphadot, -betadot
@@ -422,7 +441,9 @@ def step_and_log(S, P, PIL, G, OUT, rows, n, advance_nacelles, gust, grate, aile
             if math.isinf(x1[0]) or math.isinf(x1[1]):
                 return DOMAIN_ERROR
             thrust = S[i, STHR] * P[5]
-            ld, sg = outputs(k, c_end, x1, ch1, dt, thrust, mount, tilt, gyro, P[1], P[2])
+            mem = (S[i, SMEM], S[i, SMEM + 1], S[i, SMEM + 2], S[i, SMEM + 3], S[i, SMEM + 4], S[i, SMEM + 5],
+                   S[i, SMEM + 6], S[i, SMEM + 7], S[i, SMEM + 8])
+            ld, sg, mem = outputs(k, c_end, x1, ch1, dt, thrust, mount, tilt, gyro, P[1], P[2], predict, mem)
             for m in range(4):
                 S[i, SX + m] = x1[m]
             for m in range(12):
@@ -431,6 +452,8 @@ def step_and_log(S, P, PIL, G, OUT, rows, n, advance_nacelles, gust, grate, aile
                 S[i, SLOADS + m] = ld[m]
             for m in range(16):
                 OUT[16 * i + m] = sg[m]
+            for m in range(9):
+                S[i, SMEM + m] = mem[m]
         for i in range(ns):
             for m in range(11):
                 S[i, SC + m] = S[i, SCN + m]

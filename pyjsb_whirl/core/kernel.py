@@ -1,7 +1,7 @@
 """One nacelle's per-step arithmetic, reduced by hand for the coupled run's inner loop.
 
 The coupled run evaluates eqs 5-14 several times per JSBSim step for each
-nacelle (loads, a mid-step rate for the FCS, four RK4 stages), then rotates
+nacelle (loads, the rates the FCS reads, four RK4 stages), then rotates
 the loads into body axes (eq 23). :mod:`pyjsb_whirl.core.nacelle` codes eqs
 5-14 as printed, through named tuples and helper calls, in both base-motion
 forms; here the same equations are written out once in scalars, as plain
@@ -67,15 +67,21 @@ BASE_NAMES = ("alpha_flow_rad", "w_theta_rad_s", "a_theta_rad_s2", "beta_flow_ra
 ACCELERATION_NAMES = ("theta_ddot_rad_s2", "psi_ddot_rad_s2")
 #: the loads of one instant (paper frame of the nacelle; eqs 11-14, 20; T0)
 LOAD_NAMES = ("hub_fy_n", "hub_fz_n", "hub_my_nm", "hub_mz_nm", "pivot_m_theta_nm", "pivot_m_psi_nm", "thrust_n")
-#: the signals written to JSBSim for a step: the mid-step state (for the FCS), the
+#: the signals written to JSBSim for a step: the angles and rates the FCS reads (:func:`outputs`), the
 #: hub loads, the force on the airframe at the pivot (magnitude lbf, unit direction,
 #: body axes) and the moment (magnitude lbf ft, unit direction)
-SIGNAL_NAMES = ("theta_mid_rad", "psi_mid_rad", "theta_dot_mid_rad_s", "psi_dot_mid_rad_s",
+SIGNAL_NAMES = ("theta_fcs_rad", "psi_fcs_rad", "theta_dot_fcs_rad_s", "psi_dot_fcs_rad_s",
                 "hub_fy_n", "hub_fz_n", "hub_my_nm", "hub_mz_nm",
                 "force_lbf", "force_x", "force_y", "force_z",
                 "moment_lbf_ft", "moment_l", "moment_m", "moment_n")
+#: one nacelle's memory of the step before, for the predicted coupling (:func:`outputs`): the
+#: force and moment on the airframe (body axes, N and N m) and theta'', psi'' of the last
+#: outputs; ``held`` 1.0 once it holds them (0.0: nothing to predict from, :data:`NO_MEMORY`)
+MEMORY_NAMES = ("force_x_n", "force_y_n", "force_z_n", "moment_x_nm", "moment_y_nm", "moment_z_nm",
+                "theta_ddot_rad_s2", "psi_ddot_rad_s2", "held")
+NO_MEMORY = (0.0,) * len(MEMORY_NAMES)
 #: what :func:`outputs` returns
-OUTPUT_NAMES = LOAD_NAMES + SIGNAL_NAMES
+OUTPUT_NAMES = LOAD_NAMES + SIGNAL_NAMES + MEMORY_NAMES
 #: what :func:`advance_and_outputs` returns: state and channels at t + dt, then the outputs
 STEP_NAMES = STATE_NAMES + CHANNEL_NAMES + OUTPUT_NAMES
 
@@ -275,25 +281,53 @@ def body_loads(k, c, x, b, thrust, mount, tilt, gyro):
     return airframe_loads(x[0], x[1], fy, fz, mth, mps, thrust if tilt else 0.0)
 
 
-def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit):
-    """What one nacelle writes for a step: :data:`OUTPUT_NAMES` (7 loads, then the 16 signals).
+def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit, predict, mem):
+    """What one nacelle writes for a step: :data:`OUTPUT_NAMES` (7 loads, 16 signals, the memory).
 
     Loads: F_y, F_z, M_y, M_z and the moment on the airframe at the pivot,
-    M_theta, M_psi (nacelle axes, :func:`pivot_loads`), T0. Signals
-    (:data:`SIGNAL_NAMES`): theta, psi and their rates at mid-step (the FCS
-    holds its output over the step), the four hub loads, the hub force as
+    M_theta, M_psi (nacelle axes, :func:`pivot_loads`), T0, all at the
+    instant t of ``x``. Signals (:data:`SIGNAL_NAMES`): theta, psi and their
+    rates for the FCS, the four hub loads, the force on the airframe as
     magnitude (times ``force_unit``) and unit direction, the pivot moment
     likewise (times ``moment_unit``).
+
+    When they act (the ``coupling`` option, :class:`pyjsb_whirl.core.options.RunOptions`):
+    JSBSim's frame propagates the airframe first (FGPropagate, with the
+    accelerations of the frame before) and then computes the FCS and the
+    forces at the new instant t + dt, so what is written now acts at t + dt.
+    With ``predict`` (coupling "predicted") the signals are those of t + dt:
+    the force and moment extrapolated from t - dt and t, 2 F(t) - F(t - dt)
+    (``mem``: the step before, :data:`MEMORY_NAMES`; with none held, F(t)),
+    the angles and rates by Taylor's series to dt^2 (theta'' and, for the
+    rates, the third derivative as the backward difference of theta''): the
+    coupling's error is second order in dt. Without (coupling "held", 0.2's),
+    the loads of t and the angles and rates of mid-step, t + dt/2: the loads
+    lag the airframe by one step, an error first order in dt. The memory
+    returned is that of t (``mem`` unchanged without ``predict``).
     """
     th, ps, thd, psd = x
     b = base_of(k, ch)
     fy, fz, my, mz, mth, mps, thdd, psdd = pivot_loads(k, c, x, b, mount, gyro)
     fbx, fby, fbz, mbx, mby, mbz = airframe_loads(th, ps, fy, fz, mth, mps, thrust if tilt else 0.0)
-    h = 0.5 * dt
+    if not predict:
+        h = 0.5 * dt
+        return ((fy, fz, my, mz, mth, mps, thrust,
+                 th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz)
+                + magnitude_direction(fbx, fby, fbz, force_unit)
+                + magnitude_direction(mbx, mby, mbz, moment_unit) + tuple(mem))
+    memory = (fbx, fby, fbz, mbx, mby, mbz, thdd, psdd, 1.0)
+    h2 = 0.5 * dt * dt
+    if mem[8] != 0.0:                                      # eqs 19-24's loads at t + dt, linearly
+        fbx, fby, fbz = 2.0 * fbx - mem[0], 2.0 * fby - mem[1], 2.0 * fbz - mem[2]
+        mbx, mby, mbz = 2.0 * mbx - mem[3], 2.0 * mby - mem[4], 2.0 * mbz - mem[5]
+        jth, jps = (thdd - mem[6]) / dt, (psdd - mem[7]) / dt
+    else:
+        jth, jps = 0.0, 0.0
     return ((fy, fz, my, mz, mth, mps, thrust,
-             th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz)
+             th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd + h2 * jth,
+             psd + dt * psdd + h2 * jps, fy, fz, my, mz)
             + magnitude_direction(fbx, fby, fbz, force_unit)
-            + magnitude_direction(mbx, mby, mbz, moment_unit))
+            + magnitude_direction(mbx, mby, mbz, moment_unit) + memory)
 
 
 def advance(k, c, x, ch, dt, rd):
@@ -324,13 +358,16 @@ def advance(k, c, x, ch, dt, rd):
     return step(k, c, x, dt, base_of(k, start), base_of(k, mid), base_of(k, end)) + end
 
 
-def advance_and_outputs(k, c, x, ch, dt, c_end, rd, thrust, mount, tilt, gyro, force_unit, moment_unit):
+def advance_and_outputs(k, c, x, ch, dt, c_end, rd, thrust, mount, tilt, gyro, force_unit, moment_unit,
+                        predict, mem):
     """One whole nacelle step after ``fdm.run()``, in one call (the coupled run's inner loop).
 
     :func:`advance` from t to t + dt, then :func:`outputs` there with
     ``c_end``, the :func:`coefficients` at t + dt (they depend on the rotor,
-    not on its sense: one set serves both nacelles). Returns the values of
+    not on its sense: one set serves both nacelles), ``predict`` and the
+    memory ``mem`` of the step before. Returns the values of
     :data:`STEP_NAMES`: the state and channels at t + dt, then :func:`outputs`.
     """
     xc = advance(k, c, x, ch, dt, rd)
-    return xc + outputs(k, c_end, xc[:4], xc[4:], dt, thrust, mount, tilt, gyro, force_unit, moment_unit)
+    return xc + outputs(k, c_end, xc[:4], xc[4:], dt, thrust, mount, tilt, gyro, force_unit, moment_unit,
+                        predict, mem)

@@ -27,6 +27,7 @@ CHOICES = {
     "turbulence": TURBULENCE_LEVELS,
     "pulse_surface": ("none", "aileron", "rudder", "elevator"),
     "pilot": ("none", "hold"),
+    "coupling": ("predicted", "held"),
 }
 #: the paper's formulation, by name (``--set formulation=paper`` sets both)
 PAPER_FORMULATION = {"flow": "aircraft", "base_motion": "paper"}
@@ -138,6 +139,18 @@ class RunOptions:
         Active whirl suppression (the FCS system's whirl/control/enabled).
     dt : float
         Integration step, s (JSBSim and the nacelle RK4 both). Default 1/400.
+    coupling : {"predicted", "held"}
+        When the nacelle's loads and the angles and rates the FCS reads are
+        taken for, in each JSBSim step (:func:`pyjsb_whirl.core.kernel.outputs`).
+        JSBSim's frame propagates the airframe first and then computes its
+        FCS and forces at the new instant, so what Python writes before
+        ``fdm.run()`` acts one step later than it was computed for.
+        "predicted" (default): the loads extrapolated to that instant
+        (2 F(t) - F(t - dt)) and the angles and rates there by Taylor's
+        series: the coupled step's error is second order in dt (the
+        closed-loop damping converges on the linear model like dt^2,
+        docs/validation.md). "held" (0.2's): the loads of t held over the
+        step and the FCS's signals of mid-step: first order.
     t_end : float
         Length of a run started from a speed, s.
     doublet_deg, doublet_start_s, doublet_step_s : float
@@ -182,6 +195,7 @@ class RunOptions:
     pulse_deg: float = 0.0
     pulse_s: float = 0.1
     pilot: str = "none"
+    coupling: str = "predicted"
 
     def __post_init__(self) -> None:
         for name, allowed in CHOICES.items():

@@ -1,19 +1,21 @@
 """The one module that touches both JSBSim and the physics core.
 
-One coupled step (explicit: a load written before ``fdm.run()`` moves that step's accelerations and
-the velocities from the next step on, a one-step lag):
+One coupled step (explicit; JSBSim's frame propagates the airframe first, with the accelerations
+of the frame before, then computes its FCS and forces at the new instant, so a load written
+before ``fdm.run()`` acts at the end of that step):
 
 1. the airframe state at time t (alpha, beta, their rates, p q r, V, rho) is
    at hand (read at the end of the previous step);
 2. from each nacelle's state at t, compute hub loads (eqs 11-14), write
    ``whirl/<site>/*`` and the external reactions (eqs 19-24, in lbf and lbf*ft).
-   The angles and rates written are those of mid-step, t + dt/2 (one Taylor
-   term from the state derivative): the FCS holds its output over the step,
-   so a value of t would delay the loop by dt/2 (this, and the FCS system's
-   half-frame lead on the derivative, removed the closed-loop boundary's
-   first-order dependence on dt; see README);
+   With ``coupling=predicted`` (default) the reactions written are those
+   predicted for t + dt, where JSBSim uses them (2 F(t) - F(t - dt)), and
+   the angles and rates the FCS reads those of t + dt (Taylor's series to
+   dt^2): the step is second order in dt. With ``coupling=held`` (0.2's) the
+   loads of t, one step late, and the FCS's signals of mid-step: first order
+   (:func:`pyjsb_whirl.core.kernel.outputs`; measured in docs/validation.md);
 3. ``fdm.run()`` takes the airframe (and the FCS, which reads the nacelle
-   rates) from t to t + dt, the loads held over the step;
+   rates) from t to t + dt;
 4. the airframe state at t + dt is read, and each nacelle is advanced from t
    to t + dt by RK4 with the base motion over the step a quadratic through
    alpha(t), alpha(t + dt) with slope alpha'(t), same for beta (eqs 5-10 need
@@ -63,8 +65,8 @@ AIRFRAME_INPUTS = {
 }
 #: where each of the kernel's signals (:data:`pyjsb_whirl.core.kernel.SIGNAL_NAMES`) goes
 SIGNAL_PROPERTIES = {
-    "theta_mid_rad": "whirl/{site}/theta-rad", "psi_mid_rad": "whirl/{site}/psi-rad",
-    "theta_dot_mid_rad_s": "whirl/{site}/theta-dot-rad_sec", "psi_dot_mid_rad_s": "whirl/{site}/psi-dot-rad_sec",
+    "theta_fcs_rad": "whirl/{site}/theta-rad", "psi_fcs_rad": "whirl/{site}/psi-rad",
+    "theta_dot_fcs_rad_s": "whirl/{site}/theta-dot-rad_sec", "psi_dot_fcs_rad_s": "whirl/{site}/psi-dot-rad_sec",
     "hub_fy_n": "whirl/{site}/hub-fy-n", "hub_fz_n": "whirl/{site}/hub-fz-n",
     "hub_my_nm": "whirl/{site}/hub-my-nm", "hub_mz_nm": "whirl/{site}/hub-mz-nm",
     "force_lbf": "external_reactions/{force}/magnitude", "force_x": "external_reactions/{force}/x",
@@ -81,8 +83,10 @@ _STATE = kernel.span(kernel.STEP_NAMES, kernel.STATE_NAMES)
 _CHANNELS = kernel.span(kernel.STEP_NAMES, kernel.CHANNEL_NAMES)
 _LOADS = kernel.span(kernel.STEP_NAMES, kernel.LOAD_NAMES)
 _SIGNALS = kernel.span(kernel.STEP_NAMES, kernel.SIGNAL_NAMES)
+_MEMORY = kernel.span(kernel.STEP_NAMES, kernel.MEMORY_NAMES)
 _OUT_LOADS = kernel.span(kernel.OUTPUT_NAMES, kernel.LOAD_NAMES)
 _OUT_SIGNALS = kernel.span(kernel.OUTPUT_NAMES, kernel.SIGNAL_NAMES)
+_OUT_MEMORY = kernel.span(kernel.OUTPUT_NAMES, kernel.MEMORY_NAMES)
 
 
 def log_columns(site_names) -> list[str]:
@@ -221,6 +225,9 @@ class WhirlCoupling:
                                        True).set_double_value for q in kernel.SIGNAL_NAMES)
                      for s in self.sites]
         self.loads = [(0.0,) * len(kernel.LOAD_NAMES)] * n
+        #: the predicted coupling's memory of the step before, per site (:data:`pyjsb_whirl.core.kernel.MEMORY_NAMES`)
+        self.memory = [kernel.NO_MEMORY] * n
+        self._predict = options.coupling == "predicted"
         self.mode_weights = mode_weights(self.sites, self.params)
 
     # ---- airframe state -------------------------------------------------
@@ -294,8 +301,8 @@ class WhirlCoupling:
         for i in range(len(self.sites)):
             thrust = self._thrust[i]() * N_PER_LBF
             o = kernel.outputs(self.consts[i], state.coef[i], self.x[i], state.channels[i], dt, thrust,
-                               *self._flags)
-            self.loads[i] = o[_OUT_LOADS]
+                               *self._flags, self._predict, self.memory[i])
+            self.loads[i], self.memory[i] = o[_OUT_LOADS], o[_OUT_MEMORY]
             for setter, v in zip(self._out[i], o[_OUT_SIGNALS]):
                 setter(v)
 
@@ -315,21 +322,25 @@ class WhirlCoupling:
         for i in range(len(self.sites)):
             thrust = self._thrust[i]() * N_PER_LBF
             res = kernel.advance_and_outputs(self.consts[i], state.coef[i], self.x[i], state.channels[i], dt,
-                                             coef[i], read[i], thrust, *self._flags)
-            self.x[i], self.loads[i] = res[_STATE], res[_LOADS]
+                                             coef[i], read[i], thrust, *self._flags, self._predict, self.memory[i])
+            self.x[i], self.loads[i], self.memory[i] = res[_STATE], res[_LOADS], res[_MEMORY]
             channels.append(res[_CHANNELS])
             for setter, v in zip(self._out[i], res[_SIGNALS]):
                 setter(v)
         return StepState(speed, rho, channels, coef)
 
     def equilibrate(self, state: StepState) -> None:
-        """Put each nacelle at its static equilibrium for the current flow angles (the step's kernel)."""
+        """Put each nacelle at its static equilibrium for the current flow angles (the step's kernel);
+        the predicted coupling's memory is cleared (the loads jump: nothing to extrapolate from)."""
+        self.memory = [kernel.NO_MEMORY] * len(self.sites)
         for i in range(len(self.sites)):
             self.x[i] = kernel.equilibrium(self.consts[i], state.coef[i],
                                            kernel.base_of(self.consts[i], state.channels[i]))
 
     def displace(self, deltas) -> None:
-        """Add ``deltas[i]`` (theta, psi in rad) to site i's angles: an initial-condition excitation."""
+        """Add ``deltas[i]`` (theta, psi in rad) to site i's angles: an initial-condition excitation
+        (the predicted coupling's memory is cleared: the loads jump)."""
+        self.memory = [kernel.NO_MEMORY] * len(self.sites)
         for i, (dth, dps) in enumerate(deltas):
             th, ps, thd, psd = self.x[i]
             self.x[i] = (th + dth, ps + dps, thd, psd)
@@ -397,6 +408,7 @@ class CompiledStep:
             S[i, fk.SLOADS:fk.SARM] = c.loads[i]
             S[i, fk.SARM:fk.SGOFF] = c.hub_arms[i]
             S[i, fk.SROTOR] = c._rotor_of[i]
+            S[i, fk.SMEM:fk.S_COLUMNS] = c.memory[i]
         setters = tuple(s for out in c._out for s in out)
         extra_setters = ()                  # the pilot's and the gust's, after the coupling's signals
         self.pilot = pilot
@@ -418,7 +430,8 @@ class CompiledStep:
                     *ned, t0, 0.0, 0.0)
             extra_setters += tuple(gust_setters)
         P = self.P = np.array([o.dt, force_unit, moment_unit, M_PER_FT, KGM3_PER_SLUGFT3, N_PER_LBF, bound_rad,
-                               mount, tilt, gyro, o.flow == "local", pilot_at, gust_at], dtype=np.float64)
+                               mount, tilt, gyro, o.flow == "local", pilot_at, gust_at, c._predict],
+                              dtype=np.float64)
         setters += extra_setters
         OUT = self.OUT = np.zeros(pilot_at + len(extra_setters))
         extra_out = slice(pilot_at, None)
@@ -474,6 +487,7 @@ class CompiledStep:
         fk, c, S = fastkernel, self.coupling, self.S
         c.x = [tuple(r) for r in S[:, fk.SX:fk.SCH].tolist()]
         c.loads = [tuple(r) for r in S[:, fk.SLOADS:fk.SARM].tolist()]
+        c.memory = [tuple(r) for r in S[:, fk.SMEM:fk.S_COLUMNS].tolist()]
         if self.pilot is not None:
             pil = self.PIL.tolist()
             self.pilot.integral = pil[fk.PIL_NAMES.index("integral")]
@@ -491,3 +505,4 @@ class CompiledStep:
         c.apply_loads(state)
         S[:, fk.SX:fk.SCH] = c.x
         S[:, fk.SLOADS:fk.SARM] = c.loads
+        S[:, fk.SMEM:fk.S_COLUMNS] = c.memory

@@ -1,17 +1,18 @@
 """The coupled boundary's discretisation error: the same crossing at dt/2, dt/4, Richardson's extrapolation.
 
-The coupled step is first order in dt: the nacelle loads JSBSim integrates over a step are the
-ones the nacelles computed at its start (the one-step lag of eqs 19-24's injection; the FCS
-filters are Tustin, second order). A boundary found at dt is therefore off its dt -> 0 limit
-by about c dt, and the error of the number reported is estimated here from the same crossing
-at smaller steps, without a second search:
+The coupled step is second order in dt with ``coupling=predicted`` (the default: the loads and the
+FCS's signals written for the instant JSBSim uses them, :func:`pyjsb_whirl.core.kernel.outputs`;
+JSBSim's AB2 integrators and the FCS's Tustin filters are second order too) and first order with
+``coupling=held`` (0.2's: the loads one step late). A boundary found at dt is therefore off its
+dt -> 0 limit by about c dt^p (:data:`ORDER`), and the error of the number reported is estimated
+here from the same crossing at smaller steps, without a second search:
 
 1. each mode's bracket [a, b] at dt gives the damping slope s = (zeta_b - zeta_a) / (b - a)
    and the interpolated crossing V_0 (zeta = 0);
 2. at level k (step dt / 2^k) one run at V_0 gives zeta_k; the crossing at that step is
    V_k = V_0 - zeta_k / s (the slope taken as the dt one: it changes with dt by the same
    small fraction as the speed);
-3. Richardson's extrapolation of the last two levels, first order (:data:`ORDER`):
+3. Richardson's extrapolation of the last two levels, of the coupling's order p (:data:`ORDER`):
    V_ext = (2^p V_k - V_{k-1}) / (2^p - 1); ``dt_error_estimate_pct`` is
    100 |V_0 - V_ext| / V_ext, the error of the reported boundary. Levels are added while the
    last two differ by more than ``max_pct`` (their own error estimate), up to ``levels``.
@@ -33,8 +34,9 @@ from ..core.errors import UserError
 from ..jsb import fcs
 from ..jsb.config import Config
 
-#: the order of the coupled step's error in dt (the injected loads' one-step lag)
-ORDER = 1
+#: the order of the coupled step's error in dt, by the ``coupling`` option (measured: the closed
+#: loop's damping at 47 m/s, docs/validation.md; held: the injected loads' one-step lag)
+ORDER = {"predicted": 2, "held": 1}
 #: the default number of step halvings (``flutter --dt-levels``), and the most allowed (dt/16)
 DEFAULT_LEVELS = 2
 MAX_LEVELS = 4
@@ -53,7 +55,7 @@ def check_levels(levels) -> int:
     return levels
 
 
-def richardson(coarse: float, fine: float, order: int = ORDER) -> float:
+def richardson(coarse: float, fine: float, order: int) -> float:
     """The dt -> 0 limit from values at h and h/2 of an error of ``order`` in h."""
     f = 2.0 ** order
     return (f * fine - coarse) / (f - 1.0)
@@ -73,7 +75,7 @@ def mode_estimate(cfg: Config, entry: dict, zeta_at, levels: int = DEFAULT_LEVEL
         return {**out, "dt_note": f"the bracket's edge is a diverged or saturated run (damping slope "
                                   f"{slope:.3g} per m/s): no crossing to follow at smaller steps"}
     v0 = a + za / (za - zb) * (b - a)
-    dt = cfg.options.dt
+    dt, order = cfg.options.dt, ORDER[cfg.options.coupling]
     speeds = [v0]
     rows = [{"dt_s": dt, "critical_speed_mps": v0, "zeta_at_crossing": 0.0}]
     ext = None
@@ -89,11 +91,11 @@ def mode_estimate(cfg: Config, entry: dict, zeta_at, levels: int = DEFAULT_LEVEL
                                f"boundary there is the actuators' saturation, not a damping crossing to follow"}
         speeds.append(v0 - z / slope)
         rows.append({"dt_s": dt / 2 ** k, "critical_speed_mps": speeds[-1], "zeta_at_crossing": z})
-        ext = richardson(speeds[-2], speeds[-1])
+        ext = richardson(speeds[-2], speeds[-1], order)
         if 100.0 * abs(speeds[-1] - ext) / ext <= max_pct:
             break
     return {"dt_error_estimate_pct": 100.0 * abs(v0 - ext) / ext, "critical_speed_extrapolated_mps": ext,
-            "dt_levels": rows, "dt_order": ORDER,
+            "dt_levels": rows, "dt_order": order,
             "dt_converged": 100.0 * abs(speeds[-1] - ext) / ext <= max_pct}
 
 
