@@ -57,7 +57,7 @@ def _same(a, b):
 
 
 #: a predicted coupling's memory of a step before (kernel.MEMORY_NAMES), held
-MEMORY = (1.5, -2.5, 0.25, 0.125, -0.75, 0.5, 40.0, -30.0, 1.0)
+MEMORY = (1.5, -2.5, 0.25, 0.125, -0.75, 0.5, 1.0)
 
 
 @pytest.mark.parametrize("compiled", [False, True], ids=["python", "numba"])

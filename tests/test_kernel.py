@@ -208,7 +208,7 @@ def test_advance_and_outputs_is_advance_then_outputs():
     x, _ = next(_samples(seed=13))
     ch = _channels()
     rd = (ch[0] + 0.001, 0.5, ch[3], 0.1, ch[5], ch[6], -0.2, ch[9], 0.3, ch[11])
-    mem = (1.0, -2.0, 3.0, 0.1, -0.2, 0.3, 4.0, -5.0, 1.0)
+    mem = (1.0, -2.0, 3.0, 0.1, -0.2, 0.3, 1.0)
     for predict in (False, True):
         rest = (5.0, False, True, True, 0.2248, 0.7376, predict, mem)
         cn = kernel.coefficients(k, 41.0, 1.19)
@@ -230,8 +230,8 @@ def _free_response(k, c, x0, b, t, n=400):
 @pytest.mark.parametrize("sense", [1, -1])
 def test_predicted_coupling_writes_the_values_of_the_next_instant(sense):
     """coupling=predicted: what is written after the state of t is, to second order in dt, what
-    holds at t + dt, where JSBSim uses it: the FCS's angles and rates (Taylor's series to dt^2,
-    error O(dt^3)) and the force and moment on the airframe (2 F(t) - F(t - dt), error O(dt^2)),
+    holds at t + dt, where JSBSim uses it: the FCS's angles and rates (Taylor's series, error
+    O(dt^2) in the rates) and the force and moment on the airframe (2 F(t) - F(t - dt), O(dt^2)),
     checked against the nacelle's own motion from t - dt to t + dt, the errors' orders by halving
     dt. Held (0.2's) writes the mid-step angles and the loads of t, one step late: first order."""
     p, k, c_ref, c = _setup({"sense": sense}, 38.0, 1.2, "kinematic")
@@ -261,7 +261,7 @@ def test_predicted_coupling_writes_the_values_of_the_next_instant(sense):
             if predict:                                    # the memory of t - dt, passed through when held
                 assert first[mems][-1] == 1.0
                 assert kernel.outputs(k, c, x_now, ch, dt, *rest, False, first[mems])[mems] == first[mems]
-    for j, order in enumerate((3, 2, 2)):                  # FCS signals, force, moment
+    for j, order in enumerate((2, 2, 2)):                  # FCS signals, force, moment
         for dt in (0.004, 0.002):
             ratio = errs[True, dt][j] / errs[True, dt / 2][j]
             assert 2 ** order * 0.8 < ratio < 2 ** (order + 1) * 1.25, (j, dt, ratio)   # at least that order

@@ -232,20 +232,17 @@ def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit,
         return ((fy, fz, my, mz, mth, mps, thrust),
                 (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz,
                  f[0], f[1], f[2], f[3], m[0], m[1], m[2], m[3]),
-                (mem[0], mem[1], mem[2], mem[3], mem[4], mem[5], mem[6], mem[7], mem[8]))
-    memory = (fbx, fby, fbz, mbx, mby, mbz, thdd, psdd, 1.0)
+                (mem[0], mem[1], mem[2], mem[3], mem[4], mem[5], mem[6]))
+    memory = (fbx, fby, fbz, mbx, mby, mbz, 1.0)
     h2 = 0.5 * dt * dt
-    if mem[8] != 0.0:
+    if mem[6] != 0.0:
         fbx, fby, fbz = 2.0 * fbx - mem[0], 2.0 * fby - mem[1], 2.0 * fbz - mem[2]
         mbx, mby, mbz = 2.0 * mbx - mem[3], 2.0 * mby - mem[4], 2.0 * mbz - mem[5]
-        jth, jps = (thdd - mem[6]) / dt, (psdd - mem[7]) / dt
-    else:
-        jth, jps = 0.0, 0.0
     f = magnitude_direction(fbx, fby, fbz, force_unit)
     m = magnitude_direction(mbx, mby, mbz, moment_unit)
     return ((fy, fz, my, mz, mth, mps, thrust),
-            (th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd + h2 * jth,
-             psd + dt * psdd + h2 * jps, fy, fz, my, mz,
+            (th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd, psd + dt * psdd,
+             fy, fz, my, mz,
              f[0], f[1], f[2], f[3], m[0], m[1], m[2], m[3]),
             memory)
 
@@ -276,9 +273,9 @@ def advance(k, c, x, ch, dt, rd):
 #: of the current instant, room for the next coefficients (11), the loads (7), the hub's lever arm
 #: (3, ``flow=local``), the gust's offset at the hub, the engine's thrust as read (lbf), the first
 #: site with the same rotor (the coefficients do not depend on the sense: one set per rotor), the
-#: predicted coupling's memory of the step before (9, :data:`pyjsb_whirl.core.kernel.MEMORY_NAMES`)
+#: predicted coupling's memory of the step before (7, :data:`pyjsb_whirl.core.kernel.MEMORY_NAMES`)
 S_PARTS = {"k": 16, "x": 4, "ch": 12, "c": 11, "c_next": 11, "loads": 7, "arm": 3, "gust_offset": 1,
-           "thrust_lbf": 1, "rotor": 1, "memory": 9}
+           "thrust_lbf": 1, "rotor": 1, "memory": 7}
 _STARTS = [sum(list(S_PARTS.values())[:i]) for i in range(len(S_PARTS) + 1)]
 (SK, SX, SCH, SC, SCN, SLOADS, SARM, SGOFF, STHR, SROTOR, SMEM, S_COLUMNS) = _STARTS
 #: the run's constants and switches ``P`` (switches 0.0 or 1.0), by index
@@ -442,7 +439,7 @@ def step_and_log(S, P, PIL, G, OUT, rows, n, advance_nacelles, gust, grate, aile
                 return DOMAIN_ERROR
             thrust = S[i, STHR] * P[5]
             mem = (S[i, SMEM], S[i, SMEM + 1], S[i, SMEM + 2], S[i, SMEM + 3], S[i, SMEM + 4], S[i, SMEM + 5],
-                   S[i, SMEM + 6], S[i, SMEM + 7], S[i, SMEM + 8])
+                   S[i, SMEM + 6])
             ld, sg, mem = outputs(k, c_end, x1, ch1, dt, thrust, mount, tilt, gyro, P[1], P[2], predict, mem)
             for m in range(4):
                 S[i, SX + m] = x1[m]
@@ -452,7 +449,7 @@ def step_and_log(S, P, PIL, G, OUT, rows, n, advance_nacelles, gust, grate, aile
                 S[i, SLOADS + m] = ld[m]
             for m in range(16):
                 OUT[16 * i + m] = sg[m]
-            for m in range(9):
+            for m in range(7):
                 S[i, SMEM + m] = mem[m]
         for i in range(ns):
             for m in range(11):

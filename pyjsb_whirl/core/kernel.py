@@ -75,10 +75,9 @@ SIGNAL_NAMES = ("theta_fcs_rad", "psi_fcs_rad", "theta_dot_fcs_rad_s", "psi_dot_
                 "force_lbf", "force_x", "force_y", "force_z",
                 "moment_lbf_ft", "moment_l", "moment_m", "moment_n")
 #: one nacelle's memory of the step before, for the predicted coupling (:func:`outputs`): the
-#: force and moment on the airframe (body axes, N and N m) and theta'', psi'' of the last
-#: outputs; ``held`` 1.0 once it holds them (0.0: nothing to predict from, :data:`NO_MEMORY`)
-MEMORY_NAMES = ("force_x_n", "force_y_n", "force_z_n", "moment_x_nm", "moment_y_nm", "moment_z_nm",
-                "theta_ddot_rad_s2", "psi_ddot_rad_s2", "held")
+#: force and moment on the airframe (body axes, N and N m) of the last outputs; ``held`` 1.0 once
+#: it holds them (0.0: nothing to predict from, :data:`NO_MEMORY`)
+MEMORY_NAMES = ("force_x_n", "force_y_n", "force_z_n", "moment_x_nm", "moment_y_nm", "moment_z_nm", "held")
 NO_MEMORY = (0.0,) * len(MEMORY_NAMES)
 #: what :func:`outputs` returns
 OUTPUT_NAMES = LOAD_NAMES + SIGNAL_NAMES + MEMORY_NAMES
@@ -298,9 +297,12 @@ def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit,
     With ``predict`` (coupling "predicted") the signals are those of t + dt:
     the force and moment extrapolated from t - dt and t, 2 F(t) - F(t - dt)
     (``mem``: the step before, :data:`MEMORY_NAMES`; with none held, F(t)),
-    the angles and rates by Taylor's series to dt^2 (theta'' and, for the
-    rates, the third derivative as the backward difference of theta''): the
-    coupling's error is second order in dt. Without (coupling "held", 0.2's),
+    the angles and rates by Taylor's series from the state and its derivative
+    (theta + dt theta' + dt^2/2 theta'', theta' + dt theta''; a third term for
+    the rates, the third derivative by a backward difference of theta'',
+    amplified the broadband part of turbulence: the surface rates' RMS 18 %
+    above the linear model's, tests/test_gust_linear.py): the coupling's error
+    is second order in dt. Without (coupling "held", 0.2's),
     the loads of t and the angles and rates of mid-step, t + dt/2: the loads
     lag the airframe by one step, an error first order in dt. The memory
     returned is that of t (``mem`` unchanged without ``predict``).
@@ -315,17 +317,14 @@ def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit,
                  th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz)
                 + magnitude_direction(fbx, fby, fbz, force_unit)
                 + magnitude_direction(mbx, mby, mbz, moment_unit) + tuple(mem))
-    memory = (fbx, fby, fbz, mbx, mby, mbz, thdd, psdd, 1.0)
+    memory = (fbx, fby, fbz, mbx, mby, mbz, 1.0)
     h2 = 0.5 * dt * dt
-    if mem[8] != 0.0:                                      # eqs 19-24's loads at t + dt, linearly
+    if mem[6] != 0.0:                                      # eqs 19-24's loads at t + dt, linearly
         fbx, fby, fbz = 2.0 * fbx - mem[0], 2.0 * fby - mem[1], 2.0 * fbz - mem[2]
         mbx, mby, mbz = 2.0 * mbx - mem[3], 2.0 * mby - mem[4], 2.0 * mbz - mem[5]
-        jth, jps = (thdd - mem[6]) / dt, (psdd - mem[7]) / dt
-    else:
-        jth, jps = 0.0, 0.0
     return ((fy, fz, my, mz, mth, mps, thrust,
-             th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd + h2 * jth,
-             psd + dt * psdd + h2 * jps, fy, fz, my, mz)
+             th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd, psd + dt * psdd,
+             fy, fz, my, mz)
             + magnitude_direction(fbx, fby, fbz, force_unit)
             + magnitude_direction(mbx, mby, mbz, moment_unit) + memory)
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from . import damping
 from .outcome import run_outcome
-from .signals import BAND_EDGE_S, actuator_rate_deg_s, rate_saturated_time, whirl_band
+from .signals import BAND_EDGE_S, Bands, actuator_rate_deg_s, rate_saturated_time, whirl_band
 
 __all__ = ["BAND_EDGE_S", "actuator_rate_deg_s", "rate_saturated_time", "whirl_band", "run_outcome", "identify",
            "settling_time", "summarize", "mode_signals", "mode_summaries", "filtered_modes"]
@@ -88,15 +88,16 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
     out = {"speed_mps": result.speed_mps, "diverged": result.diverged, "reason": result.reason,
            "control": opt.control, "duration_s": float(t[-1]) if len(t) else 0.0, "trim": result.trim}
     settle = []
+    bands = Bands(result, t, omega_hint)
     for side in result.sites:
         for ang in ("theta", "psi"):
             y = result.column(f"{side}_{ang}_rad")
             dev = y - y[0]
             entry = {"peak_deg": float(np.degrees(np.max(np.abs(dev)))) if len(y) else math.nan}
             if after.sum() > 40:
-                rate = whirl_band(t, result.column(f"{side}_{ang}_dot_rad_s"), omega_hint)
+                rate = bands.column(f"{side}_{ang}_dot_rad_s")
                 entry.update(identify(t[after], y[after], omega_hint, rate[after]))
-                entry["settling_time_s"] = settling_time(t, whirl_band(t, y, omega_hint), opt.doublet_start_s)
+                entry["settling_time_s"] = settling_time(t, bands.column(f"{side}_{ang}_rad"), opt.doublet_start_s)
                 settle.append(entry["settling_time_s"])
             out[f"{side}_{ang}"] = entry
     rates, cmd_rates, saturated = {}, {}, {}
@@ -116,11 +117,11 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
     settled = settle and not all(map(math.isnan, settle)) and not result.diverged
     out["settling_time_s"] = float(np.nanmax(settle)) if settled else math.nan      # a diverged run never settles
     raw = t >= t_after
-    out["modes"] = mode_summaries(result, t, after, omega_hint, raw)
+    out["modes"] = mode_summaries(result, t, after, omega_hint, raw, bands)
     if basis is not None:
         for name, entry in filtered_modes(result, basis, t, raw).items():
             out["modes"][name]["filtered"] = entry
-    out["outcome"] = run_outcome(result, omega_hint)
+    out["outcome"] = run_outcome(result, omega_hint, bands)
     ranked = [(m["zeta"], name) for name, m in out["modes"].items() if not math.isnan(m["zeta"])]
     if ranked:
         zeta, name = min(ranked)
@@ -158,21 +159,23 @@ def filtered_modes(result, basis, t, raw) -> dict:
 NOT_EXCITED_RAD = 1e-9
 
 
+def mode_terms(result, name: str, q: str) -> list:
+    """The (column, weight) pairs whose sum is mode ``name``'s coordinate ``q`` (:func:`mode_signals`)."""
+    k = 0 if q.startswith("theta") else 1
+    return [(f"{site}_{q}", w[k]) for site, w in zip(result.sites, result.mode_weights[name])]
+
+
 def mode_signals(result, name: str) -> dict:
     """One whirl mode's coordinates (theta, psi and their rates) from the sites' logs.
 
     The weighted sums of :attr:`pyjsb_whirl.jsb.simulation.RunResult.mode_weights` (e.g. (L + R)/2 and
     (L - R)/2 for a co-rotating pair).
     """
-    weights = result.mode_weights[name]
-    out = {}
-    for q in ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s"):
-        k = 0 if q.startswith("theta") else 1
-        out[q] = sum(w[k] * result.column(f"{site}_{q}") for site, w in zip(result.sites, weights))
-    return out
+    return {q: sum(w * result.column(c) for c, w in mode_terms(result, name, q))
+            for q in ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s")}
 
 
-def mode_summaries(result, t, after, omega_hint: float, raw=None) -> dict:
+def mode_summaries(result, t, after, omega_hint: float, raw=None, bands: Bands | None = None) -> dict:
     """Damping, frequency and peaks of every whirl mode of the run (:func:`mode_signals`).
 
     The modes' coordinates (e.g. (L + R)/2 and (L - R)/2) are analysed
@@ -189,8 +192,9 @@ def mode_summaries(result, t, after, omega_hint: float, raw=None) -> dict:
     estimates stop ``BAND_EDGE_S`` short of it). ``excited`` is False when the mode's
     coordinate did not move (then no damping is reported); ``dominant``
     marks the mode with the largest amplitude at the end of the record (the
-    one that diverged, if the run did).
+    one that diverged, if the run did). ``bands``: the run's whirl bands, shared with the caller.
     """
+    bands = Bands(result, t, omega_hint) if bands is None else bands
     out = {}
     ends = {}
     names = list(result.mode_weights)
@@ -218,7 +222,7 @@ def mode_summaries(result, t, after, omega_hint: float, raw=None) -> dict:
                 "omega_pencil_rad_s": math.nan}
         for ang in ("theta", "psi"):
             if moved[name] and after.sum() > 40:
-                rate = whirl_band(t, sig[f"{ang}_dot_rad_s"], omega_hint)
+                rate = bands.combination(mode_terms(result, name, f"{ang}_dot_rad_s"))
                 ident = identify(t[after], sig[f"{ang}_rad"][after], omega_hint, rate[after])
             else:
                 ident = nan4
@@ -234,9 +238,9 @@ def mode_summaries(result, t, after, omega_hint: float, raw=None) -> dict:
         entry["zeta"] = next((v for v in cands if not math.isnan(v)), math.nan) if moved[name] else math.nan
         freqs = [entry["omega_modal_rad_s"], entry["omega_pencil_rad_s"], entry["omega_peak_rad_s"]]
         entry["frequency_rad_s"] = next((v for v in freqs if not math.isnan(v)), math.nan)
-        y = sig["theta_rad"]
         tail = t >= t[-1] - BAND_EDGE_S if len(t) else t > 0
-        ends[name] = float(np.max(np.abs(whirl_band(t, y, omega_hint)[tail]))) if tail.sum() > 3 else 0.0
+        ends[name] = (float(np.max(np.abs(bands.combination(mode_terms(result, name, "theta_rad"))[tail])))
+                      if tail.sum() > 3 else 0.0)
         out[name] = entry
     dominant = max(ends, key=ends.get) if ends else None
     for name in out:

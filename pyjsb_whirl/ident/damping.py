@@ -5,7 +5,8 @@ whirl mode (50-60 rad/s) in the nacelle pitch angle theta(t) after an elevator
 doublet:
 
 * :func:`peak_fit` - the paper's method: an exponential ``A exp(sigma t)``
-  fitted by Nelder-Mead (MATLAB's fminsearch) to the oscillation peaks.
+  fitted by least squares to the oscillation peaks (the paper's fminsearch minimum, found by
+  Brent's method in the growth rate alone).
 * :func:`matrix_pencil` - Hua & Sarkar's matrix pencil method (1990): the
   signal is modelled as a sum of complex exponentials and the poles are the
   eigenvalues of a pencil of shifted, SVD-truncated Hankel data matrices.
@@ -95,7 +96,7 @@ def _prepare(t, y, t_start, t_end):
     if t.size < 32:
         return f"too short: {t.size} samples in the window (need >= 32)"
     steps = np.diff(t)
-    dt = float(np.median(steps))
+    dt = float(t[-1] - t[0]) / (t.size - 1)              # the mean step: uniform within 1 % checked below
     if dt <= 0 or np.max(np.abs(steps - dt)) > 0.01 * dt:
         return "t is not uniformly increasing"
     # both methods are scale-invariant; unit scale keeps a diverging record's
@@ -200,26 +201,36 @@ def _peak_lowpass(w0: float, dt: float):
 
 
 def _fit_exponential(tau: np.ndarray, mag: np.ndarray, sigma0: float) -> float:
-    """Growth rate sigma of the least-squares fit ``A exp(sigma tau)`` to ``mag``, by Nelder-Mead.
+    """Growth rate sigma of the least-squares fit ``A exp(sigma tau)`` to ``mag``.
 
     The amplitude enters linearly: for a given sigma the best A is ``(m . e) / (e . e)`` with
     ``e = exp(sigma tau)``, and minimising the residual left over that A in sigma alone gives the
     same minimum as fitting (A, sigma) together (variable projection: Golub & Pereyra 1973,
-    SIAM J. Numer. Anal. 10(2), Theorem 2.1). So Nelder-Mead (``scipy.optimize.minimize``, as
-    MATLAB's fminsearch) searches one dimension instead of two, from ``sigma0``, to the same
-    tolerance on sigma (1e-10 1/s): ~60 cost evaluations instead of ~150, each a little cheaper.
+    SIAM J. Numer. Anal. 10(2), Theorem 2.1). The one-dimensional minimum is searched by Brent's
+    method (``scipy.optimize.minimize_scalar``) from a bracket grown downhill from ``sigma0``
+    (the log-linear regression's slope), to 1e-10 1/s: ~20 cost evaluations where Nelder-Mead
+    (the paper's fminsearch, ``scipy.optimize.minimize``) took ~60 to the same tolerance and the
+    same minimum; Nelder-Mead stays the fallback should the bracket not hold a finite minimum.
     """
     scale = float(np.sum(mag ** 2))
 
-    def cost(q):
-        e = np.exp(q[0] * tau)
+    def cost1(q):
+        e = np.exp(q * tau)
         ee = float(e @ e)
         if not (ee > 0 and math.isfinite(ee)):
             return math.inf
         r = mag - (float(mag @ e) / ee) * e                    # the residual at the best A
         return float(r @ r) / scale
 
-    res = optimize.minimize(cost, [sigma0], method="Nelder-Mead",
+    step = max(abs(sigma0) * 0.05, 1e-3)
+    try:
+        res = optimize.minimize_scalar(cost1, bracket=(sigma0 - step, sigma0), method="brent",
+                                       options={"xtol": 1e-12, "maxiter": 500})
+        if res.success and math.isfinite(res.fun) and abs(res.x - sigma0) < 1e3:
+            return float(res.x)
+    except (RuntimeError, ValueError, OverflowError):       # no finite bracket: Nelder-Mead's search
+        pass
+    res = optimize.minimize(lambda q: cost1(q[0]), [sigma0], method="Nelder-Mead",
                             options={"xatol": 1e-10, "fatol": 1e-16, "maxiter": 4000})
     return float(res.x[0])
 
@@ -249,8 +260,8 @@ def peak_fit(t, y, *, omega_hint: float | None = None, t_start: float | None = N
        extremum is 0.6-1.6 half periods from both neighbours, are kept; of those
        the longest uninterrupted run. So the tail of a decaying response (or
        the start of a growing one) sunk in noise is not fitted.
-    5. ``A exp(sigma t)`` fitted to these peak amplitudes by Nelder-Mead
-       (``scipy.optimize.minimize``, like fminsearch): least squares on the
+    5. ``A exp(sigma t)`` fitted to these peak amplitudes, the minimum the paper's
+       fminsearch (Nelder-Mead) finds, by Brent's method: least squares on the
        magnitudes, started from a log-linear regression, A eliminated
        (the best A for each sigma, :func:`_fit_exponential`: the same
        minimum, searched in sigma alone). Fitting magnitudes

@@ -345,7 +345,7 @@ def _guess(slope: float, lco: float) -> str:
 
 def classify(t, channels: dict, t_from: float, omega_hint: float, *, diverged: bool = False,
              t_stop: float = float("nan"), floor_deg: float = FLOOR_DEG, lco_rate_1_s: float = LCO_RATE_1_S,
-             bound_deg: float = BOUND_DEG) -> Outcome:
+             bound_deg: float = BOUND_DEG, bands: dict | None = None) -> Outcome:
     """Classify what the whirl does after a disturbance (rules in the module docstring).
 
     Parameters
@@ -372,6 +372,8 @@ def classify(t, channels: dict, t_from: float, omega_hint: float, *, diverged: b
     bound_deg : float, optional
         Envelope (deg) whose crossing dates a divergence when ``diverged`` is
         False (:data:`BOUND_DEG`).
+    bands : dict, optional
+        The channels' :func:`whirl_band` where the caller has them (channel name -> array).
 
     Returns
     -------
@@ -402,7 +404,8 @@ def classify(t, channels: dict, t_from: float, omega_hint: float, *, diverged: b
     idx = np.nonzero(win)[0]
     window = (float(w0), float(t_end)) if len(idx) else nan2
 
-    bands = {k: whirl_band(t, y, omega_hint) for k, y in ys.items()}
+    given = bands or {}
+    bands = {k: given[k] if k in given else whirl_band(t, y, omega_hint) for k, y in ys.items()}
     envs = {k: _hilbert_envelope(b, int(round(edge / dt))) for k, b in bands.items()}
     # the channel that carries the whirl: the largest envelope at the window's end
     key = max(names, key=lambda k: float(np.mean(envs[k][idx[-LAST_PERIODS * nb:]])) if len(idx) else 0.0)
@@ -468,17 +471,19 @@ def needs_more(outcome: Outcome) -> bool:
     return not outcome.decided
 
 
-def run_outcome(result, omega_hint: float) -> dict:
+def run_outcome(result, omega_hint: float, bands=None) -> dict:
     """The run's outcome after its last disturbance (:func:`pyjsb_whirl.ident.outcome.classify`) as a dict,
-    with the fraction of the run each actuator spent on its rate limit (``rate_limited_fraction``)."""
+    with the fraction of the run each actuator spent on its rate limit (``rate_limited_fraction``).
+    ``bands``: the run's :class:`pyjsb_whirl.ident.signals.Bands`, where the caller has them."""
     from ..core.disturbance import disturbance_end_s
     t = result.column("time_s")
     if len(t) < 2:
         return {"outcome": None, "decided": False}
     channels = {f"{s}_{a}": result.column(f"{s}_{a}_rad") for s in result.sites for a in ("theta", "psi")}
     end = disturbance_end_s(result.options, result.speed_mps)
+    given = None if bands is None else {k: bands.column(f"{k}_rad") for k in channels}
     out = classify(t, channels, end, omega_hint, diverged=result.diverged, t_stop=float(t[-1]),
-                   bound_deg=result.options.amplitude_bound_deg).to_dict()
+                   bound_deg=result.options.amplitude_bound_deg, bands=given).to_dict()
     span = float(t[-1] - t[0])
     out["rate_limited_fraction"] = {
         surf: rate_saturated_time(t, actuator_rate_deg_s(t, result.column(f"{surf}_pos_deg")), float(t[0]),

@@ -56,7 +56,38 @@ def whirl_band(t: np.ndarray, y: np.ndarray, omega_hint: float) -> np.ndarray:
     own near the band edge, which sharper band-passes did (measured: an
     8th-order band-pass rang at its 33 rad/s edge and biased the peaks).
     """
-    sos = _highpass(0.3 * omega_hint / (2 * math.pi), 1.0 / float(np.median(np.diff(t))))
+    sos = _highpass(0.3 * omega_hint / (2 * math.pi), 1.0 / sample_step(t))
     if len(y) <= 3 * (2 * len(sos) + 1):
         return y - np.mean(y)
     return signal.sosfiltfilt(sos, y - y[0])
+
+
+def sample_step(t: np.ndarray) -> float:
+    """The sample interval of a uniformly sampled ``t`` (its mean step; a log's steps are equal
+    to rounding), in O(1)."""
+    return float(t[-1] - t[0]) / (len(t) - 1) if len(t) > 1 else math.nan
+
+
+class Bands:
+    """:func:`whirl_band` of a run's logged columns, each filtered once, and of their weighted sums.
+
+    A summary filters the same channels for the damping, the settling time, the modes'
+    coordinates and the outcome; the filter is linear (a constant removed, then a linear
+    filter), so a mode coordinate's band is the weighted sum of its sites' bands (equal to
+    rounding), and no column is filtered twice.
+    """
+
+    def __init__(self, result, t: np.ndarray, omega_hint: float):
+        self._result, self._t, self._hint = result, t, omega_hint
+        self._done: dict[str, np.ndarray] = {}
+
+    def column(self, name: str) -> np.ndarray:
+        """The whirl band of the log's column ``name``."""
+        band = self._done.get(name)
+        if band is None:
+            band = self._done[name] = whirl_band(self._t, self._result.column(name), self._hint)
+        return band
+
+    def combination(self, terms) -> np.ndarray:
+        """The whirl band of ``sum(w * column)`` over ``terms``, (column, w) pairs."""
+        return sum(w * self.column(c) for c, w in terms)
