@@ -24,7 +24,7 @@ import time
 import numpy as np
 
 from pyjsb_whirl.core import fastkernel
-from pyjsb_whirl.core.kernel import advance_and_outputs, coefficients
+from pyjsb_whirl.core.kernel import NO_MEMORY, advance_and_outputs, coefficients
 from pyjsb_whirl.core.options import RunOptions
 from pyjsb_whirl.core.params import NacelleParams
 from pyjsb_whirl.jsb.coupling import log_columns
@@ -105,7 +105,7 @@ def floor_loops(coupling, state):
     step can cost with this kernel, whatever the glue around them.
     """
     dt = coupling.options.dt
-    flags = coupling._flags
+    flags = (*coupling._flags, coupling._predict)
     calls = [(coupling.consts[i], state.coef[i], coupling.x[i], state.channels[i])
              for i in range(len(coupling.sites))]
     rotors = [coupling.consts[j] for j in sorted(set(coupling._rotor_of))]
@@ -120,7 +120,7 @@ def floor_loops(coupling, state):
                 coefficients(k, 35.0, 1.2)
             for k, c, x, ch in calls:
                 rd = (ch[0], ch[1], ch[3], ch[4], ch[5], ch[6], ch[7], ch[9], ch[10], ch[11])
-                advance_and_outputs(k, c, x, ch, dt, c, rd, 5.0, *flags)
+                advance_and_outputs(k, c, x, ch, dt, c, rd, 5.0, *flags, NO_MEMORY)
 
     def traffic(n):
         for _ in range(n):

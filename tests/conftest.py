@@ -58,7 +58,7 @@ SLOW = {
         "test_both_damping_methods_agree_on_coupled_runs[44.0-on]",
         "test_both_damping_methods_agree_on_coupled_runs[46.0-on]",
         "test_halving_dt_moves_boundary_less_than_half_percent",
-        "test_halving_dt_moves_closed_loop_boundary_less_than_half_percent",
+        "test_halving_dt_moves_closed_loop_boundary_toward_the_linear_model",
         "test_open_loop_boundary_close_to_isolated_and_bracketed"},
     "test_disturbance.py": {
         "test_the_pilot_holds_speed_and_wings_level_in_turbulence", "test_turbulence_intensity_is_the_levels",

@@ -33,7 +33,7 @@ def test_rate_limit_holds_in_the_coupled_run():
         assert np.max(np.abs(cmd_rate)) > 460.0
 
 
-@pytest.mark.parametrize("surface, kp", [("aileron", -0.3), ("rudder", -0.1)])
+@pytest.mark.parametrize("surface, kp", [("aileron", -0.3), ("rudder", -0.2)])
 def test_each_surface_adds_damping_at_the_open_loop_boundary(surface, kp):
     """At 40 m/s (open loop growing), rate feedback of the right sign on either surface damps the
     symmetric whirl mode (the paper's formulation, its symmetric excitation)."""

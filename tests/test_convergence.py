@@ -101,3 +101,22 @@ def test_a_smaller_step_that_saturates_at_the_crossing_has_no_estimate():
                                     lambda cfg, v: -17.8 if cfg.options.dt < DT else _zeta_at(cfg, v))
     assert out["dt_error_estimate_pct"] is None and "saturated or diverged" in out["dt_note"]
     assert out["dt_levels"][1]["zeta_at_crossing"] == -17.8
+
+
+@pytest.mark.jsbsim
+def test_the_predicted_coupling_converges_on_the_linear_model_like_dt_squared():
+    """Issue 23's cause, mode by mode: the per-side loop's symmetric whirl mode at 47 m/s (the modal
+    filter's damping against the linear model's at the same speed). With 0.2's held coupling (loads one
+    step late, the FCS's signals half a step) the error halves with dt: first order (measured 0.0250,
+    0.0122); with the predicted coupling it falls like dt^2 (0.0155, 0.0037) toward the linear model."""
+    from pyjsb_whirl.study.experiment import run_summary
+    err = {}
+    for coupling in ("predicted", "held"):
+        for f in (1, 2):
+            cfg = build_config(None, [f"dt={0.0025 / f}", f"coupling={coupling}"], control="on")
+            m = run_summary(cfg, 47.0, modal_filter=True)["modes"]["symmetric"]["filtered"]
+            assert m["ok"] and m["mac"] > 0.9, m
+            err[coupling, f] = m["zeta"] - m["linear_zeta"]
+    assert 0.35 < err["held", 2] / err["held", 1] < 0.65            # first order: 1/2
+    assert 0 < err["predicted", 2] / err["predicted", 1] < 0.3      # second order: 1/4
+    assert abs(err["predicted", 2]) < 0.4 * abs(err["held", 2])

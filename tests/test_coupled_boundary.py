@@ -38,15 +38,19 @@ def symmetric(doc):
     return next(m for m in doc.modes if m["symmetry"] == "symmetric")["critical_speed_mps"]
 
 
-def test_halving_dt_moves_closed_loop_boundary_less_than_half_percent():
+def test_halving_dt_moves_closed_loop_boundary_toward_the_linear_model():
     """The paper's formulation, for which the default gains were tuned: the symmetric mode's
-    closed-loop boundary is second order in dt; the antisymmetric mode stays at the isolated
-    nacelle's (no surface reaches it in that formulation), and so does the aircraft's boundary."""
+    closed-loop boundary is second order in dt (coupling=predicted): a halving takes its distance to
+    the linear model to about a quarter (measured 0.96 % at dt, 0.19 % at dt/2: the PID's D term makes
+    the constant large; the search's dt estimate names it); the antisymmetric mode stays at the
+    isolated nacelle's (no surface reaches it in that formulation), and so does the aircraft's."""
     sets = ["formulation=paper", "excitation=elevator", "structure=paper"]
     a = coupled_boundary(build_config(sets=sets, control="on"), tol=0.05, report_run=False)
     b = coupled_boundary(build_config(sets=sets + ["dt=0.00125"], control="on"), tol=0.05,
                          guess=symmetric(a), report_run=False)
-    assert symmetric(b) == pytest.approx(symmetric(a), rel=0.005)
+    linear = next(m for m in a.modes if m["symmetry"] == "symmetric")["predicted_speed_mps"]
+    ea, eb = symmetric(a) / linear - 1.0, symmetric(b) / linear - 1.0
+    assert abs(eb) < 0.35 * abs(ea) and abs(eb) < 0.003
     assert symmetric(a) > 1.146 * 38.1          # at least the paper's +14.6 % over the open loop
 
 

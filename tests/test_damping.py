@@ -265,3 +265,26 @@ def test_a_numerical_pole_that_would_overflow_the_record_is_dropped(monkeypatch)
     assert s.size == 2 and np.all(np.isfinite(b)) and np.all(np.isfinite(energy))
     assert np.allclose(np.sort_complex(np.exp(s * dt)), np.sort_complex(true), atol=1e-9)
     assert np.allclose(np.abs(b), 0.5, atol=1e-6)
+
+
+def test_an_svd_that_does_not_converge_falls_back_and_never_raises(monkeypatch):
+    """LAPACK's divide-and-conquer SVD can fail to converge on a record (seen once in a counter-rotating
+    closed-loop search, which then died with a traceback): the pencil retries with the QR-iteration driver,
+    and should that fail too the estimate is a failure with its reason, not an exception."""
+    from pyjsb_whirl.ident import damping
+    t = np.arange(0.0, 4.0, 0.0025)
+    y = np.exp(-0.02 * 55 * t) * np.cos(55 * t)
+    good = damping.matrix_pencil(t, y, omega_hint=55.0)
+    real_svd = np.linalg.svd
+
+    def failing(a, *args, **kw):                              # the Hankel's R factor (square, 101 x 101)
+        if a.shape[0] == a.shape[1] and a.shape[0] > 50:
+            raise np.linalg.LinAlgError("SVD did not converge")
+        return real_svd(a, *args, **kw)
+
+    monkeypatch.setattr(np.linalg, "svd", failing)
+    again = damping.matrix_pencil(t, y, omega_hint=55.0)       # gesvd instead: the same estimate
+    assert again.ok and again.zeta == pytest.approx(good.zeta, abs=1e-9)
+    monkeypatch.setattr(damping.linalg, "svd", failing)
+    failed = damping.matrix_pencil(t, y, omega_hint=55.0)
+    assert not failed.ok and "linear algebra failed" in failed.reason

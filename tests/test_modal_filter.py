@@ -196,15 +196,15 @@ def test_the_sweep_row_carries_the_filters_damping_its_interval_and_mac(filtered
 
 
 def test_a_record_is_lengthened_until_the_interval_excludes_zero():
-    """Open loop at 38.1573 m/s, 0.0026 m/s above the antisymmetric mode's crossing: 6 s leave its
-    interval across zero (measured: -0.00026 [-0.00064, 0.00013]), 12 s decide it (-0.00003, interval
-    below zero). The summary says which record it took and how many runs."""
+    """Open loop at 38.16 m/s, 0.0004 m/s above the antisymmetric mode's crossing (12 s records: +0.00005
+    at 38.1573): 6 s leave its interval across zero (measured: -0.00022 [-0.00062, 0.00018]), 12 s
+    decide it (-0.000007, interval below zero). The summary says which record it took and how many runs."""
     from pyjsb_whirl.study.config import build_config
     from pyjsb_whirl.study.experiment import run_summary
     cfg = build_config(None, [], control="off")
-    short = run_summary(cfg, 38.157332, modal_filter=True)
+    short = run_summary(cfg, 38.16, modal_filter=True)
     assert not short["modes"]["antisymmetric"]["filtered"]["decided"] and short["record_s"] == 6.0
-    s = run_summary(cfg, 38.157332, until_decided=("antisymmetric",))
+    s = run_summary(cfg, 38.16, until_decided=("antisymmetric",))
     f = s["modes"]["antisymmetric"]["filtered"]
     assert f["decided"] and f["zeta_ci"][1] < 0.0
     assert s["record_s"] == 12.0 and s["runs"] == 2 and s["duration_s"] > 11.9

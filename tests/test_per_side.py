@@ -149,12 +149,15 @@ def test_jsbsim_servo_is_the_lag_of_its_bandwidth_and_agrees_with_linear():
     c = simulate_speed(speed, ideal.nacelle, ideal.options, ideal.gains).to_frame(index=True)
     assert np.max(np.abs(a[nacelle].to_numpy() - c[nacelle].to_numpy())) > 1e-4      # the servo acts
     lam = [l for l in analysis.system_at(servo, speed)[1].eigenvalues() if 20 < l.imag < 150]
-    s = run_summary(servo, speed)
+    s = run_summary(servo, speed, modal_filter=True)
     least = min(lam, key=lambda l: -l.real / abs(l))
-    z = {m: s["modes"][m]["zeta"] for m in ("symmetric", "antisymmetric")}
-    mode = min(z, key=z.get)
-    assert abs(s["modes"][mode]["frequency_rad_s"] - least.imag) < 0.05 * least.imag
-    assert abs(z[mode] - (-least.real / abs(least))) < 0.02
+    # the mode as the linear model names it (the modal filter on its eigenvectors): the servo loop's
+    # 27 and 97 rad/s poles share the modes' coordinates with the 59 rad/s whirl, and the coordinates'
+    # pole assignment may take either (measured: 59.3 rad/s, 0.056 against 59.2, 0.048)
+    found = [m["filtered"] for m in s["modes"].values() if m.get("filtered", {}).get("ok")]
+    f_near = min(found, key=lambda e: abs(e["frequency_rad_s"] - least.imag))
+    assert abs(f_near["frequency_rad_s"] - least.imag) < 0.05 * least.imag
+    assert abs(f_near["zeta"] - (-least.real / abs(least))) < 0.02
 
 
 def test_elevator_path_untouched_without_whirl_command():

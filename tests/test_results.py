@@ -21,16 +21,21 @@ from pyjsb_whirl.core.options import RunOptions
 
 FIXTURES = Path(__file__).resolve().parent / "fixtures" / "results"
 
-#: the fake runs' crossing per whirl mode at dt -> 0, m/s, and how far a step of dt moves it (m/s per s)
+#: the fake runs' crossing per whirl mode at dt -> 0, m/s, and how far the default step moves it (m/s per s),
+#: by a law of the coupling's order (study.convergence.ORDER: the estimate's extrapolation is then exact)
 CROSSING_MPS = {"symmetric": 38.3, "antisymmetric": 38.2}
 SHIFT_PER_DT = 4.0
+DT0 = RunOptions().dt
 
 
 def fake_summary(cfg, speed, gains=None, omega_hint=None, excitation=None, **identification) -> dict:
     """A run summary (:func:`pyjsb_whirl.ident.analysis.summarize`'s keys) without a run: each whirl
-    mode's damping 0.01 per m/s below its crossing, the crossing SHIFT_PER_DT x dt above CROSSING_MPS."""
+    mode's damping 0.01 per m/s below its crossing, the crossing SHIFT_PER_DT x DT0 x (dt / DT0)^p above
+    CROSSING_MPS, p the coupling's order."""
+    from pyjsb_whirl.study.convergence import ORDER
     dt = cfg.options.dt
-    modes = {m: {"zeta": 0.01 * (v0 + SHIFT_PER_DT * dt - speed), "frequency_rad_s": 54.0 + 0.02 * speed,
+    shift = SHIFT_PER_DT * DT0 * (dt / DT0) ** ORDER[cfg.options.coupling]
+    modes = {m: {"zeta": 0.01 * (v0 + shift - speed), "frequency_rad_s": 54.0 + 0.02 * speed,
                  "dominant": m == "antisymmetric", "excited": True} for m, v0 in CROSSING_MPS.items()}
     return {"zeta": min(e["zeta"] for e in modes.values()), "diverged": False, "modes": modes,
             "rate_saturated_s": {"aileron": 0.0, "rudder": 0.0},
@@ -149,7 +154,7 @@ def test_a_coupled_boundary_is_typed_and_its_document_holds_what_was_run(monkeyp
     assert not {"peak_actuator_rate_deg_s", "dt_error_estimate_pct", "gain_set", "qualification"} & set(doc)
     full = coupled_boundary(build_config(), dt_levels=1)
     assert isinstance(full.at_critical, CriticalRun) and full.at_critical.peak_deflection_deg["aileron"] == 0.125
-    # the estimate reaches the crossing at dt -> 0: the fake's crossing moves by SHIFT_PER_DT x dt
+    # the estimate reaches the crossing at dt -> 0: the fake's crossing moves by a law of the coupling's order
     assert full.critical_speed_extrapolated_mps == pytest.approx(CROSSING_MPS["antisymmetric"], abs=2e-3)
     q = full.qualified(fake_qualification(None, upper=full.critical_speed_mps))
     assert "_verdicts" not in q.qualification and q.qualified_by == "gust"

@@ -29,7 +29,7 @@ import math
 from typing import NamedTuple
 
 import numpy as np
-from scipy import optimize, signal
+from scipy import linalg, optimize, signal
 
 #: Lowest frequency searched when no ``omega_hint`` is given, rad/s. The
 #: aircraft motion lies below ~10 rad/s, the whirl modes well above.
@@ -427,7 +427,10 @@ def _right_svd(hank: np.ndarray):
             hank = np.vstack([np.linalg.qr(hank[i:i + QR_BLOCK_ROWS], mode="r")
                               for i in range(0, rows, QR_BLOCK_ROWS)])
         hank = np.linalg.qr(hank, mode="r")
-    _, sv, vt = np.linalg.svd(hank, full_matrices=False)
+    try:
+        _, sv, vt = np.linalg.svd(hank, full_matrices=False)
+    except np.linalg.LinAlgError:          # LAPACK's divide and conquer (gesdd) did not converge: QR iteration
+        _, sv, vt = linalg.svd(hank, full_matrices=False, lapack_driver="gesvd")
     return sv, vt
 
 
@@ -578,8 +581,11 @@ def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = 
     if yd.size < 32:
         return _fail(method, f"too short after decimation by {q}: {yd.size} samples")
     noise = noise_std(y) / math.sqrt(q)
-    s, _, energy = pencil_poles(yd, dt * q, order, sv_tol=sv_tol, noise_level=noise,
-                                max_order=max_order)
+    try:
+        s, _, energy = pencil_poles(yd, dt * q, order, sv_tol=sv_tol, noise_level=noise,
+                                    max_order=max_order)
+    except np.linalg.LinAlgError as e:        # LAPACK gave up on this record (both SVD drivers)
+        return _fail(method, f"the pencil's linear algebra failed: {e}")
     m = s.size
     good = np.isfinite(s) & (s.imag > 0)
     if omega_hint:

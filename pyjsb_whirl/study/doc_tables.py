@@ -19,20 +19,24 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 RESULTS = REPO / "docs" / "results"
 
+#: the small-signal excitation of the tables' searches: a tenth of the paper's doublet and of the default
+#: offset, so that no surface reaches its rate limit near a closed-loop boundary (with the paper's 0.25 deg
+#: the per-side loop's JSBSim boundary is the onset of rate saturation: docs/validation.md)
+SMALL = "--set doublet_deg=0.025 --set offset_deg=0.002"
 #: result file -> the command that wrote it (run in the repository, defaults otherwise)
 SOURCES = {
-    "q_off.json": "pyjsb-whirl flutter --model coupled --control off --qualify moderate --workers 2 --json",
-    "q_on.json": "pyjsb-whirl flutter --model coupled --control on --qualify moderate --workers 2 --json",
-    "q_pid.json": "pyjsb-whirl flutter --model coupled --control on --set structure=paper --qualify moderate "
-                  "--workers 2 --json",
-    "paper_off.json": "pyjsb-whirl flutter --model coupled --control off --set formulation=paper --json",
+    "q_off.json": f"pyjsb-whirl flutter --model coupled --control off {SMALL} --qualify moderate --workers 2 --json",
+    "q_on.json": f"pyjsb-whirl flutter --model coupled --control on {SMALL} --qualify moderate --workers 2 --json",
+    "q_pid.json": f"pyjsb-whirl flutter --model coupled --control on --set structure=paper {SMALL} "
+                  "--qualify moderate --workers 2 --json",
+    "paper_off.json": f"pyjsb-whirl flutter --model coupled --control off --set formulation=paper {SMALL} --json",
     "paper_pid.json": "pyjsb-whirl flutter --model coupled --control on --set structure=paper "
-                      "--set formulation=paper --json",
-    "paper_on.json": "pyjsb-whirl flutter --model coupled --control on --set formulation=paper --json",
+                      f"--set formulation=paper {SMALL} --json",
+    "paper_on.json": f"pyjsb-whirl flutter --model coupled --control on --set formulation=paper {SMALL} --json",
     "q_counter_off.json": "pyjsb-whirl flutter --model coupled --control off --set rotation=counter "
-                          "--qualify moderate --workers 2 --json",
+                          f"{SMALL} --qualify moderate --workers 2 --json",
     "q_counter_elev.json": "pyjsb-whirl flutter --model coupled --control on --set rotation=counter "
-                           "--set surfaces=aileron,rudder,elevator --qualify moderate --workers 2 --json",
+                           f"--set surfaces=aileron,rudder,elevator {SMALL} --qualify moderate --workers 2 --json",
     "reproduce_summary.json": "pyjsb-whirl reproduce --out OUT (its summary.json)",
 }
 
@@ -59,27 +63,40 @@ def _pct(v: float, ref: float) -> str:
     return "0.0 %" if text in ("+0.0 %", "-0.0 %") else text
 
 
+def converged(entry: dict) -> tuple[float, str]:
+    """A boundary converged in dt and its mark: Richardson's extrapolation where the search estimated
+    it (``critical_speed_extrapolated_mps``), else the value at dt marked with a dagger."""
+    ext = entry.get("critical_speed_extrapolated_mps")
+    return (ext, "") if ext is not None else (entry["critical_speed_mps"], "\u2020")
+
+
 def _mode_cell(doc: dict, symmetry: str) -> str:
     m = next(m for m in doc["modes"] if m["symmetry"] == symmetry)
-    v, p = m["critical_speed_mps"], m.get("predicted_speed_mps")
-    return f"{v:.2f}" + (f" ({p:.2f})" if p is not None else "")
+    p = m.get("predicted_speed_mps")
+    linear = f" ({p:.2f})" if p is not None else ""
+    if m["critical_speed_mps"] is None:          # not identified: above another mode's boundary
+        return "-" + linear
+    v, mark = converged(m)
+    return f"{v:.2f}{mark}{linear}"
 
 
 def results_table(folder: Path = RESULTS) -> str:
-    """The README's table: each whirl mode's JSBSim boundary (the linear model's prediction in brackets),
-    the aircraft's, and the qualified critical speed (spec moderate) where it was qualified."""
+    """The README's table: each whirl mode's JSBSim boundary converged in dt (:func:`converged`; the linear
+    model's prediction in brackets), the aircraft's, and the qualified critical speed (spec moderate) where
+    it was qualified."""
     lines = ["| formulation | controller | symmetric mode | antisymmetric mode | aircraft (small signal) "
              "| **qualified, moderate** |", "|---|---|---|---|---|---|"]
     for form, ctrl, name, ref_name in ROWS:
         d = load(name, folder)
-        v = d["critical_speed_mps"]
+        crit = next(m for m in d["modes"] if m["symmetry"] == d["critical_mode"])
+        v, mark = converged(crit)
         preds = [m.get("predicted_speed_mps") for m in d["modes"] if m.get("predicted_speed_mps") is not None]
-        aircraft = f"{v:.2f}" + (f" ({min(preds):.2f})" if preds else "")
+        aircraft = f"{v:.2f}{mark}" + (f" ({min(preds):.2f})" if preds else "")
         q = d.get("qualified_critical_speed_mps")
         qual = f"**{q:.2f}**" if q is not None else "-"
         if ref_name is not None:
             ref = load(ref_name, folder)
-            aircraft += f", {_pct(v, ref['critical_speed_mps'])}"
+            aircraft += f", {_pct(v, converged(next(m for m in ref['modes'] if m['symmetry'] == ref['critical_mode']))[0])}"
             rq = ref.get("qualified_critical_speed_mps")
             if q is not None and rq is not None:
                 qual = f"**{q:.2f}, {_pct(q, rq)}**"
