@@ -10,8 +10,8 @@ before ``fdm.run()`` acts at the end of that step):
    ``whirl/<site>/*`` and the external reactions (eqs 19-24, in lbf and lbf*ft).
    With ``coupling=predicted`` (default) the reactions written are those
    predicted for t + dt, where JSBSim uses them (2 F(t) - F(t - dt)), and
-   the angles and rates the FCS reads those of t + dt (Taylor's series to
-   dt^2): the step is second order in dt. With ``coupling=held`` (0.2's) the
+   the angles and rates the FCS reads those of t + dt (Taylor's series from
+   the state and its derivative): the step is second order in dt. With ``coupling=held`` (0.2's) the
    loads of t, one step late, and the FCS's signals of mid-step: first order
    (:func:`pyjsb_whirl.core.kernel.outputs`; measured in docs/validation.md);
 3. ``fdm.run()`` takes the airframe (and the FCS, which reads the nacelle
