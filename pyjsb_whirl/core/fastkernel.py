@@ -225,25 +225,21 @@ def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit,
     b = base_of(k, ch)
     fy, fz, my, mz, mth, mps, thdd, psdd = pivot_loads(k, c, x, b, mount, gyro)
     fbx, fby, fbz, mbx, mby, mbz = airframe_loads(th, ps, fy, fz, mth, mps, thrust if tilt else 0.0)
-    if not predict:
+    if predict:
+        memory = (fbx, fby, fbz, mbx, mby, mbz, 1.0)
+        if mem[6] != 0.0:
+            fbx, fby, fbz = 2.0 * fbx - mem[0], 2.0 * fby - mem[1], 2.0 * fbz - mem[2]
+            mbx, mby, mbz = 2.0 * mbx - mem[3], 2.0 * mby - mem[4], 2.0 * mbz - mem[5]
+        h2 = 0.5 * dt * dt
+        fcs = (th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd, psd + dt * psdd)
+    else:
+        memory = (mem[0], mem[1], mem[2], mem[3], mem[4], mem[5], mem[6])
         h = 0.5 * dt
-        f = magnitude_direction(fbx, fby, fbz, force_unit)
-        m = magnitude_direction(mbx, mby, mbz, moment_unit)
-        return ((fy, fz, my, mz, mth, mps, thrust),
-                (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz,
-                 f[0], f[1], f[2], f[3], m[0], m[1], m[2], m[3]),
-                (mem[0], mem[1], mem[2], mem[3], mem[4], mem[5], mem[6]))
-    memory = (fbx, fby, fbz, mbx, mby, mbz, 1.0)
-    h2 = 0.5 * dt * dt
-    if mem[6] != 0.0:
-        fbx, fby, fbz = 2.0 * fbx - mem[0], 2.0 * fby - mem[1], 2.0 * fbz - mem[2]
-        mbx, mby, mbz = 2.0 * mbx - mem[3], 2.0 * mby - mem[4], 2.0 * mbz - mem[5]
+        fcs = (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd)
     f = magnitude_direction(fbx, fby, fbz, force_unit)
     m = magnitude_direction(mbx, mby, mbz, moment_unit)
     return ((fy, fz, my, mz, mth, mps, thrust),
-            (th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd, psd + dt * psdd,
-             fy, fz, my, mz,
-             f[0], f[1], f[2], f[3], m[0], m[1], m[2], m[3]),
+            (fcs[0], fcs[1], fcs[2], fcs[3], fy, fz, my, mz, f[0], f[1], f[2], f[3], m[0], m[1], m[2], m[3]),
             memory)
 
 

@@ -311,20 +311,18 @@ def outputs(k, c, x, ch, dt, thrust, mount, tilt, gyro, force_unit, moment_unit,
     b = base_of(k, ch)
     fy, fz, my, mz, mth, mps, thdd, psdd = pivot_loads(k, c, x, b, mount, gyro)
     fbx, fby, fbz, mbx, mby, mbz = airframe_loads(th, ps, fy, fz, mth, mps, thrust if tilt else 0.0)
-    if not predict:
+    if predict:
+        memory = (fbx, fby, fbz, mbx, mby, mbz, 1.0)
+        if mem[6] != 0.0:                                  # eqs 19-24's loads at t + dt, linearly
+            fbx, fby, fbz = 2.0 * fbx - mem[0], 2.0 * fby - mem[1], 2.0 * fbz - mem[2]
+            mbx, mby, mbz = 2.0 * mbx - mem[3], 2.0 * mby - mem[4], 2.0 * mbz - mem[5]
+        h2 = 0.5 * dt * dt
+        fcs = (th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd, psd + dt * psdd)
+    else:
+        memory = tuple(mem)
         h = 0.5 * dt
-        return ((fy, fz, my, mz, mth, mps, thrust,
-                 th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd, fy, fz, my, mz)
-                + magnitude_direction(fbx, fby, fbz, force_unit)
-                + magnitude_direction(mbx, mby, mbz, moment_unit) + tuple(mem))
-    memory = (fbx, fby, fbz, mbx, mby, mbz, 1.0)
-    h2 = 0.5 * dt * dt
-    if mem[6] != 0.0:                                      # eqs 19-24's loads at t + dt, linearly
-        fbx, fby, fbz = 2.0 * fbx - mem[0], 2.0 * fby - mem[1], 2.0 * fbz - mem[2]
-        mbx, mby, mbz = 2.0 * mbx - mem[3], 2.0 * mby - mem[4], 2.0 * mbz - mem[5]
-    return ((fy, fz, my, mz, mth, mps, thrust,
-             th + dt * thd + h2 * thdd, ps + dt * psd + h2 * psdd, thd + dt * thdd, psd + dt * psdd,
-             fy, fz, my, mz)
+        fcs = (th + h * thd, ps + h * psd, thd + h * thdd, psd + h * psdd)
+    return ((fy, fz, my, mz, mth, mps, thrust) + fcs + (fy, fz, my, mz)
             + magnitude_direction(fbx, fby, fbz, force_unit)
             + magnitude_direction(mbx, mby, mbz, moment_unit) + memory)
 
