@@ -11,7 +11,7 @@ pencils now decimate to 2.5 samples a period at the top of their band, 2 omega_h
 2 shared cores (load 4-5; 3.83 before; 0.62-0.67 for 6 s, 0.28-0.33 for 20 s). The bar is not
 met; what remains is spread: 9 Hankel QR factorisations (2,667 x 101; the modal pencil's
 5,334 x 101) ~40 %, 8 peak fits ~20 %, the whirl-band filters and the run's outcome ~20 %.
-Each band filtered once a summary and Brent's method in the peak fit (issue 23): 0.14-0.17,
+Each band filtered once a summary and Brent's method in the peak fit (issue 23): 0.13-0.20,
 the pencils 55 % of it (docs/benchmarks.md).
 """
 from __future__ import annotations
