@@ -70,8 +70,17 @@ def converged(entry: dict) -> tuple[float, str]:
     return (ext, "") if ext is not None else (entry["critical_speed_mps"], "\u2020")
 
 
+def _mode(doc: dict, symmetry: str) -> dict:
+    return next(m for m in doc["modes"] if m["symmetry"] == symmetry)
+
+
+def _aircraft(doc: dict) -> tuple[float, str]:
+    """The aircraft's boundary converged in dt and its mark: its critical mode's (:func:`converged`)."""
+    return converged(_mode(doc, doc["critical_mode"]))
+
+
 def _mode_cell(doc: dict, symmetry: str) -> str:
-    m = next(m for m in doc["modes"] if m["symmetry"] == symmetry)
+    m = _mode(doc, symmetry)
     p = m.get("predicted_speed_mps")
     linear = f" ({p:.2f})" if p is not None else ""
     if m["critical_speed_mps"] is None:          # not identified: above another mode's boundary
@@ -88,15 +97,14 @@ def results_table(folder: Path = RESULTS) -> str:
              "| **qualified, moderate** |", "|---|---|---|---|---|---|"]
     for form, ctrl, name, ref_name in ROWS:
         d = load(name, folder)
-        crit = next(m for m in d["modes"] if m["symmetry"] == d["critical_mode"])
-        v, mark = converged(crit)
+        v, mark = _aircraft(d)
         preds = [m.get("predicted_speed_mps") for m in d["modes"] if m.get("predicted_speed_mps") is not None]
         aircraft = f"{v:.2f}{mark}" + (f" ({min(preds):.2f})" if preds else "")
         q = d.get("qualified_critical_speed_mps")
         qual = f"**{q:.2f}**" if q is not None else "-"
         if ref_name is not None:
             ref = load(ref_name, folder)
-            aircraft += f", {_pct(v, converged(next(m for m in ref['modes'] if m['symmetry'] == ref['critical_mode']))[0])}"
+            aircraft += f", {_pct(v, _aircraft(ref)[0])}"
             rq = ref.get("qualified_critical_speed_mps")
             if q is not None and rq is not None:
                 qual = f"**{q:.2f}, {_pct(q, rq)}**"
