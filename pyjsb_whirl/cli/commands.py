@@ -213,7 +213,9 @@ COMMANDS = (
                     "linear (critical speeds against sensor lag and the mount's stiffness and damping), jsbsim "
                     "(against rate limit, backlash and servo bandwidth: JSBSim boundary searches), check (JSBSim "
                     "at 0.99 and 1.01 of a boundary), modes (each whirl mode's linear critical speed), "
-                    "controllability (per mode and surface), lqr (the LQR bound against control weight).",
+                    "controllability (per mode and surface), lqr (the LQR bound against control weight), real-air-bound "
+                    "(the LQR bound under the real-air rule: the least worst RMS ratio any controller reaches in "
+                    "the qualification's turbulence).",
         epilog="example: pyjsb-whirl robustness --table check --speed 50.074 --set sensor.lag_s=0.005",
         arguments=(
             arg("--gains", metavar="FILE", help="gains.json of 'pyjsb-whirl design' (default: the system's declared defaults)"),

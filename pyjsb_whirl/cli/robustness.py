@@ -5,7 +5,7 @@ from __future__ import annotations
 from ..core.errors import UserError
 from .common import PROG
 
-TABLES = ("linear", "jsbsim", "controllability", "lqr", "modes", "check")
+TABLES = ("linear", "jsbsim", "controllability", "lqr", "real-air-bound", "modes", "check")
 #: the JSBSim table's parameters (:data:`pyjsb_whirl.study.robustness.JSBSIM_CASES`, not imported to build
 #: the parser: tests/test_cli_help.py checks they agree)
 ONLY = ("rate", "backlash", "servo")
@@ -73,6 +73,18 @@ def cmd_robustness(args) -> int:
             lam = r["eigenvalue"]
             print(f"| {r['formulation']} | {r['rotation']} | {r['mode']} | {lam.real:.3f}{lam.imag:+.2f}j | "
                   f"{r['aileron']:.3f} | {r['rudder']:.3f} | {r['elevator']:.3f} |")
+    elif args.table == "real-air-bound":
+        rows, speeds = rb.real_air_bound_rows(gains, sets)
+        print("| allowed RMS: angle deg, rate deg/s | speed m/s | least worst ratio (certified) | reached by an LQR | "
+              "its largest angle RMS deg | its rate RMS deg/s |\n|---|---|---|---|---|---|")
+        for r in rows:
+            rates = ", ".join(f"{k[:-len('_rad')]} {v:.0f}" for k, v in r["rate_rms_deg_s"].items())
+            print(f"| {r['angle_allowance_deg']:.3f}, {r['rate_allowance_deg_s']:.0f} | {r['speed_mps']:g} | "
+                  f"{r['worst_ratio_lower']:.3f} | {r['worst_ratio']:.3f} | {max(r['angle_rms_deg'].values()):.3f} | {rates} |")
+        print()
+        for factor, speed in speeds.items():
+            where = "not reached on the grid" if speed is None else f"{speed:.2f} m/s"
+            print(f"* rate factor {factor:g}: no controller meets the rule above {where}")
     else:
         print("| r (control weight) | speed m/s | stabilised | activity deg/deg | least damped fast mode 1/s |\n"
               "|---|---|---|---|---|")

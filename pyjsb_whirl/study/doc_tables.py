@@ -37,6 +37,8 @@ SOURCES = {
                           f"{SMALL} --qualify moderate --workers 2 --json",
     "q_counter_elev.json": "pyjsb-whirl flutter --model coupled --control on --set rotation=counter "
                            f"--set surfaces=aileron,rudder,elevator {SMALL} --qualify moderate --workers 2 --json",
+    "q_on_lag5.json": f"pyjsb-whirl flutter --model coupled --control on {SMALL} --set sensor.lag_s=0.005 "
+                      "--qualify moderate --workers 2 --json",
     "reproduce_summary.json": "pyjsb-whirl reproduce --out OUT (its summary.json)",
 }
 

@@ -7,7 +7,9 @@
   JSBSim (:func:`pyjsb_whirl.study.experiment.coupled_boundary`, every mode excited);
 * modal controllability per mode, surface, formulation and rotation
   (:func:`pyjsb_whirl.linear.bounds.modal_controllability`, at 38 m/s);
-* the LQR bound against control weight (:func:`pyjsb_whirl.linear.bounds.lqr_bound`).
+* the LQR bound against control weight (:func:`pyjsb_whirl.linear.bounds.lqr_bound`);
+* the LQR bound under the real-air rule, in the qualification's turbulence
+  (:func:`pyjsb_whirl.linear.bounds.real_air_bound`, the rule of :class:`pyjsb_whirl.study.design.RealAir`).
 
 Each table is printed as markdown with the command that made it (:mod:`pyjsb_whirl.cli.robustness`).
 """
@@ -167,3 +169,27 @@ def lqr_rows(gains: dict, sets=()) -> list[dict]:
     """The LQR bound against control weight on the surfaces of ``gains`` (:func:`pyjsb_whirl.linear.bounds.lqr_bound`)."""
     surf = tuple(f"{s}_rad" for s in per_side.surfaces_of(gains))
     return bounds.lqr_bound(_build(None, list(sets)), surf)
+
+
+#: the rule's rate factors the bound is given for: the design's 2.0 and either side of it (the factor was
+#: measured on one loop, docs/control.md "Designing for real air")
+BOUND_RATE_FACTORS = (1.5, 2.0, 2.5)
+BOUND_SPEEDS = tuple(float(v) for v in range(36, 47))
+
+
+def real_air_bound_rows(gains: dict, sets=(), speeds=BOUND_SPEEDS, rate_factors=BOUND_RATE_FACTORS):
+    """The LQR bound under the real-air rule on the surfaces of ``gains`` (:func:`pyjsb_whirl.linear.bounds.real_air_bound`):
+    (rows, {rate factor: bound speed m/s or None}), the rule's angle allowance and turbulence the design's."""
+    from ..linear.gust_linear import Turbulence
+    from .qualify import TEST_ALTITUDE_M
+
+    cfg = _build(None, list(sets))
+    surf = tuple(f"{s}_rad" for s in per_side.surfaces_of(gains))
+    limit = {**fcs.declared_defaults(cfg.root), **cfg.gains}.get("rate-limit-deg_s", design.RATE_LIMIT_DEG_S)
+    rule = design.RealAir(Turbulence.of(design.REAL_AIR_LEVEL, TEST_ALTITUDE_M), rate_limit_deg_s=limit)
+    allow = [(rule.angle_deg / rule.angle_factor, rule.rate_limit_deg_s / f) for f in rate_factors]
+    rows = bounds.real_air_bound(cfg, speeds, rule.turbulence, allow, surf)
+    speed = {}
+    for f, (a, r) in zip(rate_factors, allow):
+        speed[f] = bounds.bound_speed([row for row in rows if row["rate_allowance_deg_s"] == r])
+    return rows, speed
