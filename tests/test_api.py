@@ -83,6 +83,7 @@ SCRIPT = ROOT / "scripts" / "whirl12_v40.xml"
     (lambda: pw.boundary(model="isolated", dt=0.001), "--set dt is not used by flutter --model isolated"),
     (lambda: pw.simulate(38.0, doublet_start_s=10), "the doublet ends at doublet_start_s + 2 doublet_step_s"),
     (lambda: pw.simulate(38.0, control="on", settings={"sensor.delay_s": 0.001}), "is 0.4 frames of dt=0.0025 s"),
+    (lambda: pw.simulate(38.0, control="on", settings={"sensor.delay_s": 1e306}), "more than the delay line holds"),
     (lambda: pw.config(n_blades=True), "'n_blades' must be a whole number, got 'true'"),
     (lambda: pw.config(n_blades=10 ** 23), "'n_blades' must be a whole number from 1 to 12"),
     # empty paths: the current folder, or the defaults, silently

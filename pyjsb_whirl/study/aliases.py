@@ -134,9 +134,12 @@ FRAME_TOLERANCE = 1e-9         # relative: a delay this close to whole frames is
 def delay_frames(delay: float, dt: float) -> int:
     """The whole number of frames of step ``dt`` that ``delay`` s is (0.001 s at 2.5 ms was rounded to 0)."""
     frames = delay / dt
+    if not math.isfinite(frames):
+        raise UserError(f"sensor.delay_s={delay:g} s is more than the delay line holds: {MAX_DELAY_FRAMES} "
+                        f"frames of dt={dt:g} s (at most {MAX_DELAY_FRAMES * dt:g} s)")
     n = round(frames)
     if n > MAX_DELAY_FRAMES:
-        raise UserError(f"sensor.delay_s={delay:g} s is {n} frames of dt={dt:g} s; the delay line holds "
+        raise UserError(f"sensor.delay_s={delay:g} s is {frames:.4g} frames of dt={dt:g} s; the delay line holds "
                         f"{MAX_DELAY_FRAMES} (at most {MAX_DELAY_FRAMES * dt:g} s)")
     if abs(frames - n) > FRAME_TOLERANCE * max(frames, 1.0):
         near = sorted({math.floor(frames), min(math.ceil(frames), MAX_DELAY_FRAMES)})
