@@ -12,7 +12,9 @@ pencils now decimate to 2.5 samples a period at the top of their band, 2 omega_h
 met; what remains is spread: 9 Hankel QR factorisations (2,667 x 101; the modal pencil's
 5,334 x 101) ~40 %, 8 peak fits ~20 %, the whirl-band filters and the run's outcome ~20 %.
 Each band filtered once a summary and Brent's method in the peak fit (issue 23): 0.13-0.20,
-the pencils 55 % of it (docs/benchmarks.md).
+the pencils 55 % of it; LAPACK's blocked dgeqrt for the Hankel blocks' R and the shift operator
+by Sherman-Morrison: 0.15-0.19 on the shared machine, the identification 16 % faster in an A/B
+of one record (docs/benchmarks.md).
 """
 from __future__ import annotations
 

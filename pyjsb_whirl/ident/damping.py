@@ -30,6 +30,7 @@ from typing import NamedTuple
 
 import numpy as np
 from scipy import linalg, optimize, signal
+from scipy.linalg import lapack
 
 #: Lowest frequency searched when no ``omega_hint`` is given, rad/s. The
 #: aircraft motion lies below ~10 rad/s, the whirl modes well above.
@@ -425,9 +426,8 @@ def _right_svd(hank: np.ndarray):
     rows, cols = hank.shape
     if rows > 2 * cols:
         if rows > 2 * QR_BLOCK_ROWS:
-            hank = np.vstack([np.linalg.qr(hank[i:i + QR_BLOCK_ROWS], mode="r")
-                              for i in range(0, rows, QR_BLOCK_ROWS)])
-        hank = np.linalg.qr(hank, mode="r")
+            hank = np.vstack([_r_factor(hank[i:i + QR_BLOCK_ROWS]) for i in range(0, rows, QR_BLOCK_ROWS)])
+        hank = _r_factor(hank)
     try:
         _, sv, vt = np.linalg.svd(hank, full_matrices=False)
     except np.linalg.LinAlgError:          # LAPACK's divide and conquer (gesdd) did not converge: QR iteration
@@ -437,6 +437,20 @@ def _right_svd(hank: np.ndarray):
 
 #: rows of a block of the tall-skinny QR in :func:`_right_svd`
 QR_BLOCK_ROWS = 1024
+#: LAPACK dgeqrt's block size (the compact-WY form's nb)
+QR_NB = 32
+
+
+def _r_factor(a: np.ndarray) -> np.ndarray:
+    """The R factor of ``a`` (min(m, n) x n, upper triangular) by LAPACK's dgeqrt: Householder QR in
+    blocks of QR_NB columns applied as compact-WY level-3 updates (Elmroth & Gustavson 2000), on a
+    Fortran-ordered copy; numpy's ``qr(mode="r")`` (dgeqrf, after a transposed copy) took 2-3 times as
+    long on the pencil's 1024 x 101 blocks (benchmarks/bench_identification.py)."""
+    m, n = a.shape
+    out, _, info = lapack.dgeqrt(max(1, min(QR_NB, m, n)), np.asfortranarray(a, dtype=float))
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dgeqrt returned info={info}")
+    return np.triu(out[:min(m, n)])
 
 
 #: the largest growth, as a natural log over a record, of a pole the amplitudes are fitted to (e^700 ~ 1e304)
@@ -452,6 +466,20 @@ def _vandermonde(z: np.ndarray, n: int) -> np.ndarray:
     v[0] = 1.0
     v[1:] = z
     return np.cumprod(v, axis=0, out=v)
+
+
+def _shift_operator(v: np.ndarray) -> np.ndarray:
+    """pinv(V1) V2 for V (L+1) x M with orthonormal columns, V1 / V2 = V without its last / first row.
+
+    V1' V1 = I - r r' (r the last row of V), so pinv(V1) = (V1' V1)^-1 V1' = (I + r r' / (1 - r' r)) V1'
+    (Sherman-Morrison): the product in O(L M^2), without the SVD that ``pinv`` takes (the TLS-ESPRIT
+    form; Roy & Kailath 1989). Where r' r is near 1 (a pencil of one row's worth of signal) ``pinv``."""
+    r = v[-1]
+    rr = float(r @ r)
+    if rr > 1.0 - 1e-6:
+        return np.linalg.pinv(v[:-1]) @ v[1:]
+    p = v[:-1].T @ v[1:]
+    return p + np.outer(r, r @ p) / (1.0 - rr)
 
 
 def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9,
@@ -505,7 +533,7 @@ def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9
         order = min(order, max_order)
     order = max(1, min(int(order), pencil))
     v = vt[:order].T                                # (L+1) x M
-    zs = np.linalg.eigvals(np.linalg.pinv(v[:-1]) @ v[1:])
+    zs = np.linalg.eigvals(_shift_operator(v))
     # a pole that would grow by more than e^MAX_LOG_GROWTH over the record is not in it (no finite
     # record spans that range): a numerical one; its powers would overflow the Vandermonde matrix
     mag = np.abs(zs)
