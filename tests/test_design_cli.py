@@ -83,17 +83,19 @@ def small_plant():
     return cfg, design.plant_grid(cfg, [36.0, 38.0, 40.0, 42.0, 44.0], ("aileron", "rudder"))
 
 
-def test_the_budget_counts_evaluations_and_repeats_exactly(small_plant):
+@pytest.mark.parametrize("method, small, large, maxiter", [("nelder-mead", 60, 200, 20), ("gradient", 30, 100, 150)])
+def test_the_budget_counts_evaluations_and_repeats_exactly(small_plant, method, small, large, maxiter):
     """The same budget gives bit-identical gains; the search spends no more than it, and a larger budget
     is spent further (the critical speed need not grow with it: each target's minimum is of the real
-    parts, not of the speed)."""
+    parts, not of the speed). For the gradient search (BFGS stalls here at the first target, and its
+    Nelder-Mead fallback takes over) the budgets are 30 and 100 (with 200 it is stable over the whole grid: no finite speed)."""
     cfg, plant = small_plant
     v_open = design.critical_speed(plant, design.structure_fn("per-side", 2)[0](np.zeros(16), 0.0), fine=True)
-    runs = [design.optimise(plant, "per-side", v_open, lags=(0.0,), starts=1, max_evaluations=b, maxiter=20)
-            for b in (60, 60, 200)]
+    runs = [design.optimise(plant, "per-side", v_open, lags=(0.0,), starts=1, max_evaluations=b, maxiter=maxiter,
+                            method=method) for b in (small, small, large)]
     (x1, v1, n1), (x2, v2, n2), (x3, v3, n3) = runs
     assert np.array_equal(x1, x2) and v1 == v2 and n1 == n2
-    assert 0 < n1 <= 60 and n3 <= 200 and n3 > n1
+    assert 0 < n1 <= small and n3 <= large and n3 > n1
     assert math.isfinite(v1) and math.isfinite(v3) and not np.array_equal(x1, x3)
 
 

@@ -101,11 +101,13 @@ def test_front_on_stubbed_runs(monkeypatch, tmp_path):
 
 
 def test_linear_boundary_at_a_0_is_the_open_loops_and_rises_with_authority():
-    """a = 0 (every gain 0, the loop closed) is the open loop in the linear model; half the shipped authority
-    lies between the open loop and the shipped loop (48.83 m/s)."""
+    """a = 0 (every gain 0, the loop closed) is the open loop in the linear model (the whirl's boundary: below
+    it nothing but the whirl moves with the gains); half the shipped authority lies between the open loop
+    and the shipped loop (48.83 m/s), the whole small-signal rule (every mode but the pilot's) applied."""
+    from pyjsb_whirl.linear import analysis
     cfg = config(control="on")
-    open_loop = pareto.small_signal_boundary(config())["critical_speed_mps"]
-    zero = pareto.small_signal_boundary(pareto.scaled_config(cfg, 0.0))["critical_speed_mps"]
+    open_loop = analysis.aircraft_critical_speed(config(), tol=0.01)["critical_speed_mps"]
+    zero = analysis.aircraft_critical_speed(pareto.scaled_config(cfg, 0.0), tol=0.01)["critical_speed_mps"]
     half = pareto.small_signal_boundary(pareto.scaled_config(cfg, 0.5))["critical_speed_mps"]
     assert zero == pytest.approx(open_loop, abs=0.02) and open_loop == pytest.approx(38.16, abs=0.05)
     assert open_loop + 1.0 < half < 48.83 - 1.0

@@ -94,7 +94,8 @@ def design_document(design_result) -> dict:
 def design_run():
     from pyjsb_whirl.study import design
     from pyjsb_whirl.study.config import build_config
-    return design.design(build_config(controller="any"), check=False, speeds=[36.0, 38.0, 40.0], max_evaluations=20)
+    return design.design(build_config(controller="any"), check=False, speeds=[36.0, 38.0, 40.0], max_evaluations=20,
+                         method="nelder-mead")
 
 
 def linear_run():

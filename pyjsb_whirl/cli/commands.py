@@ -198,6 +198,9 @@ COMMANDS = (
             arg("--start", choices=("zeros", "shipped"), default=None,
                 help="where the search starts: zero gains, or the gains shipped for the run's configuration "
                      "(jsb.gain_sets; default: zeros for small-signal, shipped for real-air)"),
+            arg("--method", choices=("gradient", "nelder-mead"), default="gradient",
+                help="the search: BFGS on the objective's analytic eigenvalue gradient (seconds), or "
+                     "Nelder-Mead (derivative-free, 0.2's; the real-air objective always uses it)"),
             arg("--qualify", metavar="SPEC", choices=("moderate", "light"),
                 help="then qualify the designed loop in JSBSim against this disturbance spec (many runs)"),
             arg("--workers", type=int, default=2, help="processes for the JSBSim check"),

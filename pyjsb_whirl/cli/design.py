@@ -47,7 +47,8 @@ def cmd_design(args) -> int:
     budget = {} if args.budget is None else {"max_evaluations": args.budget}
     doc = design(cfg, args.structure, out=args.out, write=args.write, check=not args.no_check,
                  workers=args.workers, log=None if args.json else say, inputs=[getattr(args, "params", None)],
-                 objective=args.objective, qualify=args.qualify, start=args.start, **budget).to_dict()
+                 objective=args.objective, qualify=args.qualify, start=args.start, method=args.method,
+                 **budget).to_dict()
     if args.json:
         print_json(doc)
         return 0

@@ -26,9 +26,13 @@ spiral and heading, are left to the pilot, as in
 closed-loop matrices between grid speeds (0.05 m/s), then checked on the
 exact model at the crossing.
 
-Search: Nelder-Mead (scipy) from the zero gain and a few seeded random
-starts, on the margin of a bisection target: minimise the largest real part
+Search, on the margin of a rising target: minimise the largest real part
 over speeds up to a target speed, raise the target while that is negative.
+By default (``method="gradient"``) BFGS on the objective's analytic gradient
+(:class:`Spectral`: every matrix is affine in the gains, an eigenvalue's
+derivative is w^H dM v / w^H v), from the last target's gains; or
+Nelder-Mead (scipy) from the zero gain and a few seeded random starts, the
+method of 0.2's shipped gains and of the real-air objective.
 
 The JSBSim check (:func:`verify`) runs the coupled simulation at 0.99 and
 1.01 times the linear critical speed with every mode excited (option
@@ -39,6 +43,9 @@ damping there (a boundary inside the bracket: stable at 0.99, unstable at
 References
 ----------
 Skogestad, S., Postlethwaite, I. (2005). Multivariable Feedback Control, 2nd ed. Wiley.
+Lancaster, P. (1964). On eigenvalues of matrices dependent on a parameter. Numer. Math. 6, 377-387.
+Lewis, A. S., Overton, M. L. (2013). Nonsmooth optimization via quasi-Newton methods. Math. Program.
+141, 135-163. doi:10.1007/s10107-012-0514-2
 Lagarias, J. C. et al. (1998). Convergence properties of the Nelder-Mead simplex method.
 SIAM J. Optim. 9(1), 112-147. doi:10.1137/S1052623496303470
 """
@@ -51,6 +58,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+from scipy import linalg
 from scipy.optimize import minimize
 
 from ..core import outputs
@@ -234,11 +242,7 @@ def perturbed_max_real(A, B, Cy, ctrl, loop: int, factor: complex) -> float:
     holds for complex coefficients too, so the loop keeps a phase margin phi exactly when the
     closed loop with the rotated loop stays stable (loop-at-a-time margins, the others closed;
     Skogestad & Postlethwaite 2005, sec 2.4 and 9.2)."""
-    scale = np.ones(B.shape[1], complex)
-    scale[loop] = factor
-    Ac, Bc, Cc, Dc = ctrl
-    M = np.vstack([np.hstack([A + (B * scale) @ Dc @ Cy, (B * scale) @ Cc]), np.hstack([Bc @ Cy, Ac])])
-    lam = np.linalg.eigvals(M)
+    lam = np.linalg.eigvals(_perturbed_matrix(A, B, Cy, ctrl, loop, factor))
     lam = lam[np.abs(lam) > SLOW_1_S]
     return float(lam.real.max())
 
@@ -310,6 +314,96 @@ def worst_real_ctrl(plant, ctrl_fn, x, target, lags):
                 break
             out = max(out, fast_max_real(closed_matrix(plant.A[k], plant.B[k], plant.Cy, ctrl)))
     return out
+
+
+#: the small-signal search's methods: "gradient" (BFGS on the objective's analytic gradient, :class:`Spectral`)
+#: and "nelder-mead" (derivative-free, the method of 0.2's designs and of the real-air rule)
+METHODS = ("gradient", "nelder-mead")
+
+
+#: evaluations per design variable the Nelder-Mead fallback of a stalled BFGS run may spend on one target
+#: (measured: 45 of them met the first target of a coarse grid where BFGS had stalled; without the cap the
+#: default design spent 2,280 more evaluations on its last target, which no method met)
+FALLBACK_EVALUATIONS = 20
+
+
+class _Spent(Exception):
+    """The evaluation budget ran out inside a BFGS run."""
+
+
+class Spectral:
+    """The small-signal objective, max(:func:`worst_real_ctrl`, :func:`margin_real`), with its gradient.
+
+    Every matrix of the objective, the closed loop at a grid speed and design lag and the margin test's
+    perturbed loops at ``v_open``, is affine in the design variables (the structures' gains enter the
+    controller's matrices linearly): M(x) = M0 + sum_i x_i D_i, the D_i taken once from unit vectors
+    (checked at a random x, else ValueError). The objective is the largest of the matrices' scores, the
+    real part of the least stable fast eigenvalue (plus FAST_ZETA |lambda| beyond FAST_1_S, as
+    :func:`fast_max_real`); its gradient is that eigenvalue's, d lambda / d x_i = w^H D_i v / (w^H v)
+    with v, w its right and left eigenvectors (a simple eigenvalue's derivative; Lancaster 1964), and
+    the score's through d |lambda| = Re(conj(lambda) d lambda) / |lambda|. The maximum is not smooth
+    where two scores tie; BFGS with the active piece's gradient is the method Lewis & Overton (2013)
+    measured on such spectral functions."""
+
+    def __init__(self, plant: Plant, ctrl_fn, n: int, lags, v_open: float):
+        self.n = n
+        self.groups = []                     # (speed or None: a margin case, fast rule?, M0, D)
+        for tau in lags:
+            for k, v in enumerate(plant.speeds):
+                self._add(float(v), True,
+                          lambda x, k=k, tau=tau: closed_matrix(plant.A[k], plant.B[k], plant.Cy, ctrl_fn(x, tau)))
+        A, B = _at(plant, v_open)
+        for i in range(B.shape[1]):
+            for factor in list(GAINS) + [np.exp(1j * math.radians(ph)) for ph in PHASES_DEG]:
+                self._add(None, False, lambda x, i=i, f=factor: _perturbed_matrix(A, B, plant.Cy, ctrl_fn(x, 0.0), i, f))
+
+    def _add(self, speed, fast, build):
+        eye = np.eye(self.n)
+        M0 = build(np.zeros(self.n))
+        D = np.stack([build(eye[i]) - M0 for i in range(self.n)])
+        x = np.random.default_rng(0).normal(size=self.n)
+        if not np.allclose(build(x), M0 + np.tensordot(x, D, 1), rtol=1e-9, atol=1e-9 * np.max(np.abs(M0))):
+            raise ValueError("the controller's matrices are not affine in its variables")
+        self.groups.append((speed, fast, M0, D))
+
+    @staticmethod
+    def _score(lam, fast):
+        lam = lam[np.abs(lam) > SLOW_1_S]
+        mag = np.abs(lam)
+        r = lam.real + (np.where(mag > FAST_1_S, FAST_ZETA * mag, 0.0) if fast else 0.0)
+        j = int(np.argmax(r))
+        return float(r[j]), lam[j]
+
+    def value(self, x, target: float):
+        """(objective, the active matrix, its group's D, the active eigenvalue, fast rule?)."""
+        best = None
+        for speed, fast, M0, D in self.groups:
+            if speed is not None and speed > target:
+                continue
+            M = M0 + np.tensordot(x, D, 1)
+            r, lam = self._score(np.linalg.eigvals(M), fast)
+            if best is None or r > best[0]:
+                best = (r, M, D, lam, fast)
+        return best
+
+    def value_grad(self, x, target: float):
+        r, M, D, lam, fast = self.value(x, target)
+        w, vl, vr = linalg.eig(M, left=True, right=True)
+        j = int(np.argmin(np.abs(w - lam)))
+        v, u = vr[:, j], vl[:, j]
+        dlam = np.einsum("i,kij,j->k", u.conj(), D, v) / (u.conj() @ v)
+        g = dlam.real
+        if fast and abs(lam) > FAST_1_S:
+            g = g + FAST_ZETA * (np.conj(lam) * dlam).real / abs(lam)
+        return r, g
+
+
+def _perturbed_matrix(A, B, Cy, ctrl, loop: int, factor: complex):
+    """The closed loop with loop ``loop`` multiplied by ``factor`` (:func:`perturbed_max_real`'s matrix)."""
+    scale = np.ones(B.shape[1], complex)
+    scale[loop] = factor
+    Ac, Bc, Cc, Dc = ctrl
+    return np.vstack([np.hstack([A + (B * scale) @ Dc @ Cy, (B * scale) @ Cc]), np.hstack([Bc @ Cy, Ac])])
 
 
 UNSTABLE_EXCESS = 1e3
@@ -394,7 +488,7 @@ def rates_ok(plant: Plant, ctrl, speed: float, options, rate_limit_deg_s: float 
 def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_S), reg: float = 1e-3,
              starts: int = 3, seed: int = 0, x0=None, log=None, options=None, step: float = 0.01,
              maxiter: int = 150, max_evaluations: int | None = None, rate_limit_deg_s: float = RATE_LIMIT_DEG_S,
-             real_air: "RealAir | None" = None, stable_to: float | None = None):
+             real_air: "RealAir | None" = None, stable_to: float | None = None, method: str = "gradient"):
     """Variables of ``structure`` that keep every fast mode stable up to the highest target speed.
 
     For a target speed V*, minimise the largest real part over the grid speeds <= V* and the
@@ -410,8 +504,23 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
     With ``real_air`` (:class:`RealAir`) the target is the real-air speed: the rule's RMS limits hold at
     every grid speed <= V*, the loop stable (with the lags and margins) up to max(V*, ``stable_to``); the
     returned speed is then :func:`real_air_speed`'s.
+
+    ``method`` (:data:`METHODS`): "gradient", BFGS on the analytic gradient of :class:`Spectral` from the
+    last target's variables (one start; the small-signal objective only: with ``real_air``, or a structure
+    whose matrices are not affine in its variables, Nelder-Mead), then, where BFGS stalls short of the
+    target at a kink of the maximum, Nelder-Mead from where it stopped; or "nelder-mead" from ``starts``
+    points on the first target (``x0`` and seeded random ones). Each evaluation of the objective (with
+    its gradient, for BFGS) counts one against ``max_evaluations``.
     """
+    if method not in METHODS:
+        raise ValueError(f"unknown search method {method!r}; valid: {', '.join(METHODS)}")
     ctrl_fn, n, _ = structure_fn(structure, len(plant.surfaces))
+    spectral = None
+    if method == "gradient" and real_air is None:
+        try:
+            spectral = Spectral(plant, ctrl_fn, n, lags, v_open)
+        except ValueError:
+            spectral = None
     upto = (lambda t: max(t, stable_to or 0.0)) if real_air is not None else (lambda t: t)
 
     def air_excess(x, t):
@@ -440,14 +549,26 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
             return max(worst_real_ctrl(plant, ctrl_fn, x, upto(target), lags),
                        margin_real(plant, ctrl_fn(x, 0.0), v_open), air_excess(x, target)) + reg * float(x @ x)
         found = None
-        for c in [x0] + [x0 + rng.normal(0, 0.15, n) for _ in range(starts - 1 if first else 0)]:
-            simplex = np.vstack([c, c + 0.1 * np.eye(n)])          # 0.1 rad/(rad/s) steps (scipy's are 5 %)
+        tries = [x0] if spectral is not None else \
+            [x0] + [x0 + rng.normal(0, 0.15, n) for _ in range(starts - 1 if first else 0)]
+        for c in tries:
             left = None if max_evaluations is None else max_evaluations - used
             if left is not None and left <= n:
                 break
-            r = minimize(f, c, method="Nelder-Mead", options=dict(maxiter=maxiter * n, xatol=1e-4, fatol=1e-4,
-                                                                  initial_simplex=simplex, maxfev=left))
-            used += int(r.nfev)
+            if spectral is not None:
+                r = _bfgs(spectral, c, target, reg, maxiter, left)
+                used += r.nfev
+                c = r.x
+                left = None if left is None else left - r.nfev
+            if spectral is None or (r.fun >= reg * float(r.x @ r.x) and (left is None or left > n)):
+                # no gradient, or BFGS stalled short of the target at a kink of the max (two pieces tied):
+                # Nelder-Mead from where it stopped, on what is left of the budget
+                simplex = np.vstack([c, c + 0.1 * np.eye(n)])      # 0.1 rad/(rad/s) steps (scipy's are 5 %)
+                if spectral is not None:
+                    left = FALLBACK_EVALUATIONS * n if left is None else min(left, FALLBACK_EVALUATIONS * n)
+                r = minimize(f, c, method="Nelder-Mead", options=dict(maxiter=maxiter * n, xatol=1e-4, fatol=1e-4,
+                                                                      initial_simplex=simplex, maxfev=left))
+                used += int(r.nfev)
             if worst_real_ctrl(plant, ctrl_fn, r.x, upto(target), lags) < 0 and air_excess(r.x, target) < 0 and \
                     margins_ok(loop_margins(plant, ctrl_fn(r.x, 0.0), v_open)) and \
                     (options is None or rates_ok(plant, ctrl_fn(r.x, 0.0), target, options, rate_limit_deg_s)):
@@ -465,6 +586,36 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
         x0 = x
         target = max(target, v) + step * v_open
     return best_x, best_v, used
+
+
+@dataclass
+class _Result:
+    x: np.ndarray
+    fun: float
+    nfev: int
+
+
+def _bfgs(spectral: Spectral, x0, target: float, reg: float, maxiter: int, budget: int | None) -> _Result:
+    """BFGS (scipy) on ``spectral``'s objective + ``reg`` |x|^2 at ``target``, with at most ``budget``
+    evaluations (the best point met is kept when it runs out: a count, so the same on any machine)."""
+    best = [None, math.inf]
+    count = [0]
+
+    def fg(x):
+        if budget is not None and count[0] >= budget:
+            raise _Spent
+        count[0] += 1
+        r, g = spectral.value_grad(x, target)
+        val = r + reg * float(x @ x)
+        if val < best[1]:
+            best[0], best[1] = np.array(x, float), val
+        return val, g + 2.0 * reg * x
+
+    try:
+        minimize(fg, np.asarray(x0, float), jac=True, method="BFGS", options={"maxiter": maxiter, "gtol": 1e-6})
+    except _Spent:
+        pass
+    return _Result(best[0] if best[0] is not None else np.asarray(x0, float), best[1], count[0])
 
 
 # ---------------------------------------------------------------- JSBSim check
@@ -592,7 +743,7 @@ def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: i
 def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Path | None = None,
            write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None,
            max_evaluations: int = DEFAULT_EVALUATIONS, inputs=(), objective: str = "small-signal",
-           qualify: str | None = None, start: str | None = None) -> Design:
+           qualify: str | None = None, start: str | None = None, method: str = "gradient") -> Design:
     """Design ``structure`` on the linear model, check it in JSBSim; gains to ``out``/gains.json.
 
     ``objective``: "small-signal" raises the critical speed (every mode stable, margins, lags);
@@ -604,7 +755,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     ``start``: where the search starts, "zeros" or "shipped" (the gains of the run's configuration,
     :mod:`pyjsb_whirl.jsb.gain_sets`, under ``cfg.gains``; a configuration with the elevator and no set
     of its own starts from the file's aileron and rudder rows); default: zeros for the small-signal
-    objective, shipped for real air.
+    objective, shipped for real air. ``method``: the small-signal search's (:data:`METHODS`, :func:`optimise`).
 
     ``cfg.gains`` carries the fixed settings (``use-elevator`` from ``surfaces``, the rate limit the
     linear doublet rates are held under); a sensor model is refused (:func:`check_design`): the
@@ -619,6 +770,8 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     start = start or ("shipped" if objective == "real-air" else "zeros")
     if start not in STARTS:
         raise UserError(f"unknown design start '{start}'; valid starts: {', '.join(STARTS)}")
+    if method not in METHODS:
+        raise UserError(f"unknown design method '{method}'; valid methods: {', '.join(METHODS)}")
     use_elevator = {**fcs.declared_defaults(cfg.root), **cfg.gains}.get("use-elevator", 0.0)
     if start == "shipped" and structure in structures.REGISTRY and structures.REGISTRY[structure].gain_sets and \
             gain_sets.configuration(cfg.options.rotation, use_elevator) in gain_sets.BLOCKED:
@@ -646,7 +799,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
         x0 = shipped_variables(merged, structure, surfaces)
     x, _, used = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log,
                           max_evaluations=budget, rate_limit_deg_s=rate_limit, real_air=rule, x0=x0,
-                          stable_to=REAL_AIR_STABLE_TO * v_open, maxiter=60 if rule else 150)
+                          stable_to=REAL_AIR_STABLE_TO * v_open, maxiter=60 if rule else 150, method=method)
     crit = {"lag 0": critical_speed(plant, ctrl_fn(x, 0.0), fine=True),
             f"lag {DESIGN_LAG_S * 1e3:g} ms": critical_speed(plant, ctrl_fn(x, DESIGN_LAG_S), fine=True),
             "delay 1 frame": critical_speed(plant, ctrl_fn(x, (0.0, cfg.options.dt)), fine=True)}
@@ -661,7 +814,8 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
                  linear_doublet_rates_at_mps=float(plant.speeds[k]),
                  linear_doublet_peak_rate_deg_s=dict(zip(surfaces, map(float, doublet_rates(
                      plant, k, ctrl_fn(x, 0.0), cfg.options)))),
-                 objective=objective, start=start, evaluations=used, budget_evaluations=budget or 0,
+                 objective=objective, start=start, method=method if rule is None else "nelder-mead",
+                 evaluations=used, budget_evaluations=budget or 0,
                  design_seconds=time.perf_counter() - t0)
     if check and math.isfinite(v_crit):
         found["check"] = JSBSimCheck.of(verify(cfg, settings, v_crit, workers=workers), v_crit)

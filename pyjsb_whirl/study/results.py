@@ -213,6 +213,9 @@ class Design:
         Per surface, the peak rate of the linear doublet response there.
     objective : {"small-signal", "real-air"}
     start : {"zeros", "shipped"}
+    method : {"gradient", "nelder-mead"}
+        The search's method (:data:`pyjsb_whirl.study.design.METHODS`; the real-air objective is searched
+        by Nelder-Mead whatever is asked).
     evaluations, budget_evaluations : int
         Evaluations of the linear objective spent, and allowed (0: until a target fails).
     design_seconds : float
@@ -248,6 +251,7 @@ class Design:
     linear_doublet_peak_rate_deg_s: dict
     objective: str
     start: str
+    method: str
     evaluations: int
     budget_evaluations: int
     design_seconds: float
@@ -268,7 +272,8 @@ class Design:
                "margins_at_open_loop_critical_speed": self.margins_at_open_loop_critical_speed,
                "linear_doublet_rates_at_mps": self.linear_doublet_rates_at_mps,
                "linear_doublet_peak_rate_deg_s": self.linear_doublet_peak_rate_deg_s,
-               "objective": self.objective, "start": self.start, "evaluations": self.evaluations,
+               "objective": self.objective, "start": self.start, "method": self.method,
+               "evaluations": self.evaluations,
                "budget_evaluations": self.budget_evaluations, "design_seconds": self.design_seconds}
         if self.check is not None:
             doc.update(self.check.to_dict())
