@@ -38,6 +38,9 @@ SLOW = {
         "test_error_with_stderr_closed_stays_off_stdout", "test_output_onto_a_full_disk_is_one_line_and_exit_2",
         "test_script_name_the_output_encoding_cannot_show"},
     "test_benchmarks.py": {"test_benchmark_runs"},
+    "test_bounds.py": {"test_the_shipped_loop_does_not_beat_the_bound"},
+    "test_design_gradient.py": {"test_the_gradient_search_raises_the_boundary_within_a_small_budget",
+                                "test_the_gradient_is_the_finite_differences"},
     "test_damping.py": {"test_long_record_slow_growth_or_decay_is_identified"},
     "test_blas_threads.py": {
         "test_a_forked_worker_limits_its_blas_at_run_time",

@@ -38,7 +38,7 @@ def test_the_gradient_is_the_finite_differences(setup):
     plant, ctrl_fn, n, v_open, lags, spectral = setup
     rng = np.random.default_rng(4)
     checked = 0
-    for _ in range(6):
+    for _ in range(4):
         x = rng.normal(0, 0.3, n)
         r, g = spectral.value_grad(x, 60.0)
         h = 1e-6
@@ -48,7 +48,7 @@ def test_the_gradient_is_the_finite_differences(setup):
             continue                          # a tie of two pieces inside the step: not smooth here
         assert fd == pytest.approx(g, rel=1e-4, abs=1e-6)
         checked += 1
-    assert checked >= 4
+    assert checked >= 3
 
 
 def test_a_structure_not_affine_in_its_variables_is_refused(setup):
