@@ -151,8 +151,9 @@ class Minimax:
 
     ``lower`` <= min over controllers of max over channels of the variance <= ``upper``: ``lower`` is the
     dual value g(lambda) at the multipliers ``weights`` (to within the regularisation's share of the cost,
-    ``regularisation``, reported: 1e-8 of it in the real-air bound), ``upper`` the worst channel of the LQR gain
-    ``gain`` designed with them, whose channel variances are ``variances``."""
+    ``regularisation``, reported: 1e-8 of it in the real-air bound), ``upper`` the worst channel of the LQR
+    gain ``gain`` (designed with multipliers near them, :func:`minimax_variance`), whose channel variances
+    are ``variances``."""
 
     lower: float
     upper: float
@@ -193,7 +194,7 @@ def minimax_variance(A, B, G, Cz, tol: float = 1e-3, max_iter: int = 200) -> Min
     R = diag(lambda_u), reached by the static gain K = R^-1 B' X among all non-anticipating controllers,
     linear or not (Anderson & Moore 1990, sec. 8.2); max_i var_i(K) >= sum_i lambda_i var_i(K) >= g(lambda)
     for every controller, so g(lambda) is a lower bound. g is concave with gradient dg/dlambda_i =
-    var_i(K(lambda)) (the envelope theorem), and is maximised over the simplex by SLSQP; the LQR at the
+    var_i(K(lambda)) (the envelope theorem), and is maximised over the simplex; the LQR at the
     maximiser is a controller that reaches the upper value, and the gap between the two certifies the
     result (zero at the optimum: the channels with lambda_i > 0 have the same variance). The multipliers
     are lambda = FLOOR + (1 - n FLOOR) softmax(w), w searched by BFGS (restarted up to RESTARTS times);
@@ -229,7 +230,7 @@ def minimax_variance(A, B, G, Cz, tol: float = 1e-3, max_iter: int = 200) -> Min
             break
         w = res.x
     lam, _ = weights(w)
-    g = evaluate(lam)[0]
+    g = evaluate(lam)[0]                              # the dual value: the bound
     # the primal: at the dual's maximiser a channel whose constraint is inactive has lambda ~ 0 and the
     # LQR spends it freely; multiplicative updates lambda_i *= var_i / g (renormalised) lift such channels
     # back under g while the others move little; the best worst channel met is kept
@@ -244,8 +245,7 @@ def minimax_variance(A, B, G, Cz, tol: float = 1e-3, max_iter: int = 200) -> Min
         if worst < best_worst:
             best_lam, best_worst = lam, worst
     _, var, K, share = evaluate(best_lam)
-    best = Minimax(g, best_worst, best_lam, var, K, len(memo), share)
-    return best
+    return Minimax(g, best_worst, weights(w)[0], var, K, len(memo), share)
 
 
 def real_air_bound(cfg: Config, speeds, turbulence, allowances, surfaces=("aileron_rad", "rudder_rad")) -> list[dict]:
