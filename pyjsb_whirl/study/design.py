@@ -681,6 +681,14 @@ REAL_AIR_LEVEL = "moderate"
 REAL_AIR_STABLE_TO = 1.25
 
 
+def real_air_rule(rate_limit_deg_s: float = RATE_LIMIT_DEG_S) -> RealAir:
+    """The real-air rule of the design (and of the bound under it): :class:`RealAir` in REAL_AIR_LEVEL
+    turbulence at the qualification's altitude, for the actuators' ``rate_limit_deg_s``."""
+    from ..linear.gust_linear import Turbulence
+    from .qualify import TEST_ALTITUDE_M
+    return RealAir(Turbulence.of(REAL_AIR_LEVEL, TEST_ALTITUDE_M), rate_limit_deg_s=rate_limit_deg_s)
+
+
 def shipped_variables(settings: dict, structure: str, surfaces) -> np.ndarray:
     """The search variables of the gains ``settings`` hold for ``structure`` (the real-air search's start)."""
     return structures.named(structure).shipped(settings, surfaces)
@@ -792,9 +800,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     rate_limit = merged.get("rate-limit-deg_s", RATE_LIMIT_DEG_S)
     rule, x0 = None, None
     if objective == "real-air":
-        from ..linear.gust_linear import Turbulence
-        from .qualify import TEST_ALTITUDE_M
-        rule = RealAir(Turbulence.of(REAL_AIR_LEVEL, TEST_ALTITUDE_M), rate_limit_deg_s=rate_limit)
+        rule = real_air_rule(rate_limit)
     if start == "shipped":
         x0 = shipped_variables(merged, structure, surfaces)
     x, _, used = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log,

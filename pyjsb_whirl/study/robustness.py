@@ -180,13 +180,10 @@ BOUND_SPEEDS = tuple(float(v) for v in range(36, 47))
 def real_air_bound_rows(gains: dict, sets=(), speeds=BOUND_SPEEDS, rate_factors=BOUND_RATE_FACTORS):
     """The LQR bound under the real-air rule on the surfaces of ``gains`` (:func:`pyjsb_whirl.linear.bounds.real_air_bound`):
     (rows, {rate factor: bound speed m/s or None}), the rule's angle allowance and turbulence the design's."""
-    from ..linear.gust_linear import Turbulence
-    from .qualify import TEST_ALTITUDE_M
-
     cfg = _build(None, list(sets))
     surf = tuple(f"{s}_rad" for s in per_side.surfaces_of(gains))
-    limit = {**fcs.declared_defaults(cfg.root), **cfg.gains}.get("rate-limit-deg_s", design.RATE_LIMIT_DEG_S)
-    rule = design.RealAir(Turbulence.of(design.REAL_AIR_LEVEL, TEST_ALTITUDE_M), rate_limit_deg_s=limit)
+    rule = design.real_air_rule({**fcs.declared_defaults(cfg.root), **cfg.gains}.get("rate-limit-deg_s",
+                                                                                   design.RATE_LIMIT_DEG_S))
     allow = [(rule.angle_deg / rule.angle_factor, rule.rate_limit_deg_s / f) for f in rate_factors]
     rows = bounds.real_air_bound(cfg, speeds, rule.turbulence, allow, surf)
     speed = {}
