@@ -41,7 +41,10 @@ def main() -> None:
     args = ap.parse_args()
     cfg = build_config()
     res = {}
-    simulate_speed(SPEED, cfg.nacelle, cfg.options.replace(t_end=1.0), cfg.gains, root=cfg.root)   # compile, load
+    # compile and load the stepping, and warm the identification alike (its filter designs are cached per
+    # process, as a sweep's worker holds them from its first run)
+    warm = simulate_speed(SPEED, cfg.nacelle, cfg.options.replace(t_end=1.0), cfg.gains, root=cfg.root)
+    summarize(warm, omega_hint=whirl_hint(cfg.nacelle, SPEED))
     for t_end in (float(v) for v in args.records.split(",")):
         t0 = time.perf_counter()
         run = simulate_speed(SPEED, cfg.nacelle, cfg.options.replace(t_end=t_end), cfg.gains, root=cfg.root)

@@ -15,7 +15,7 @@ from .outcome import run_outcome
 from .signals import BAND_EDGE_S, Bands, actuator_rate_deg_s, rate_saturated_time, whirl_band
 
 __all__ = ["BAND_EDGE_S", "actuator_rate_deg_s", "rate_saturated_time", "whirl_band", "run_outcome", "identify",
-           "settling_time", "summarize", "mode_signals", "mode_summaries", "filtered_modes"]
+           "settling_time", "summarize", "ModePencils", "mode_signals", "mode_summaries", "filtered_modes"]
 
 SETTLE_FRACTION = 0.05
 ID_GAP_S = 0.1         # identification starts this long after the doublet ends
@@ -40,7 +40,8 @@ def settling_time(t: np.ndarray, y_band: np.ndarray, t_from: float, fraction: fl
     return float(tt[above[-1] + 1] - t_from)
 
 
-def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarray | None = None) -> dict:
+def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarray | None = None,
+             pencil: damping.DampingEstimate | None = None) -> dict:
     """Damping ratio and frequency of the whirl mode in ``y`` by both methods.
 
     The peak fit (the paper's method) fits the peaks of ``y_peaks``: the
@@ -56,10 +57,10 @@ def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarra
     declines (NaN) rather than guess.
     The matrix pencil models the raw angle and reports the least damped mode
     within a factor 2 of the isolated whirl frequency (feedback can split the
-    band into two modes).
+    band into two modes). ``pencil``: that estimate where the caller has it (:class:`ModePencils`).
     """
     pk = damping.peak_fit(t, y if y_peaks is None else y_peaks, omega_hint=omega_hint)
-    mp = damping.matrix_pencil(t, y, omega_hint=omega_hint, select="least_damped")
+    mp = damping.matrix_pencil(t, y, omega_hint=omega_hint, select="least_damped") if pencil is None else pencil
     return {
         "zeta_peak": pk.zeta if pk.ok else math.nan,
         "zeta_pencil": mp.zeta if mp.ok else math.nan,
@@ -89,6 +90,8 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
            "control": opt.control, "duration_s": float(t[-1]) if len(t) else 0.0, "trim": result.trim}
     settle = []
     bands = Bands(result, t, omega_hint)
+    raw = t >= t_after
+    pencils = ModePencils(result, t, after, raw, omega_hint)
     for side in result.sites:
         for ang in ("theta", "psi"):
             y = result.column(f"{side}_{ang}_rad")
@@ -96,7 +99,7 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
             entry = {"peak_deg": float(np.degrees(np.max(np.abs(dev)))) if len(y) else math.nan}
             if after.sum() > 40:
                 rate = bands.column(f"{side}_{ang}_dot_rad_s")
-                entry.update(identify(t[after], y[after], omega_hint, rate[after]))
+                entry.update(identify(t[after], y[after], omega_hint, rate[after], pencils.site(side, ang)))
                 entry["settling_time_s"] = settling_time(t, bands.column(f"{side}_{ang}_rad"), opt.doublet_start_s)
                 settle.append(entry["settling_time_s"])
             out[f"{side}_{ang}"] = entry
@@ -116,8 +119,7 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
     out["rate_saturated_s"] = saturated
     settled = settle and not all(map(math.isnan, settle)) and not result.diverged
     out["settling_time_s"] = float(np.nanmax(settle)) if settled else math.nan      # a diverged run never settles
-    raw = t >= t_after
-    out["modes"] = mode_summaries(result, t, after, omega_hint, raw, bands)
+    out["modes"] = mode_summaries(result, t, after, omega_hint, raw, bands, pencils)
     if basis is not None:
         for name, entry in filtered_modes(result, basis, t, raw).items():
             out["modes"][name]["filtered"] = entry
@@ -175,41 +177,103 @@ def mode_signals(result, name: str) -> dict:
             for q in ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s")}
 
 
-def mode_summaries(result, t, after, omega_hint: float, raw=None, bands: Bands | None = None) -> dict:
+class ModePencils:
+    """The run's whirl poles by one joint matrix pencil per nacelle angle, and each site's and mode's
+    estimate from them.
+
+    The modes' coordinates (:func:`mode_signals`, e.g. (L + R)/2 and (L - R)/2) of the modes that
+    moved (``live``) are fitted together from the end of the excitation to the end of the record
+    (``raw``), pitch angles in one :func:`~pyjsb_whirl.ident.damping.joint_fit` and yaw angles in
+    another: one linear system, so the poles are common, each coordinate with its own amplitudes.
+    The pitch fit gives the modal assignment (:meth:`modal_poles`); the pencil estimate of a mode's
+    coordinate (:meth:`mode`) and of a site's angle (:meth:`site`: the site as the combination of
+    the coordinates, the inverse of the mode weights) is the least damped pole with at least 1 % of
+    the band's energy in it (:meth:`~pyjsb_whirl.ident.damping.JointFit.estimate`), as a pencil of
+    that signal alone would choose. Two pencils for the run's eight signals and its modes, where
+    each signal's own pencil and the modes' cost nine (issue 23: 60 s records). None where a record
+    is too short, or the sites are not the modes' combinations (then :func:`identify` runs the
+    signal's own pencil).
+    """
+
+    ANGLES = ("theta", "psi")
+
+    def __init__(self, result, t, after, raw, omega_hint: float, sigs: dict | None = None):
+        names = list(result.mode_weights)
+        self.omega_hint = omega_hint
+        self.sigs = {name: mode_signals(result, name) for name in names} if sigs is None else sigs
+        self.moved = {}
+        for name in names:
+            y = self.sigs[name]["theta_rad"]
+            self.moved[name] = bool(len(y) and after.sum() > 0 and float(np.ptp(y[after])) > NOT_EXCITED_RAD)
+        self.live = [n for n in names if self.moved[n]]
+        self.fits = {}
+        if self.live and raw.sum() > 40:
+            for ang in self.ANGLES:
+                self.fits[ang] = damping.joint_fit(t[raw], [self.sigs[n][f"{ang}_rad"][raw] for n in self.live],
+                                                   omega_hint=omega_hint)
+        self._sites = {}
+        live = [names.index(n) for n in self.live]
+        for k, ang in enumerate(self.ANGLES):
+            w = np.array([[wt[k] for wt in result.mode_weights[n]] for n in names], float)     # modes x sites
+            if w.size and w.shape[0] == w.shape[1] and np.linalg.cond(w) < 1e8:
+                inv = np.linalg.inv(w)                                                        # sites x modes
+                self._sites.update({(site, ang): inv[i, live] for i, site in enumerate(result.sites)})
+
+    def _estimate(self, ang: str, weights):
+        fit = self.fits.get(ang)
+        return None if fit is None else fit.estimate(weights, self.omega_hint)
+
+    def site(self, site: str, ang: str):
+        """The pencil estimate of ``site``'s angle ``ang`` (None: not from the joint fit)."""
+        weights = self._sites.get((site, ang))
+        return None if weights is None else self._estimate(ang, weights)
+
+    def mode(self, name: str, ang: str):
+        """The pencil estimate of mode ``name``'s coordinate of angle ``ang`` (None: the mode did not move)."""
+        if name not in self.live:
+            return None
+        return self._estimate(ang, np.eye(len(self.live))[self.live.index(name)])
+
+    def modal_poles(self) -> dict:
+        """Each live mode's pole: the one that lives most in its pitch coordinate
+        (:func:`~pyjsb_whirl.ident.damping.assign_poles` of the pitch fit's candidates with at least
+        1e-6 of the band's energy)."""
+        fit = self.fits.get("theta")
+        if fit is None:
+            return {}
+        cands = damping.modal_candidates(fit, self.omega_hint, min_energy=1e-6)
+        return dict(zip(self.live, damping.assign_poles(cands, len(self.live))))
+
+
+def mode_summaries(result, t, after, omega_hint: float, raw=None, bands: Bands | None = None,
+                   pencils: ModePencils | None = None) -> dict:
     """Damping, frequency and peaks of every whirl mode of the run (:func:`mode_signals`).
 
     The modes' coordinates (e.g. (L + R)/2 and (L - R)/2) are analysed
-    together by the multi-channel matrix pencil
-    (:func:`pyjsb_whirl.ident.damping.modal_pencil`): the whirl poles are
+    together by the multi-channel matrix pencil (:class:`ModePencils`,
+    :func:`pyjsb_whirl.ident.damping.joint_fit`): the whirl poles are
     common to both, and each mode takes the pole that lives most in its
     coordinate (:func:`~pyjsb_whirl.ident.damping.assign_poles`). (With
     co-rotating rotors and the hub flow the aircraft is not mirror
     symmetric and a mode shows in both coordinates; the least damped pole
     of one coordinate may be the other mode's.) ``zeta`` is that pole's;
-    the peak fit (the paper's method) and the single-channel pencil of each
-    coordinate are reported beside it. The modal pencil works on the raw
+    the peak fit (the paper's method) and the pencil's least damped pole of each
+    coordinate are reported beside it. The pencil works on the raw
     coordinates, so it takes the record to its end (``raw``; the filtered
     estimates stop ``BAND_EDGE_S`` short of it). ``excited`` is False when the mode's
     coordinate did not move (then no damping is reported); ``dominant``
     marks the mode with the largest amplitude at the end of the record (the
-    one that diverged, if the run did). ``bands``: the run's whirl bands, shared with the caller.
+    one that diverged, if the run did). ``bands``, ``pencils``: the run's whirl bands and
+    :class:`ModePencils`, shared with the caller.
     """
     bands = Bands(result, t, omega_hint) if bands is None else bands
+    raw = after if raw is None else raw
+    pencils = ModePencils(result, t, after, raw, omega_hint) if pencils is None else pencils
     out = {}
     ends = {}
     names = list(result.mode_weights)
-    sigs = {name: mode_signals(result, name) for name in names}
-    moved = {}
-    for name in names:
-        y = sigs[name]["theta_rad"]
-        moved[name] = bool(len(y) and after.sum() > 0 and float(np.ptp(y[after])) > NOT_EXCITED_RAD)
-    live = [n for n in names if moved[n]]
-    poles = {}
-    raw = after if raw is None else raw
-    if live and raw.sum() > 40:
-        cands = damping.modal_pencil(t[raw], [sigs[n]["theta_rad"][raw] for n in live], omega_hint=omega_hint,
-                                      min_energy=1e-6)
-        poles = dict(zip(live, damping.assign_poles(cands, len(live))))
+    sigs, moved = pencils.sigs, pencils.moved
+    poles = pencils.modal_poles()
     for name in names:
         sig = sigs[name]
         entry = {}
@@ -223,7 +287,7 @@ def mode_summaries(result, t, after, omega_hint: float, raw=None, bands: Bands |
         for ang in ("theta", "psi"):
             if moved[name] and after.sum() > 40:
                 rate = bands.combination(mode_terms(result, name, f"{ang}_dot_rad_s"))
-                ident = identify(t[after], sig[f"{ang}_rad"][after], omega_hint, rate[after])
+                ident = identify(t[after], sig[f"{ang}_rad"][after], omega_hint, rate[after], pencils.mode(name, ang))
             else:
                 ident = nan4
             pre = "" if ang == "theta" else "psi_"

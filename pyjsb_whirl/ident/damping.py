@@ -408,34 +408,59 @@ def _decimation_fir(q: int) -> np.ndarray:
 #: L = N/3.
 MAX_PENCIL = 100
 
+#: the single-channel pencil's largest automatic model order (:func:`matrix_pencil`)
+MAX_ORDER = 30
+#: the joint pencil's largest automatic model order (:func:`channel_pencils`, :func:`modal_pencil`:
+#: several channels see the same poles, and each channel's weak ones are kept)
+JOINT_MAX_ORDER = 40
+
+
 
 def pencil_parameter(n: int) -> int:
     """The pencil parameter for ``n`` samples: N/3 (Hua & Sarkar), at most :data:`MAX_PENCIL`."""
     return min(n // 3, MAX_PENCIL)
 
 
-def _right_svd(hank: np.ndarray):
-    """Singular values and right singular vectors (rows of V^T) of a tall Hankel matrix.
+def _hankel_right_svd(ys: np.ndarray, pencil: int):
+    """Singular values and right singular vectors (rows of V^T) of the channels' Hankel matrices
+    stacked, ``[Y_1; Y_2; ...]``, ``Y_c[i, j] = ys[c, i + j]``, (N - L) x (L + 1) each (L = ``pencil``).
 
     The pencil needs V, not U: for a matrix much taller than wide, the SVD of its QR factor R (the same
-    singular values and right vectors, Golub & Van Loan 2013, sec. 5.4.5) skips the n x L matrix U.
-    R is taken block by block (:data:`QR_BLOCK_ROWS`): the R factors of row blocks, stacked, have the
-    matrix's R factor as theirs (up to the signs of its rows; tall-skinny QR, Demmel, Grigori, Hoemmen
-    & Langou 2012, SIAM J. Sci. Comput. 34(1)), and a block that fits the cache factors ~1.5 times
-    faster than the whole (measured, 2,667 x 101)."""
-    rows, cols = hank.shape
-    if rows > 2 * cols:
-        if rows > 2 * QR_BLOCK_ROWS:
-            hank = np.vstack([_r_factor(hank[i:i + QR_BLOCK_ROWS]) for i in range(0, rows, QR_BLOCK_ROWS)])
-        hank = _r_factor(hank)
+    singular values and right vectors, Golub & Van Loan 2013, sec. 5.4.5) skips the tall matrix U.
+    R is taken block by block (:data:`QR_BLOCK_ROWS` rows of one channel's Hankel matrix): the R
+    factors of row blocks, stacked, have the matrix's R factor as theirs (up to the signs of its rows;
+    tall-skinny QR, Demmel, Grigori, Hoemmen & Langou 2012, SIAM J. Sci. Comput. 34(1)), and a block
+    that fits the cache factors ~1.5 times faster than the whole (measured, 2,667 x 101). Each block is
+    written column by column from the signal (a Hankel column is a slice of it) straight into the
+    Fortran order LAPACK factors in place (:func:`_r_factor`)."""
+    n = ys.shape[1]
+    rows, cols = n - pencil, pencil + 1
+    if rows * len(ys) <= 2 * cols:                  # short and wide: the matrix itself
+        return _svd(np.vstack([np.lib.stride_tricks.sliding_window_view(yc, cols)[:rows] for yc in ys]))
+    step = rows if rows <= 2 * QR_BLOCK_ROWS else QR_BLOCK_ROWS
+    parts = [_r_factor(_hankel_block(yc, i, min(step, rows - i), cols))
+             for yc in ys for i in range(0, rows, step)]
+    return _svd(parts[0] if len(parts) == 1 else _r_factor(np.asfortranarray(np.vstack(parts))))
+
+
+def _hankel_block(y: np.ndarray, start: int, nrows: int, cols: int) -> np.ndarray:
+    """Rows ``start .. start + nrows - 1`` of the Hankel matrix of ``y`` with ``cols`` columns, a new
+    Fortran-ordered array (its column j is ``y[start + j : start + j + nrows]``)."""
+    view = np.lib.stride_tricks.sliding_window_view(y[start:start + nrows + cols - 1], nrows)
+    return np.ascontiguousarray(view[:cols]).T
+
+
+def _svd(a: np.ndarray):
+    """Singular values and V^T of ``a`` (numpy's divide and conquer, gesdd; LAPACK's QR iteration, gesvd,
+    where gesdd does not converge)."""
     try:
-        _, sv, vt = np.linalg.svd(hank, full_matrices=False)
-    except np.linalg.LinAlgError:          # LAPACK's divide and conquer (gesdd) did not converge: QR iteration
-        _, sv, vt = linalg.svd(hank, full_matrices=False, lapack_driver="gesvd")
+        _, sv, vt = np.linalg.svd(a, full_matrices=False)
+    except np.linalg.LinAlgError:
+        _, sv, vt = linalg.svd(a, full_matrices=False, lapack_driver="gesvd")
     return sv, vt
 
 
-#: rows of a block of the tall-skinny QR in :func:`_right_svd`
+#: rows of a block of the tall-skinny QR in :func:`_hankel_right_svd`
 QR_BLOCK_ROWS = 1024
 #: LAPACK dgeqrt's block size (the compact-WY form's nb)
 QR_NB = 32
@@ -443,11 +468,12 @@ QR_NB = 32
 
 def _r_factor(a: np.ndarray) -> np.ndarray:
     """The R factor of ``a`` (min(m, n) x n, upper triangular) by LAPACK's dgeqrt: Householder QR in
-    blocks of QR_NB columns applied as compact-WY level-3 updates (Elmroth & Gustavson 2000), on a
-    Fortran-ordered copy; numpy's ``qr(mode="r")`` (dgeqrf, after a transposed copy) took 2-3 times as
+    blocks of QR_NB columns applied as compact-WY level-3 updates (Elmroth & Gustavson 2000), in place
+    on ``a`` where it is a Fortran-ordered float array (the pencil's own blocks: ``a`` is overwritten),
+    else on a Fortran-ordered copy; numpy's ``qr(mode="r")`` (dgeqrf, after a transposed copy) took 2-3 times as
     long on the pencil's 1024 x 101 blocks (benchmarks/bench_identification.py)."""
     m, n = a.shape
-    out, _, info = lapack.dgeqrt(max(1, min(QR_NB, m, n)), np.asfortranarray(a, dtype=float))
+    out, _, info = lapack.dgeqrt(max(1, min(QR_NB, m, n)), np.asfortranarray(a, dtype=float), overwrite_a=True)
     if info != 0:
         raise np.linalg.LinAlgError(f"dgeqrt returned info={info}")
     return np.triu(out[:min(m, n)])
@@ -483,7 +509,7 @@ def _shift_operator(v: np.ndarray) -> np.ndarray:
 
 
 def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9,
-                 noise_level: float = 0.0, max_order: int = 30):
+                 noise_level: float = 0.0, max_order: int = MAX_ORDER):
     """Continuous-time poles and complex amplitudes by the matrix pencil method.
 
     Hua & Sarkar (1990), SVD (total-least-squares) form: Hankel matrix
@@ -520,12 +546,17 @@ def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9
         Sum of |b z^n|^2 over the samples (and channels): each pole's share of the signal.
     """
     y = np.asarray(y, dtype=float)
-    ys = np.atleast_2d(y)
+    s, b, power = _pencil_fit(np.atleast_2d(y), dt, order, sv_tol, noise_level, max_order)
+    return s, (b if y.ndim > 1 else b[0]), np.sum(np.abs(b) ** 2, axis=0) * power
+
+
+def _pencil_fit(ys: np.ndarray, dt: float, order, sv_tol: float, noise_level: float, max_order: int):
+    """:func:`pencil_poles` of the channels ``ys`` (C x N): poles, amplitudes (C x M) and each pole's
+    power over the record (:func:`_amplitudes`)."""
     n = ys.shape[1]
     pencil = pencil_parameter(n)
     rows = n - pencil
-    hanks = [np.lib.stride_tricks.sliding_window_view(yc, pencil + 1)[:rows] for yc in ys]
-    sv, vt = _right_svd(hanks[0] if len(hanks) == 1 else np.vstack(hanks))
+    sv, vt = _hankel_right_svd(ys, pencil)
     if order is None:
         thresh = max(sv_tol * sv[0],
                      2.0 * noise_level * (math.sqrt(rows * len(ys)) + math.sqrt(pencil + 1)))
@@ -538,19 +569,49 @@ def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9
     # record spans that range): a numerical one; its powers would overflow the Vandermonde matrix
     mag = np.abs(zs)
     zs = zs[(mag > 0) & (np.log(np.where(mag > 0, mag, 1.0)) * max(n - 1, 1) < MAX_LOG_GROWTH)]
-    s = np.log(zs.astype(complex)) / dt
-    vander = _vandermonde(zs, n)
+    lz = np.log(zs.astype(complex))
+    b, power = _amplitudes(lz, _vandermonde(zs, n), ys)
+    return lz / dt, b, power
+
+
+#: the Jacobi-scaled Gram matrix's condition number above which :func:`_amplitudes` fits on the
+#: Vandermonde matrix itself (its normal equations lose cond^2 eps, here at most 1e-8 of the amplitudes)
+GRAM_COND_MAX = 1e8
+
+
+def _amplitudes(lz: np.ndarray, vander: np.ndarray, ys: np.ndarray):
+    """Least-squares amplitudes of the channels ``ys`` (C x n) on the poles' powers, and each pole's
+    power over the record.
+
+    ``vander`` is the n x M matrix of ``z_m^k`` (:func:`_vandermonde`), ``lz`` = log z. The normal
+    equations' Gram matrix is a geometric series in closed form, ``(V^H V)_ij = sum_k (conj(z_i) z_j)^k
+    = expm1(n mu) / expm1(mu)``, ``mu = conj(log z_i) + log z_j`` (n where mu = 0), so the fit costs one
+    product V^H y and an M x M eigenproblem instead of LAPACK's least squares (gelsd, an SVD of the
+    n x M matrix: ~10 times the time at n = 2,667, M = 20). Scaled by its diagonal (Jacobi), the Gram
+    matrix of a pencil's poles has a condition number of ~2e4 on the coupled runs (cond(V) ~ 140),
+    so the amplitudes are good to ~1e-12; where it exceeds :data:`GRAM_COND_MAX` (poles that nearly
+    coincide) or overflows (a pole growing by e^350 over the record), ``numpy.linalg.lstsq`` on V.
+    The power, ``sum_k |z_m^k|^2``, is the Gram matrix's diagonal (the pole's energy per unit
+    amplitude)."""
+    n = vander.shape[0]
+    mu = np.conj(lz)[:, None] + lz[None, :]
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        gram = np.where(mu == 0, float(n), np.expm1(n * mu) / np.where(mu == 0, 1.0, np.expm1(mu)))
+        power = gram.diagonal().real.copy()
+        if np.all(np.isfinite(gram)) and np.all(power > 0):
+            d = 1.0 / np.sqrt(power)
+            w, q = np.linalg.eigh(gram * np.outer(d, d))
+            if w[0] > w[-1] / GRAM_COND_MAX:
+                rhs = (vander.conj().T @ ys.T) * d[:, None]                    # M x C
+                return ((q @ ((q.conj().T @ rhs) / w[:, None])) * d[:, None]).T, power
     b = np.array([np.linalg.lstsq(vander, yc.astype(complex), rcond=None)[0] for yc in ys])
-    energy = np.zeros(zs.size)
-    for bc in b:
-        energy += np.sum(np.abs(vander * bc) ** 2, axis=0)
-    return s, (b if y.ndim > 1 else b[0]), energy
+    return b, np.sum(np.abs(vander) ** 2, axis=0)
 
 
 def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = None,
                   t_start: float | None = None, t_end: float | None = None,
                   decimate: int | None = None, min_rad_s: float = MIN_OSCILLATION_RAD_S,
-                  sv_tol: float = 1e-9, max_order: int = 30,
+                  sv_tol: float = 1e-9, max_order: int | None = None,
                   min_energy: float = 1e-2, select: str = "nearest") -> DampingEstimate:
     """Damping of the mode nearest ``omega_hint`` by the matrix pencil method.
 
@@ -581,8 +642,8 @@ def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = 
         Lowest frequency considered without a hint, rad/s.
     sv_tol : float
         Relative singular-value threshold for the model order.
-    max_order : int
-        Largest automatic model order.
+    max_order : int, optional
+        Largest automatic model order (default :data:`MAX_ORDER`).
     min_energy : float
         Relative energy below which a pole is treated as noise.
     select : {"nearest", "least_damped"}
@@ -612,10 +673,18 @@ def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = 
     noise = noise_std(y) / math.sqrt(q)
     try:
         s, _, energy = pencil_poles(yd, dt * q, order, sv_tol=sv_tol, noise_level=noise,
-                                    max_order=max_order)
+                                    max_order=MAX_ORDER if max_order is None else max_order)
     except np.linalg.LinAlgError as e:        # LAPACK gave up on this record (both SVD drivers)
         return _fail(method, f"the pencil's linear algebra failed: {e}")
-    m = s.size
+    return _pick(s, energy, omega_hint, select, min_energy, min_rad_s, s.size)
+
+
+def _pick(s, energy, omega_hint, select, min_energy, min_rad_s, m) -> DampingEstimate:
+    """The pole :func:`matrix_pencil` reports: of the oscillatory poles (Im s > 0) in ``[omega_hint/2,
+    2 omega_hint]`` (without a hint: above ``min_rad_s``) with at least ``min_energy`` of the most
+    energetic one there, the one nearest the hint, or the least damped (``select``), or without a hint
+    the most energetic. ``m``: the model order, reported as ``n_used``."""
+    method = "matrix_pencil"
     good = np.isfinite(s) & (s.imag > 0)
     if omega_hint:
         good &= (s.imag >= 0.5 * omega_hint) & (s.imag <= 2.0 * omega_hint)
@@ -643,45 +712,93 @@ def estimate(t, y, omega_hint: float | None = None, **kwargs) -> dict:
             "matrix_pencil": matrix_pencil(t, y, omega_hint=omega_hint, **kwargs)}
 
 
-def modal_pencil(t, ys, *, omega_hint: float, min_energy: float = 1e-2, sv_tol: float = 1e-9,
-                 max_order: int = 40):
-    """Common poles of several channels (multi-channel matrix pencil) and each pole's amplitude per channel.
+class JointFit(NamedTuple):
+    """Poles common to several channels and each channel's amplitudes (:func:`joint_fit`)."""
 
-    :func:`pencil_poles` on the channels together (their Hankel matrices stacked, so their poles
-    are shared; each channel's amplitudes a least-squares fit on those poles), each scaled to a
-    largest value of 1. Preprocessing as :func:`matrix_pencil` (mean removed, decimated).
+    s: np.ndarray
+    """the poles, 1/s"""
+    amplitudes: np.ndarray
+    """channels x poles: each pole's complex amplitude at the first sample, in the channel's own unit"""
+    power: np.ndarray
+    """each pole's sum of ``|z^k|^2`` over the decimated record (its energy per unit amplitude)"""
+    order: int
+    """the model order"""
+    scale: np.ndarray
+    """each channel's largest value after decimation, the unit it was fitted in"""
 
-    Returns
-    -------
-    list of (s, amplitudes) for the oscillatory poles in ``[omega_hint/2,
-    2 omega_hint]`` with at least ``min_energy`` of the band's largest energy;
-    ``amplitudes[i]`` is the pole's |amplitude| in channel i at the first sample.
-    An empty list when the record is too short.
+    def energy(self, weights) -> np.ndarray:
+        """Each pole's energy in the combination ``sum_c weights[c] y_c`` of the channels."""
+        return np.abs(np.asarray(weights, float) @ self.amplitudes) ** 2 * self.power
+
+    def estimate(self, weights, omega_hint: float, *, select: str = "least_damped",
+                 min_energy: float = 1e-2) -> DampingEstimate:
+        """:func:`matrix_pencil`'s estimate for the combination ``sum_c weights[c] y_c`` (one channel: a
+        unit vector): of the oscillatory poles in ``[omega_hint/2, 2 omega_hint]`` with at least
+        ``min_energy`` of the band's largest energy in the combination, the least damped or the
+        nearest the hint (``select``). The mean removal, the decimation and the Hankel matrix are
+        linear, so the combination's amplitudes are those of the same fit to the combined signal."""
+        if select not in ("nearest", "least_damped"):
+            raise ValueError(f"select must be 'nearest' or 'least_damped', got {select!r}")
+        return _pick(self.s, self.energy(weights), omega_hint, select, min_energy, MIN_OSCILLATION_RAD_S,
+                     self.order)
+
+
+def joint_fit(t, ys, *, omega_hint: float, sv_tol: float = 1e-9, max_order: int = JOINT_MAX_ORDER):
+    """Common poles of several channels (multi-channel matrix pencil) and each channel's amplitudes.
+
+    The channels (e.g. the two whirl-mode coordinates of a twin's pitch angles) are motions of one
+    linear system, so their poles are the same: :func:`pencil_poles` on the channels' Hankel matrices
+    stacked, each channel's amplitudes a least-squares fit on those poles. Each channel has its mean
+    removed, is decimated as in :func:`matrix_pencil` and scaled to a largest value of 1 (so that a
+    weakly excited channel's poles count as much as a strong one's); the model order by the
+    singular-value threshold with the white noise of the noisiest channel (from the raw channels:
+    on the decimated ones the 4th difference no longer rejects the whirl, (omega q dt)^4 being ~1
+    at q = 9), at most ``max_order``. Returns a :class:`JointFit` (amplitudes in the channels' own
+    units), or None when the record is too short or not uniformly sampled.
     """
     ys = [np.asarray(y, float) for y in ys]
     prep = _prepare(t, ys[0], None, None)
     if isinstance(prep, str):
-        return []
+        return None
     _, _, dt = prep
     t = np.asarray(t, float)
     q = decimation_factor(t.size, dt, 2.0 * omega_hint)
     yd = [_decimate(y - np.mean(y), q) for y in ys]
-    n = yd[0].size
-    if n < 32:
-        return []
-    scale = [np.max(np.abs(y)) or 1.0 for y in yd]
-    yd = [y / s for y, s in zip(yd, scale)]
-    # white noise from the raw channels (on the decimated ones the 4th difference no longer rejects
-    # the whirl: (omega q dt)^4 is ~1 at q = 9), in the scaled units, reduced sqrt(q) by the filter
+    if yd[0].size < 32:
+        return None
+    scale = np.array([np.max(np.abs(y)) or 1.0 for y in yd])
     noise = max(noise_std(y) / sc for y, sc in zip(ys, scale)) / math.sqrt(q)
-    s, b, energy = pencil_poles(np.array(yd), dt * q, sv_tol=sv_tol, noise_level=noise,
-                                max_order=max_order)
-    amps = [np.abs(bc) * sc for bc, sc in zip(b, scale)]
+    s, b, power = _pencil_fit(np.array(yd) / scale[:, None], dt * q, None, sv_tol, noise, max_order)
+    return JointFit(s, b * scale[:, None], power, int(s.size), scale)
+
+
+def modal_pencil(t, ys, *, omega_hint: float, min_energy: float = 1e-2, sv_tol: float = 1e-9,
+                 max_order: int = JOINT_MAX_ORDER):
+    """Common poles of several channels and each pole's amplitude per channel (:func:`joint_fit`).
+
+    Returns
+    -------
+    list of (s, amplitudes) for the oscillatory poles in ``[omega_hint/2,
+    2 omega_hint]`` with at least ``min_energy`` of the band's largest energy (over the channels,
+    each scaled to a largest value of 1); ``amplitudes[i]`` is the pole's |amplitude| in channel i
+    at the first sample. An empty list when the record is too short.
+    """
+    fit = joint_fit(t, ys, omega_hint=omega_hint, sv_tol=sv_tol, max_order=max_order)
+    return modal_candidates(fit, omega_hint, min_energy)
+
+
+def modal_candidates(fit: JointFit | None, omega_hint: float, min_energy: float = 1e-2) -> list:
+    """:func:`modal_pencil`'s candidates from a :func:`joint_fit`."""
+    if fit is None:
+        return []
+    s = fit.s
+    energy = np.sum(np.abs(fit.amplitudes / fit.scale[:, None]) ** 2, axis=0) * fit.power
     good = np.isfinite(s) & (s.imag >= 0.5 * omega_hint) & (s.imag <= 2.0 * omega_hint)
     idx = np.flatnonzero(good)
     if idx.size == 0:
         return []
     idx = idx[energy[idx] >= min_energy * np.max(energy[idx])]
+    amps = np.abs(fit.amplitudes)
     return [(complex(s[i]), [float(a[i]) for a in amps]) for i in idx]
 
 
