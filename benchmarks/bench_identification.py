@@ -14,7 +14,9 @@ met; what remains is spread: 9 Hankel QR factorisations (2,667 x 101; the modal 
 Each band filtered once a summary and Brent's method in the peak fit (issue 23): 0.13-0.20,
 the pencils 55 % of it; LAPACK's blocked dgeqrt for the Hankel blocks' R and the shift operator
 by Sherman-Morrison: 0.15-0.19 on the shared machine, the identification 16 % faster in an A/B
-of one record (docs/benchmarks.md).
+of one record (docs/benchmarks.md). One joint pencil per nacelle angle (analysis.ModePencils: two
+pencils where nine ran), the amplitudes by closed-form normal equations, the filters without
+scipy's per-call steady state: 0.10-0.13 (0.19 before, the same machine and hour).
 """
 from __future__ import annotations
 

@@ -32,6 +32,8 @@ import numpy as np
 from scipy import linalg, optimize, signal
 from scipy.linalg import lapack
 
+from .signals import zero_phase
+
 #: Lowest frequency searched when no ``omega_hint`` is given, rad/s. The
 #: aircraft motion lies below ~10 rad/s, the whirl modes well above.
 MIN_OSCILLATION_RAD_S = 20.0
@@ -88,12 +90,13 @@ def _prepare(t, y, t_start, t_end):
         return f"t and y differ in length ({t.size} vs {y.size})"
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
         return "t or y contains NaN or inf"
-    keep = np.ones(t.size, dtype=bool)
-    if t_start is not None:
-        keep &= t >= t_start
-    if t_end is not None:
-        keep &= t <= t_end
-    t, y = t[keep], y[keep]
+    if t_start is not None or t_end is not None:
+        keep = np.ones(t.size, dtype=bool)
+        if t_start is not None:
+            keep &= t >= t_start
+        if t_end is not None:
+            keep &= t <= t_end
+        t, y = t[keep], y[keep]
     if t.size < 32:
         return f"too short: {t.size} samples in the window (need >= 32)"
     steps = np.diff(t)
@@ -103,9 +106,12 @@ def _prepare(t, y, t_start, t_end):
     # both methods are scale-invariant; unit scale keeps a diverging record's
     # squares (SVD, least squares) clear of overflow
     scale = float(np.max(np.abs(y)))
-    if scale == 0.0 or np.ptp(y / scale) == 0.0:
+    if scale == 0.0:
         return "constant signal"
-    return t, y / scale, dt
+    y = y / scale
+    if np.ptp(y) == 0.0:
+        return "constant signal"
+    return t, y, dt
 
 
 def noise_std(y) -> float:
@@ -312,7 +318,7 @@ def peak_fit(t, y, *, omega_hint: float | None = None, t_start: float | None = N
     if w0 > 0.3 * nyq:
         return _fail(method, f"target frequency {w0:g} rad/s too close to Nyquist {nyq:g} rad/s")
     sos, trim, gain = _peak_lowpass(w0, dt)
-    z = signal.sosfiltfilt(sos, _detrend(y))
+    z = zero_phase(sos, _detrend(y))
     half = np.pi / w0
     if z.size - 2 * trim < 4.0 * half / dt:
         return _fail(method, "window too short for two periods")

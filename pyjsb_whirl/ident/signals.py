@@ -59,7 +59,33 @@ def whirl_band(t: np.ndarray, y: np.ndarray, omega_hint: float) -> np.ndarray:
     sos = _highpass(0.3 * omega_hint / (2 * math.pi), 1.0 / sample_step(t))
     if len(y) <= 3 * (2 * len(sos) + 1):
         return y - np.mean(y)
-    return signal.sosfiltfilt(sos, y - y[0])
+    return zero_phase(sos, y - y[0])
+
+
+@functools.lru_cache(maxsize=64)
+def _steady_state(sos_bytes: bytes, n_sections: int) -> np.ndarray:
+    """``scipy.signal.sosfilt_zi`` of a design (as bytes, to be hashable), computed once per design."""
+    return signal.sosfilt_zi(np.frombuffer(sos_bytes).reshape(n_sections, 6))
+
+
+def zero_phase(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``scipy.signal.sosfiltfilt(sos, x)`` of a 1-D ``x`` with its default odd padding, bit for bit,
+    without its per-call checks and steady-state solve (:func:`_steady_state`, cached per design):
+    the 60 s record's filter passes are a tenth of a summary (issue 23). The same steps as scipy's:
+    ``3 x ntaps`` samples of odd extension at each end, the forward pass from the steady state of its
+    first sample, the backward pass from that of the forward pass's last, the extension cut off.
+    Records no longer than the padding go to scipy (its error)."""
+    n_sections = len(sos)
+    ntaps = 2 * n_sections + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
+    edge = 3 * ntaps
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size <= edge:
+        return signal.sosfiltfilt(sos, x)
+    zi = _steady_state(np.ascontiguousarray(sos, dtype=float).tobytes(), n_sections)
+    ext = np.concatenate((2 * x[0] - x[edge:0:-1], x, 2 * x[-1] - x[-2:-(edge + 2):-1]))
+    y, _ = signal.sosfilt(sos, ext, zi=zi * ext[0])
+    y, _ = signal.sosfilt(sos, y[::-1], zi=zi * y[-1])
+    return y[::-1][edge:-edge]
 
 
 def sample_step(t: np.ndarray) -> float:
