@@ -126,6 +126,15 @@
        deflection (0.1-0.45 deg at 38-60 m/s) that the angle gains must not turn into a
        surface offset when the loop closes -->
   <property value="1">whirl/control/per-side/washout-rad_s</property>
+  <!-- AIRSPEED SCHEDULE of the per-side gains (issue 18): every per-side command is multiplied by
+       the authority a(V), V the true airspeed (velocities/vt-fps), interpolated linearly between
+       the breakpoints (speed1, authority1) and (speed2, authority2), m/s, and held beyond them, as
+       a JSBSim table of two rows interpolates. The defaults (authority 1 at both) make a exactly
+       1: the unscheduled loop, bit for bit. The linear model takes a at its trim speed. -->
+  <property value="0">whirl/control/per-side/schedule/speed1-mps</property>
+  <property value="1">whirl/control/per-side/schedule/authority1</property>
+  <property value="100">whirl/control/per-side/schedule/speed2-mps</property>
+  <property value="1">whirl/control/per-side/schedule/authority2</property>
   <!-- per-side gains, rad of surface per rad/s of nacelle rate: the defaults are the design of
        pyjsb-whirl design (co-rotating, aileron + rudder; docs/control.md) -->
   <property value="0.151586">whirl/control/k/aileron/left-theta-dot</property>
@@ -524,6 +533,36 @@
     </switch>
 
 
+    <!-- the gains' authority a(V) (per-side.schedule.*): authority1 + (authority2 - authority1)
+         x clip((V - speed1) / (speed2 - speed1), 0, 1), V = 0.3048 vt-fps m/s (a two-row table;
+         speed2 <= speed1 is a step at speed1) -->
+    <fcs_function name="whirl/control/per-side/authority">
+      <function>
+        <sum>
+          <property>whirl/control/per-side/schedule/authority1</property>
+          <product>
+            <difference><property>whirl/control/per-side/schedule/authority2</property><property>whirl/control/per-side/schedule/authority1</property></difference>
+            <max>
+              <value>0</value>
+              <min>
+                <value>1</value>
+                <quotient>
+                  <difference>
+                    <product><value>0.3048</value><property>velocities/vt-fps</property></product>
+                    <property>whirl/control/per-side/schedule/speed1-mps</property>
+                  </difference>
+                  <max>
+                    <difference><property>whirl/control/per-side/schedule/speed2-mps</property><property>whirl/control/per-side/schedule/speed1-mps</property></difference>
+                    <value>1.0e-9</value>
+                  </max>
+                </quotient>
+              </min>
+            </max>
+          </product>
+        </sum>
+      </function>
+    </fcs_function>
+
     <!-- angle terms: each nacelle angle through the washout s/(s + w) -->
     <washout_filter name="whirl/control/per-side/left-theta-washed-rad">
       <input>whirl/left/theta-rad</input>
@@ -678,6 +717,7 @@
       <function>
         <product>
           <property>whirl/control/per-side/on</property>
+          <property>whirl/control/per-side/authority</property>
           <sum>
           <product><property>whirl/control/k/aileron/left-theta-dot</property><property>whirl/control/per-side/left-theta-dot-sensed-rad_sec</property></product>
           <product><property>whirl/control/k/aileron/left-psi-dot</property><property>whirl/control/per-side/left-psi-dot-sensed-rad_sec</property></product>
@@ -787,6 +827,7 @@
       <function>
         <product>
           <property>whirl/control/per-side/on</property>
+          <property>whirl/control/per-side/authority</property>
           <sum>
           <product><property>whirl/control/k/rudder/left-theta-dot</property><property>whirl/control/per-side/left-theta-dot-sensed-rad_sec</property></product>
           <product><property>whirl/control/k/rudder/left-psi-dot</property><property>whirl/control/per-side/left-psi-dot-sensed-rad_sec</property></product>
@@ -897,6 +938,7 @@
         <product>
           <property>whirl/control/per-side/on</property>
           <property>whirl/control/use-elevator</property>
+          <property>whirl/control/per-side/authority</property>
           <sum>
           <product><property>whirl/control/k/elevator/left-theta-dot</property><property>whirl/control/per-side/left-theta-dot-sensed-rad_sec</property></product>
           <product><property>whirl/control/k/elevator/left-psi-dot</property><property>whirl/control/per-side/left-psi-dot-sensed-rad_sec</property></product>

@@ -92,7 +92,7 @@ def _toy_matrices(x, case=0.0):
     return np.zeros((0, 0)), np.zeros((0, 8)), np.zeros((2, 0)), D
 
 
-def _toy_controller(sites, gains, dt):
+def _toy_controller(sites, gains, dt, speed_mps=None):
     D = _toy_matrices([gains.get(n, 0.0) for n in TOY_GAINS])[3][:, :4]
     return Descriptor(np.eye(0), np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((2, 0)), D, [],
                       per_side.rate_inputs(sites)[:4], ["aileron_rad", "rudder_rad"])

@@ -23,3 +23,8 @@ class Config:
     root: Path = ROOT                            # JSBSim root directory (aircraft/, engine/, systems/)
     given: dict = field(default_factory=dict)    # name -> where the user gave it ("--set", "[run] in FILE")
     gain_set: str = ""                           # the per-side gain set in force (jsb.gain_sets; "": not per-side)
+
+    def open_loop(self) -> "Config":
+        """The same aircraft and run with the loop open (``control=off``, no controller settings): the
+        plant a design or a bound starts from."""
+        return Config(self.nacelle, self.options.replace(control="off"), {}, self.root)

@@ -126,6 +126,8 @@ DEFAULTS = {
     "aileron.kp": -0.216013, "aileron.ki": 1.44727, "aileron.kd": 0.000840055,
     "rudder.kp": -0.0540415, "rudder.ki": -3.15105, "rudder.kd": 0.00187313,
     "structure": 1, "use-elevator": 0, "per-side.rolloff-s": 0.008, "per-side.washout-rad_s": 1,
+    "per-side.schedule.speed1-mps": 0, "per-side.schedule.authority1": 1,
+    "per-side.schedule.speed2-mps": 100, "per-side.schedule.authority2": 1,
     "k.aileron.left-theta-dot": 0.151586, "k.aileron.left-psi-dot": 0.0528504,
     "k.aileron.right-theta-dot": -0.116268, "k.aileron.right-psi-dot": -0.259925,
     "k.rudder.left-theta-dot": 0.0692117, "k.rudder.left-psi-dot": -0.180029,
@@ -161,6 +163,10 @@ RANGES = {
     "rate-limiter.share": Range(0.0, 1.0, False, "a fraction of the rate limit, 0 < share <= 1", positive=True),
     "rate-limiter.k-rad_s": Range(0.0, _INF, False, "a bandwidth >= 0 rad/s"),
     "rate-limiter.hold-s": Range(0.0, _INF, False, "a time constant > 0, s", positive=True),
+    "per-side.schedule.speed1-mps": Range(0.0, _INF, False, "a true airspeed >= 0, m/s"),
+    "per-side.schedule.speed2-mps": Range(0.0, _INF, False, "a true airspeed >= 0, m/s"),
+    "per-side.schedule.authority1": Range(0.0, _INF, False, "a factor >= 0 on the per-side gains"),
+    "per-side.schedule.authority2": Range(0.0, _INF, False, "a factor >= 0 on the per-side gains"),
 }
 
 
@@ -307,6 +313,13 @@ def declarations() -> str:
        deflection (0.1-0.45 deg at 38-60 m/s) that the angle gains must not turn into a
        surface offset when the loop closes -->
 {_setting("per-side.washout-rad_s")}\
+  <!-- AIRSPEED SCHEDULE of the per-side gains (issue 18): every per-side command is multiplied by
+       the authority a(V), V the true airspeed (velocities/vt-fps), interpolated linearly between
+       the breakpoints (speed1, authority1) and (speed2, authority2), m/s, and held beyond them, as
+       a JSBSim table of two rows interpolates. The defaults (authority 1 at both) make a exactly
+       1: the unscheduled loop, bit for bit. The linear model takes a at its trim speed. -->
+{_settings("per-side.schedule.speed1-mps", "per-side.schedule.authority1", "per-side.schedule.speed2-mps",
+           "per-side.schedule.authority2")}\
   <!-- per-side gains, rad of surface per rad/s of nacelle rate: the defaults are the design of
        pyjsb-whirl design (co-rotating, aileron + rudder; docs/control.md) -->
 {_settings(*rate_gains)}\
@@ -484,6 +497,25 @@ def per_side_channel() -> str:
     out = ('\n  <channel name="Whirl per-side">\n\n'
            "    <!-- 1 while the per-side structure is on and the loop closed, else 0 -->\n")
     out += _switch(ps + "on", 0, ("1", [PREFIX + "enabled GE 0.5", PREFIX + "structure GE 0.5"])) + "\n\n"
+    sc = ps + "schedule/"
+    out += ("    <!-- the gains' authority a(V) (per-side.schedule.*): authority1 + (authority2 - authority1)\n"
+            "         x clip((V - speed1) / (speed2 - speed1), 0, 1), V = 0.3048 vt-fps m/s (a two-row table;\n"
+            "         speed2 <= speed1 is a step at speed1) -->\n")
+    out += _function(ps + "authority",
+                     f"        <sum>\n          <property>{sc}authority1</property>\n          <product>\n"
+                     f"            <difference><property>{sc}authority2</property><property>{sc}authority1</property>"
+                     "</difference>\n"
+                     "            <max>\n              <value>0</value>\n              <min>\n"
+                     "                <value>1</value>\n                <quotient>\n"
+                     "                  <difference>\n"
+                     "                    <product><value>0.3048</value><property>velocities/vt-fps</property></product>\n"
+                     f"                    <property>{sc}speed1-mps</property>\n                  </difference>\n"
+                     "                  <max>\n"
+                     f"                    <difference><property>{sc}speed2-mps</property><property>{sc}speed1-mps</property>"
+                     "</difference>\n"
+                     "                    <value>1.0e-9</value>\n                  </max>\n"
+                     "                </quotient>\n              </min>\n            </max>\n"
+                     "          </product>\n        </sum>\n") + "\n"
     out += "    <!-- angle terms: each nacelle angle through the washout s/(s + w) -->\n"
     for s in SITES:
         for a in AXES:
@@ -522,6 +554,7 @@ def _per_side_row(x: Surface) -> str:
     gate = f"          <property>{PREFIX}{x.gated_by}</property>\n" if x.gated_by else ""
     out = (f"    <!-- ===== {x.name}: gain matrix row, then the sensor model (lag, delay) ===== -->\n"
            + _function(sx + "raw-rad", f"        <product>\n          <property>{ps}on</property>\n{gate}"
+                                       f"          <property>{ps}authority</property>\n"
                                        f"          <sum>\n{terms}          </sum>\n        </product>\n") + "\n")
     out += _filter("lag_filter", sx + "rollofffilter-rad", sx + "raw-rad", ps + "rolloff-c1-rad_sec") + "\n"
     out += _switch(sx + "rolledoff-rad", sx + "raw-rad", (sx + "rollofffilter-rad", [ps + "rolloff-s GT 0"])) + "\n"

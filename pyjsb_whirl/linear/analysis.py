@@ -116,7 +116,7 @@ def _system_of(cfg: Config, model: LinearModel, settings: dict | None = None):
     """(model, the system to analyse, the controller's poles) for a model of :func:`linearize`."""
     if cfg.options.control == "on":
         merged = {**fcs.declared_defaults(cfg.root), **cfg.gains, **(settings or {})}
-        ctrl = controller(model.sites, merged, cfg.options.dt)
+        ctrl = controller(model.sites, merged, cfg.options.dt, model.speed_mps)
         return model, closed_loop(model, ctrl), np.linalg.eigvals(ctrl.A) if ctrl.A.size else ()
     return model, model.plant, ()
 
@@ -451,7 +451,7 @@ def root_locus(cfg: Config, speed: float, scales, settings: dict | None = None, 
     names = gain_names_in_force(base)
     out = []
     for k in scales:
-        ctrl = controller(model.sites, scaled_settings(base, k, names), cfg.options.dt)
+        ctrl = controller(model.sites, scaled_settings(base, k, names), cfg.options.dt, model.speed_mps)
         sys = closed_loop(model, ctrl)
         tab = mode_table(model, sys, np.linalg.eigvals(ctrl.A) if ctrl.A.size else ())
         out.append({"scale": float(k), "eigenvalues": [{"mode": e["name"], "real": e["eigenvalue"].real,

@@ -110,7 +110,7 @@ def activity(K, A, states) -> float:
 def lqr_bound(cfg: Config, surfaces=("aileron_rad", "rudder_rad"), weights=(0.1, 10.0, 1e3, 1e5),
               speeds=None) -> list[dict]:
     """Per control weight r: at each speed the LQR designed there; its activity and stability."""
-    cfg_open = Config(cfg.nacelle, cfg.options.replace(control="off"), {}, cfg.root)
+    cfg_open = cfg.open_loop()
     speeds = np.arange(38.0, 70.01, 4.0) if speeds is None else speeds
     models = [assembly.linearize(cfg_open, float(v)) for v in speeds]
     rows = []
@@ -263,7 +263,7 @@ def real_air_bound(cfg: Config, speeds, turbulence, allowances, surfaces=("ailer
     (:func:`bound_speed`). One row per allowance and speed, the allowances in the outer order."""
     from .gust_linear import gust_columns
 
-    cfg_open = Config(cfg.nacelle, cfg.options.replace(control="off"), {}, cfg.root)
+    cfg_open = cfg.open_loop()
     plants = []
     for v in speeds:
         m = assembly.linearize(cfg_open, float(v))

@@ -14,9 +14,10 @@ from . import structures
 from .assembly import LinearModel
 
 
-def controller(sites, settings: dict, dt: float) -> Descriptor:
-    """The controller the FCS system runs with ``settings``: the block of the structure in force."""
-    return structures.in_force(settings).controller(sites, settings, dt)
+def controller(sites, settings: dict, dt: float, speed_mps: float | None = None) -> Descriptor:
+    """The controller the FCS system runs with ``settings`` at true airspeed ``speed_mps`` (a schedule of
+    the gains is read there): the block of the structure in force."""
+    return structures.in_force(settings).controller(sites, settings, dt, speed_mps=speed_mps)
 
 
 def closed_loop(model: LinearModel, ctrl: Descriptor) -> Descriptor:

@@ -54,5 +54,5 @@ def loops_in_force(cfg: Config, speed: float, *, airframe: str = DEFAULT_AIRFRAM
     (:func:`margins`, each surface's :func:`loop_gain` over ``omega``, ``omega``; :data:`LOOP_OMEGA` unless given)."""
     omega = LOOP_OMEGA if omega is None else omega
     model = linearize(cfg, speed, airframe=airframe)
-    ctrl = controller(model.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt)
+    ctrl = controller(model.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt, model.speed_mps)
     return margins(model, ctrl, omega), {s: loop_gain(model, ctrl, s, omega) for s in ctrl.outputs}, omega

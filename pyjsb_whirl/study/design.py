@@ -108,7 +108,7 @@ class Plant:
 
 def plant_grid(cfg: Config, speeds, surfaces) -> Plant:
     """Exact linearisations at ``speeds`` (the kinematic form has E invertible: standard form)."""
-    cfg_open = Config(cfg.nacelle, cfg.options.replace(control="off"), {}, cfg.root)
+    cfg_open = cfg.open_loop()
     As, Bs, Bel = [], [], []
     states = None
     for v in speeds:

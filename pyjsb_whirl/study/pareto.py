@@ -148,7 +148,8 @@ def turbulence_rates(cfg: Config, level: str = "moderate", speed: float = RMS_SP
     (:func:`pyjsb_whirl.linear.gust_linear.response_rms`); None where the loop is unstable there."""
     from ..linear.gust_linear import Turbulence, response_rms
     model = assembly.linearize(cfg, speed)
-    ctrl = controllers.controller(model.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt)
+    ctrl = controllers.controller(model.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt,
+                                  model.speed_mps)
     rms = response_rms(controllers.closed_loop(model, ctrl), speed,
                        Turbulence.of(level, qualify.TEST_ALTITUDE_M))
     if rms is None:

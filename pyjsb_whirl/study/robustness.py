@@ -106,7 +106,7 @@ def activity_per_mode(cfg, speed=38.0) -> list[float]:
     mode at ``speed`` (the controller's frequency response at the mode's eigenvalue on its shape)."""
     m = assembly.linearize(_build(None, [], **{"flow": cfg.options.flow, "base_motion": cfg.options.base_motion,
                                                    "rotation": cfg.options.rotation}), speed)
-    C = controllers.controller(m.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt)
+    C = controllers.controller(m.sites, {**fcs.declared_defaults(cfg.root), **cfg.gains}, cfg.options.dt, m.speed_mps)
     tab = modes.mode_table(m, m.plant)
     st = m.plant.states
     nac = [st.index(f"{s}_{q}") for s in m.sites for q in ("theta_rad", "psi_rad")]
@@ -154,6 +154,9 @@ def inputs(gains_file: str | None, sets=()) -> tuple[dict, list[str]]:
         gains = {k: v for k, v in fcs.declared_defaults().items() if k.startswith(("k.", "per-side."))}
     given = _build(None, sets).gains
     gains.update(given)
+    if per_side.scheduled(gains):
+        raise UserError("the robustness tables take the per-side gains at authority 1 (the design's); a schedule "
+                        "(per-side.schedule.*) is analysed by linear --control on and qualified by flutter --qualify")
     rest = [s for s in sets if s.split("=")[0] not in given and
             not s.startswith(("surfaces", "sensor.", "actuator."))]
     return gains, rest

@@ -37,6 +37,7 @@ from ..core.errors import UserError
 from ..core.options import DISTURBANCE_OPTIONS, option_names
 from ..jsb import fcs
 from ..linear import structures
+from ..linear.structures.per_side import SCHEDULE
 from . import aliases
 
 SCRIPT_OWNED = ("dt", "t_end", "altitude_m", "doublet_deg", "doublet_start_s", "doublet_step_s")
@@ -160,6 +161,8 @@ def for_design(cfg, check: bool = True) -> None:
     nacelle offset (its check excites every mode), and with ``check`` off the JSBSim runs' own options."""
     refuse(cfg.given, ["control"], "design", "it closes the loop itself (the JSBSim check runs control on)")
     refuse(cfg.given, ["structure"], "design", "the structure designed is --structure")
+    refuse(cfg.given, SCHEDULE, "design", "it designs the gains at authority 1 at every speed; schedule the "
+           "designed gains in the runs that use them (flutter, linear --control on)")
     searched = [n for n in cfg.given if structures.owner(n) is not None]
     refuse(cfg.given, searched, "design", "it is one of the settings the design searches")
     refuse(cfg.given, SENSOR_AND_SERVO, "design", "its linear model holds its own cases (sensor lag 0 and 5 ms, "

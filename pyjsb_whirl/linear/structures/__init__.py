@@ -11,7 +11,8 @@ specific to it:
 * its name (``--set structure=NAME``, ``design --structure NAME``), its code (the property's
   value) and the settings it alone reads (names, and prefixes of names);
 * the words of the settings policy's refusals, and whether it drives the elevator;
-* its linear controller block (``controller(sites, settings, dt)``, the law the FCS system runs)
+* its linear controller block (``controller(sites, settings, dt, speed_mps=...)``, the law the FCS system
+  runs at that true airspeed)
   and the gains in force (``gain_names(settings)``);
 * its design variables (``design(n_surfaces)``: ``ctrl(x, case)``, their number, x -> settings;
   ``shipped(settings, surfaces)``: the variables of given gains, a search's start), and whether
@@ -69,7 +70,7 @@ class Structure:
     law: str
     #: what a refusal of another structure's setting adds: how to run that structure instead
     hint: str
-    #: the linear block of the law the FCS system runs: (sites, settings, dt) -> Descriptor
+    #: the linear block of the law the FCS system runs: (sites, settings, dt, speed_mps=None) -> Descriptor
     controller: Callable
     #: the gains in force: settings -> their names
     gain_names: Callable

@@ -25,8 +25,9 @@ def pid_matrices(kp: float, ki: float, kd: float, nf: float):
             np.array([[ki, -kd * nf]]), np.array([[kp + kd * nf]]))
 
 
-def paper_controller(sites, settings: dict, dt: float) -> Descriptor:
-    """The paper's controller (eqs 25-26) as the FCS system runs it, joined by signal names.
+def paper_controller(sites, settings: dict, dt: float, speed_mps: float | None = None) -> Descriptor:
+    """The paper's controller (eqs 25-26) as the FCS system runs it, joined by signal names (the same at
+    every airspeed: ``speed_mps`` is not read).
 
     Sensors: the nacelle pitch and yaw rates of the ``source`` (0 left, 1
     right, 2 mean of the sites), a first-order lag ``sensor.lag-s`` and a

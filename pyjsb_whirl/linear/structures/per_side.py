@@ -33,6 +33,7 @@ terms by 1 % in gain and 1 deg in phase).
 """
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -73,6 +74,24 @@ def _columns(sites):
     return [(s, a, k) for k in KINDS for s in sites for a in AXES]
 
 
+#: the airspeed schedule's settings (per-side.schedule.*: the FCS's ``per-side/authority``)
+SCHEDULE = ("per-side.schedule.speed1-mps", "per-side.schedule.authority1",
+            "per-side.schedule.speed2-mps", "per-side.schedule.authority2")
+
+
+def authority(settings: dict, speed_mps: float) -> float:
+    """The per-side gains' factor a(V) at true airspeed ``speed_mps``, as the FCS computes it
+    (``whirl/control/per-side/authority``): authority1 + (authority2 - authority1) x
+    clip((V - speed1) / max(speed2 - speed1, 1e-9), 0, 1), a two-row table's interpolation."""
+    v1, a1, v2, a2 = (float(settings.get(n, d)) for n, d in zip(SCHEDULE, (0.0, 1.0, 100.0, 1.0)))
+    return a1 + (a2 - a1) * max(0.0, min(1.0, (speed_mps - v1) / max(v2 - v1, 1e-9)))
+
+
+def scheduled(settings: dict) -> bool:
+    """Whether the settings schedule the per-side gains (authority1 != authority2, or either != 1)."""
+    return authority(settings, 0.0) != 1.0 or authority(settings, math.inf) != 1.0
+
+
 def surfaces_of(settings: dict) -> tuple[str, ...]:
     """The surfaces the per-side law drives (the elevator only with ``use-elevator``)."""
     return SURFACE_NAMES if settings.get("use-elevator", 0.0) >= 0.5 else SURFACE_NAMES[:2]
@@ -107,14 +126,22 @@ def command_filter(settings: dict, dt: float) -> control.StateSpace:
     return sys
 
 
-def per_side_controller(sites, settings: dict, dt: float, K: np.ndarray | None = None) -> Descriptor:
-    """The per-side law as a standard system: inputs the four rates, outputs ``{surface}_rad``.
+def per_side_controller(sites, settings: dict, dt: float, K: np.ndarray | None = None,
+                        speed_mps: float | None = None) -> Descriptor:
+    """The per-side law as a standard system at true airspeed ``speed_mps``: inputs the four rates,
+    outputs ``{surface}_rad``; the gains times the schedule's :func:`authority` there (a schedule
+    without a speed is a ValueError: nothing read is ignored).
 
     ``K`` (surfaces x 8) overrides the gains of ``settings`` (the design loop uses it).
     """
     from ...core.descriptor import Descriptor
     surfaces = surfaces_of(settings)
     K = gain_matrix(settings, surfaces, sites) if K is None else np.atleast_2d(np.asarray(K, float))
+    if scheduled(settings):
+        if speed_mps is None:
+            raise ValueError("the per-side gains are scheduled with airspeed (per-side.schedule.*): "
+                             "the controller block needs the speed")
+        K = authority(settings, speed_mps) * K
     surfaces = surfaces[:K.shape[0]]
     A, B, C, D = filtered_gain(K, command_filter(settings, dt))
     m, p = K.shape
