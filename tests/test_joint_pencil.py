@@ -42,10 +42,12 @@ def test_amplitudes_match_least_squares_on_the_vandermonde_matrix():
             lz[1] = lz[0] + 1e-7j                   # two poles 1e-7 rad a sample apart
         vander = damping._vandermonde(np.exp(lz), n)
         ys = rng.standard_normal((2, n))
-        b, power = damping._amplitudes(lz, vander, ys)
+        b, log_power = damping._amplitudes(lz, vander, ys)
         ref = np.array([np.linalg.lstsq(vander, y.astype(complex), rcond=None)[0] for y in ys])
         assert np.max(np.abs(b - ref)) <= 1e-9 * np.max(np.abs(ref))
-        assert power == pytest.approx(np.sum(np.abs(vander) ** 2, axis=0), rel=1e-10)
+        power = np.sum(np.abs(vander) ** 2, axis=0)
+        assert log_power == pytest.approx(np.log(power), rel=1e-12, abs=1e-12)
+        assert damping._log_power(lz, n) == pytest.approx(np.log(power), rel=1e-12, abs=1e-12)
         d = 1 / np.sqrt(power)
         w = np.linalg.eigvalsh((vander.conj().T @ vander) * np.outer(d, d))
         paths.add(bool(w[0] > w[-1] / damping.GRAM_COND_MAX))
@@ -63,7 +65,8 @@ def test_a_combination_is_the_fit_of_the_combined_signal():
         assert est.ok
         assert est.zeta == pytest.approx(zeta(s), abs=1e-7)
         assert est.omega_d_rad_s == pytest.approx(s.imag, abs=1e-5)
-    assert fit.energy([1, 1]) == pytest.approx(np.abs(fit.amplitudes.sum(axis=0)) ** 2 * fit.power)
+    assert np.exp(fit.log_energy([1, 1])) == pytest.approx(np.abs(fit.amplitudes.sum(axis=0)) ** 2
+                                                           * np.exp(fit.log_power))
     with pytest.raises(ValueError):
         fit.estimate([1, 1], 55.0, select="best")
 
@@ -141,3 +144,26 @@ def test_the_analytic_signal_is_scipys(n):
     x = np.random.default_rng(n).standard_normal(n)
     for nfft in (n, 2 * n, 2 * n + 1):
         assert np.max(np.abs(_analytic(x, nfft) - signal.hilbert(x, nfft))) <= 1e-12 * max(1.0, np.max(np.abs(x)))
+
+
+def test_a_pole_whose_power_overflows_keeps_its_energy_and_the_choice_is_never_empty():
+    """A diverging record: a pole growing by e^400 over it has a power (e^800) past double range; energies
+    are kept as logs, so such a pole with no amplitude in a channel has none there (-inf, where its power
+    times 0 was NaN and emptied the choice: a JSBSim run at 40 m/s with the rate limiter), and the
+    growing pole's energy still ranks against the others."""
+    n = 1000
+    lz = np.array([complex(-1e-4, 0.3), complex(0.4, 0.29), complex(-2e-3, 0.33)])
+    log_power = damping._log_power(lz, n)
+    assert np.all(np.isfinite(log_power)) and log_power[1] == pytest.approx(0.8 * (n - 1) - np.log(1 - np.exp(-0.8)))
+    s = lz / 0.0225
+    le = damping._log_energy(np.array([[1.0, 0.0, 1.0]]), log_power)
+    assert np.isneginf(le[1])
+    est = damping._pick(s, le, 13.0, "least_damped", 1e-2, 5.0, 3)
+    assert est.ok and est.sigma_1_s == pytest.approx(s[0].real)         # the growing pole is not in this channel
+    le = damping._log_energy(np.array([[1.0, 1e-100, 1.0]]), log_power)
+    est = damping._pick(s, le, 13.0, "least_damped", 1e-2, 5.0, 3)
+    assert est.ok and est.sigma_1_s == pytest.approx(s[1].real)         # 1e-200 x e^800 outweighs the others
+    none = damping._pick(s, np.full(3, -np.inf), 13.0, "least_damped", 1e-2, 5.0, 3)
+    assert none.ok and none.sigma_1_s == pytest.approx(s[1].real)       # no energy anywhere: all candidates
+    fit = damping.JointFit(s, np.array([[1.0, 0.0, 1.0]]), log_power, 3, np.ones(1))
+    assert [c[0] for c in damping.modal_candidates(fit, 13.0)] == [s[0], s[2]]

@@ -552,13 +552,15 @@ def pencil_poles(y, dt: float, order: int | None = None, *, sv_tol: float = 1e-9
         Sum of |b z^n|^2 over the samples (and channels): each pole's share of the signal.
     """
     y = np.asarray(y, dtype=float)
-    s, b, power = _pencil_fit(np.atleast_2d(y), dt, order, sv_tol, noise_level, max_order)
-    return s, (b if y.ndim > 1 else b[0]), np.sum(np.abs(b) ** 2, axis=0) * power
+    s, b, log_power = _pencil_fit(np.atleast_2d(y), dt, order, sv_tol, noise_level, max_order)
+    with np.errstate(over="ignore"):
+        energy = np.exp(_log_energy(b, log_power))
+    return s, (b if y.ndim > 1 else b[0]), energy
 
 
 def _pencil_fit(ys: np.ndarray, dt: float, order, sv_tol: float, noise_level: float, max_order: int):
-    """:func:`pencil_poles` of the channels ``ys`` (C x N): poles, amplitudes (C x M) and each pole's
-    power over the record (:func:`_amplitudes`)."""
+    """:func:`pencil_poles` of the channels ``ys`` (C x N): poles, amplitudes (C x M) and the log of each
+    pole's power over the record (:func:`_amplitudes`)."""
     n = ys.shape[1]
     pencil = pencil_parameter(n)
     rows = n - pencil
@@ -576,8 +578,8 @@ def _pencil_fit(ys: np.ndarray, dt: float, order, sv_tol: float, noise_level: fl
     mag = np.abs(zs)
     zs = zs[(mag > 0) & (np.log(np.where(mag > 0, mag, 1.0)) * max(n - 1, 1) < MAX_LOG_GROWTH)]
     lz = np.log(zs.astype(complex))
-    b, power = _amplitudes(lz, _vandermonde(zs, n), ys)
-    return lz / dt, b, power
+    b, log_power = _amplitudes(lz, _vandermonde(zs, n), ys)
+    return lz / dt, b, log_power
 
 
 #: the Jacobi-scaled Gram matrix's condition number above which :func:`_amplitudes` fits on the
@@ -586,8 +588,8 @@ GRAM_COND_MAX = 1e8
 
 
 def _amplitudes(lz: np.ndarray, vander: np.ndarray, ys: np.ndarray):
-    """Least-squares amplitudes of the channels ``ys`` (C x n) on the poles' powers, and each pole's
-    power over the record.
+    """Least-squares amplitudes of the channels ``ys`` (C x n) on the poles' powers, and the log of each
+    pole's power over the record (:func:`_log_power`).
 
     ``vander`` is the n x M matrix of ``z_m^k`` (:func:`_vandermonde`), ``lz`` = log z. The normal
     equations' Gram matrix is a geometric series in closed form, ``(V^H V)_ij = sum_k (conj(z_i) z_j)^k
@@ -598,7 +600,7 @@ def _amplitudes(lz: np.ndarray, vander: np.ndarray, ys: np.ndarray):
     so the amplitudes are good to ~1e-12; where it exceeds :data:`GRAM_COND_MAX` (poles that nearly
     coincide) or overflows (a pole growing by e^350 over the record), ``numpy.linalg.lstsq`` on V.
     The power, ``sum_k |z_m^k|^2``, is the Gram matrix's diagonal (the pole's energy per unit
-    amplitude)."""
+    amplitude); its log does not overflow where the power does (a pole growing by e^355 or more)."""
     n = vander.shape[0]
     mu = np.conj(lz)[:, None] + lz[None, :]
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -609,9 +611,28 @@ def _amplitudes(lz: np.ndarray, vander: np.ndarray, ys: np.ndarray):
             w, q = np.linalg.eigh(gram * np.outer(d, d))
             if w[0] > w[-1] / GRAM_COND_MAX:
                 rhs = (vander.conj().T @ ys.T) * d[:, None]                    # M x C
-                return ((q @ ((q.conj().T @ rhs) / w[:, None])) * d[:, None]).T, power
+                return ((q @ ((q.conj().T @ rhs) / w[:, None])) * d[:, None]).T, np.log(power)
     b = np.array([np.linalg.lstsq(vander, yc.astype(complex), rcond=None)[0] for yc in ys])
-    return b, np.sum(np.abs(vander) ** 2, axis=0)
+    return b, _log_power(lz, n)
+
+
+def _log_power(lz: np.ndarray, n: int) -> np.ndarray:
+    """log sum_{k < n} |z^k|^2 = log((e^(n a) - 1) / (e^a - 1)), a = 2 Re(log z) (n where a = 0), without
+    overflow: for a growing pole n a + log(1 - e^(-n a)) - log(e^a - 1)."""
+    a = 2.0 * np.real(lz)
+    out = np.full(a.shape, math.log(n))
+    grow, decay = a > 0, a < 0
+    ag, ad = a[grow], a[decay]
+    out[grow] = n * ag + np.log(-np.expm1(-n * ag)) - np.log(np.expm1(ag))
+    out[decay] = np.log(-np.expm1(n * ad)) - np.log(-np.expm1(ad))
+    return out
+
+
+def _log_energy(b: np.ndarray, log_power: np.ndarray) -> np.ndarray:
+    """log sum_c |b_c|^2 power (channels x poles amplitudes ``b``): each pole's energy in the channels, as
+    a log (-inf for a pole with no amplitude)."""
+    with np.errstate(divide="ignore"):
+        return np.logaddexp.reduce(2.0 * np.log(np.abs(np.atleast_2d(b))), axis=0) + log_power
 
 
 def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = None,
@@ -678,14 +699,19 @@ def matrix_pencil(t, y, *, order: int | None = None, omega_hint: float | None = 
         return _fail(method, f"too short after decimation by {q}: {yd.size} samples")
     noise = noise_std(y) / math.sqrt(q)
     try:
-        s, _, energy = pencil_poles(yd, dt * q, order, sv_tol=sv_tol, noise_level=noise,
-                                    max_order=MAX_ORDER if max_order is None else max_order)
+        s, b, log_power = _pencil_fit(yd[None, :], dt * q, order, sv_tol, noise,
+                                      MAX_ORDER if max_order is None else max_order)
     except np.linalg.LinAlgError as e:        # LAPACK gave up on this record (both SVD drivers)
         return _fail(method, f"the pencil's linear algebra failed: {e}")
-    return _pick(s, energy, omega_hint, select, min_energy, min_rad_s, s.size)
+    return _pick(s, _log_energy(b, log_power), omega_hint, select, min_energy, min_rad_s, s.size)
 
 
-def _pick(s, energy, omega_hint, select, min_energy, min_rad_s, m) -> DampingEstimate:
+def _strong(log_energy: np.ndarray, min_energy: float) -> np.ndarray:
+    """The poles with at least ``min_energy`` of the largest energy (logs: never none, -inf for no energy)."""
+    return log_energy >= math.log(min_energy) + np.max(log_energy)
+
+
+def _pick(s, log_energy, omega_hint, select, min_energy, min_rad_s, m) -> DampingEstimate:
     """The pole :func:`matrix_pencil` reports: of the oscillatory poles (Im s > 0) in ``[omega_hint/2,
     2 omega_hint]`` (without a hint: above ``min_rad_s``) with at least ``min_energy`` of the most
     energetic one there, the one nearest the hint, or the least damped (``select``), or without a hint
@@ -699,13 +725,13 @@ def _pick(s, energy, omega_hint, select, min_energy, min_rad_s, m) -> DampingEst
     if not np.any(good):
         return _fail(method, "no oscillatory pole" + (" near the hint" if omega_hint else ""), m)
     idx = np.flatnonzero(good)
-    idx = idx[energy[idx] >= min_energy * np.max(energy[idx])]
+    idx = idx[_strong(log_energy[idx], min_energy)]
     if omega_hint and select == "least_damped":
         pick = idx[np.argmax(s.real[idx] / np.abs(s[idx]))]
     elif omega_hint:
         pick = idx[np.argmin(np.abs(s.imag[idx] - omega_hint))]
     else:
-        pick = idx[np.argmax(energy[idx])]
+        pick = idx[np.argmax(log_energy[idx])]
     return _from_pole(float(s[pick].real), float(s[pick].imag), method, m)
 
 
@@ -725,16 +751,16 @@ class JointFit(NamedTuple):
     """the poles, 1/s"""
     amplitudes: np.ndarray
     """channels x poles: each pole's complex amplitude at the first sample, in the channel's own unit"""
-    power: np.ndarray
-    """each pole's sum of ``|z^k|^2`` over the decimated record (its energy per unit amplitude)"""
+    log_power: np.ndarray
+    """the log of each pole's sum of ``|z^k|^2`` over the decimated record (its energy per unit amplitude)"""
     order: int
     """the model order"""
     scale: np.ndarray
     """each channel's largest value after decimation, the unit it was fitted in"""
 
-    def energy(self, weights) -> np.ndarray:
-        """Each pole's energy in the combination ``sum_c weights[c] y_c`` of the channels."""
-        return np.abs(np.asarray(weights, float) @ self.amplitudes) ** 2 * self.power
+    def log_energy(self, weights) -> np.ndarray:
+        """The log of each pole's energy in the combination ``sum_c weights[c] y_c`` of the channels."""
+        return _log_energy(np.asarray(weights, float) @ self.amplitudes, self.log_power)
 
     def estimate(self, weights, omega_hint: float, *, select: str = "least_damped",
                  min_energy: float = 1e-2) -> DampingEstimate:
@@ -745,7 +771,7 @@ class JointFit(NamedTuple):
         linear, so the combination's amplitudes are those of the same fit to the combined signal."""
         if select not in ("nearest", "least_damped"):
             raise ValueError(f"select must be 'nearest' or 'least_damped', got {select!r}")
-        return _pick(self.s, self.energy(weights), omega_hint, select, min_energy, MIN_OSCILLATION_RAD_S,
+        return _pick(self.s, self.log_energy(weights), omega_hint, select, min_energy, MIN_OSCILLATION_RAD_S,
                      self.order)
 
 
@@ -774,8 +800,8 @@ def joint_fit(t, ys, *, omega_hint: float, sv_tol: float = 1e-9, max_order: int 
         return None
     scale = np.array([np.max(np.abs(y)) or 1.0 for y in yd])
     noise = max(noise_std(y) / sc for y, sc in zip(ys, scale)) / math.sqrt(q)
-    s, b, power = _pencil_fit(np.array(yd) / scale[:, None], dt * q, None, sv_tol, noise, max_order)
-    return JointFit(s, b * scale[:, None], power, int(s.size), scale)
+    s, b, log_power = _pencil_fit(np.array(yd) / scale[:, None], dt * q, None, sv_tol, noise, max_order)
+    return JointFit(s, b * scale[:, None], log_power, int(s.size), scale)
 
 
 def modal_pencil(t, ys, *, omega_hint: float, min_energy: float = 1e-2, sv_tol: float = 1e-9,
@@ -798,12 +824,12 @@ def modal_candidates(fit: JointFit | None, omega_hint: float, min_energy: float 
     if fit is None:
         return []
     s = fit.s
-    energy = np.sum(np.abs(fit.amplitudes / fit.scale[:, None]) ** 2, axis=0) * fit.power
+    log_energy = _log_energy(fit.amplitudes / fit.scale[:, None], fit.log_power)
     good = np.isfinite(s) & (s.imag >= 0.5 * omega_hint) & (s.imag <= 2.0 * omega_hint)
     idx = np.flatnonzero(good)
     if idx.size == 0:
         return []
-    idx = idx[energy[idx] >= min_energy * np.max(energy[idx])]
+    idx = idx[_strong(log_energy[idx], min_energy)]
     amps = np.abs(fit.amplitudes)
     return [(complex(s[i]), [float(a[i]) for a in amps]) for i in idx]
 
