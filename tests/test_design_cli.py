@@ -59,6 +59,10 @@ CASES = [
      "no per-side gains are shipped for this configuration"),
     ("write a set that is not the file's", ["--set", "surfaces=aileron,rudder,elevator", "--write"],
      "--write sets the system file's defaults"),
+    ("candidates without a spec", ["--candidates", "2"], "give --qualify SPEC with it"),
+    ("candidates negative", ["--candidates", "-1", "--qualify", "moderate"], "--candidates must be a whole number"),
+    ("too many candidates", ["--candidates", "11", "--qualify", "moderate"], "--candidates must be a whole number"),
+    ("a schedule", ["--set", "per-side.schedule.authority1=0.5"], "it designs the gains at authority 1"),
 ]
 
 
@@ -157,3 +161,34 @@ def test_flutter_guess_isolated_starts_no_linear_prediction(monkeypatch):
     for guess in ("isolated", "linear"):
         assert main(["flutter", "--model", "coupled", "--guess", guess]) == 2
     assert seen == [{}, {"symmetric": 38.2, "antisymmetric": 38.1}]
+
+
+def test_the_highest_qualified_candidate_is_the_design(small_plant, monkeypatch):
+    """``--candidates``: the search's last met targets and its start (the shipped gains) are each qualified,
+    and the design is the highest qualified one, whichever of them it is: with a stand-in qualification
+    that rates a loop up by its gains' norm, and one that rates it down, the choice follows it (the JSBSim
+    qualification itself is tests/test_qualify.py's)."""
+    from pyjsb_whirl.study import qualify
+    cfg, plant = small_plant
+    monkeypatch.setattr(design, "plant_grid", lambda *a, **k: plant)
+
+    def rated(sign):
+        def stand_in(qcfg, spec, upper=None, workers=1):
+            norm = float(np.sqrt(sum(v * v for k, v in qcfg.gains.items() if k.startswith("k."))))
+            return {"spec": spec, "qualified_critical_speed_mps": 40.0 + sign * norm, "set_by": "stand-in",
+                    "why": "the gains' norm", "_verdicts": []}
+        return stand_in
+    chosen = []
+    for sign in (1.0, -1.0):
+        monkeypatch.setattr(qualify, "qualified_speed", rated(sign))
+        doc = design.design(cfg, check=False, speeds=plant.speeds, max_evaluations=80, qualify="moderate",
+                            candidates=2, start="shipped").to_dict()
+        recs = doc["candidates"]
+        assert recs[0]["origin"] == "start (shipped)" and 2 <= len(recs) <= 3
+        speeds = [r["qualified_critical_speed_mps"] for r in recs]
+        assert doc["settings"] == recs[int(np.argmax(speeds))]["settings"]
+        assert doc["qualified_critical_speed_mps"] == max(speeds)
+        assert all(math.isfinite(r["linear_critical_speed_mps"]) or r["linear_critical_speed_mps"] == math.inf
+                   for r in recs)
+        chosen.append(doc["settings"])
+    assert chosen[0] != chosen[1]

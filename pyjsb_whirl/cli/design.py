@@ -48,7 +48,7 @@ def cmd_design(args) -> int:
     doc = design(cfg, args.structure, out=args.out, write=args.write, check=not args.no_check,
                  workers=args.workers, log=None if args.json else say, inputs=[getattr(args, "params", None)],
                  objective=args.objective, qualify=args.qualify, start=args.start, method=args.method,
-                 **budget).to_dict()
+                 candidates=args.candidates, **budget).to_dict()
     if args.json:
         print_json(doc)
         return 0
@@ -75,6 +75,10 @@ def cmd_design(args) -> int:
         v = q["qualified_critical_speed_mps"]
         print(f"  qualified ({q['spec']}): " + (f"{v:.2f} m/s, set by {q['set_by']}: {q['why']}" if v is not None
                                                  else f"no speed survived: {q['why']}"))
+    for c in doc.get("candidates", []):
+        q = c["qualified_critical_speed_mps"]
+        print(f"  candidate {c['origin']}: linear {c['linear_critical_speed_mps']:.2f} m/s, qualified "
+              + (f"{q:.2f} m/s" if q is not None else "none"))
     for name, v in doc["settings"].items():
         print(f"  {name:28s} {v: .6g}")
     print(f"{doc['seconds']:.1f} s, {doc['evaluations']} evaluations"

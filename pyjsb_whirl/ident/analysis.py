@@ -197,10 +197,10 @@ class ModePencils:
 
     ANGLES = ("theta", "psi")
 
-    def __init__(self, result, t, after, raw, omega_hint: float, sigs: dict | None = None):
+    def __init__(self, result, t, after, raw, omega_hint: float):
         names = list(result.mode_weights)
         self.omega_hint = omega_hint
-        self.sigs = {name: mode_signals(result, name) for name in names} if sigs is None else sigs
+        self.sigs = {name: mode_signals(result, name) for name in names}
         self.moved = {}
         for name in names:
             y = self.sigs[name]["theta_rad"]

@@ -416,7 +416,7 @@ MAX_PENCIL = 100
 
 #: the single-channel pencil's largest automatic model order (:func:`matrix_pencil`)
 MAX_ORDER = 30
-#: the joint pencil's largest automatic model order (:func:`channel_pencils`, :func:`modal_pencil`:
+#: the joint pencil's largest automatic model order (:func:`joint_fit`, :func:`modal_pencil`:
 #: several channels see the same poles, and each channel's weak ones are kept)
 JOINT_MAX_ORDER = 40
 

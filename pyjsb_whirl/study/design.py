@@ -488,7 +488,8 @@ def rates_ok(plant: Plant, ctrl, speed: float, options, rate_limit_deg_s: float 
 def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_S), reg: float = 1e-3,
              starts: int = 3, seed: int = 0, x0=None, log=None, options=None, step: float = 0.01,
              maxiter: int = 150, max_evaluations: int | None = None, rate_limit_deg_s: float = RATE_LIMIT_DEG_S,
-             real_air: "RealAir | None" = None, stable_to: float | None = None, method: str = "gradient"):
+             real_air: "RealAir | None" = None, stable_to: float | None = None, method: str = "gradient",
+             path: list | None = None):
     """Variables of ``structure`` that keep every fast mode stable up to the highest target speed.
 
     For a target speed V*, minimise the largest real part over the grid speeds <= V* and the
@@ -511,6 +512,9 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
     target at a kink of the maximum, Nelder-Mead from where it stopped; or "nelder-mead" from ``starts``
     points on the first target (``x0`` and seeded random ones). Each evaluation of the objective (with
     its gradient, for BFGS) counts one against ``max_evaluations``.
+
+    ``path``: a list the search appends each met target's (variables, speed) to, in order (the
+    candidates :func:`design` qualifies in JSBSim).
     """
     if method not in METHODS:
         raise ValueError(f"unknown search method {method!r}; valid: {', '.join(METHODS)}")
@@ -581,6 +585,8 @@ def optimise(plant: Plant, structure: str, v_open: float, lags=(0.0, DESIGN_LAG_
         v = speed_of(x)
         if log:
             log(f"  target {target:.2f} m/s met: {'real-air' if real_air else 'critical'} speed {v:.2f} m/s")
+        if path is not None:
+            path.append((np.array(x, float), float(v)))
         if v > best_v:
             best_x, best_v = x, v
         x0 = x
@@ -702,6 +708,20 @@ def check_evaluations(n) -> int | None:
     return n or None
 
 
+#: the most candidates ``design --candidates`` qualifies in JSBSim (each a qualification: 1-2 min on 2 cores)
+MAX_CANDIDATES = 10
+
+
+def check_candidates(n, qualify: str | None) -> int:
+    """The number of the search's candidates to qualify: a whole number from 0 to MAX_CANDIDATES, and more
+    than 0 only with a qualification spec."""
+    if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= MAX_CANDIDATES:
+        raise UserError(f"--candidates must be a whole number from 0 to {MAX_CANDIDATES}, got {n!r}")
+    if n and qualify is None:
+        raise UserError("--candidates qualifies the search's candidates in JSBSim: give --qualify SPEC with it")
+    return n
+
+
 def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: int = 2,
                  max_evaluations=DEFAULT_EVALUATIONS, check: bool = True, write: bool = False) -> tuple:
     """Everything :func:`design` could refuse, refused before the search (UserError, one line):
@@ -748,10 +768,44 @@ def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: i
     return surfaces, speeds, budget, targets
 
 
+def qualify_candidates(cfg: Config, plant: Plant, ctrl_fn, to_settings, path, start_x, n: int, spec: str,
+                       workers: int, rule: "RealAir | None" = None, log=None) -> dict:
+    """JSBSim's choice among the search's candidates: the last ``n`` of ``path`` ((variables, speed) per met
+    target, :func:`optimise`), and ``start_x`` (the shipped gains the search started from; None: none),
+    each qualified against ``spec`` (:func:`pyjsb_whirl.study.qualify.qualified_speed`, up to its linear
+    critical speed). Returns ``x`` (the highest qualified; on a tie the later candidate), its
+    ``qualification`` document and every candidate's ``records``: its origin, linear critical speed
+    (lag 0), real-air speed (with ``rule``), qualified speed and what set it."""
+    from .qualify import qualified_speed
+    pool = ([("start (shipped)", np.asarray(start_x, float))] if start_x is not None else []) + \
+        [(f"target {len(path) - len(path[-n:]) + i + 1} of {len(path)}", x) for i, (x, _) in enumerate(path[-n:])]
+    best, records = None, []
+    for origin, x in pool:
+        v_lin = critical_speed(plant, ctrl_fn(x, 0.0), fine=True)
+        settings = to_settings(x)
+        qcfg = Config(cfg.nacelle, cfg.options.replace(control="on"), {**cfg.gains, **settings}, cfg.root)
+        doc = qualification_document(qualified_speed(qcfg, spec, upper=v_lin if math.isfinite(v_lin) else None,
+                                                     workers=workers))
+        q = doc["qualified_critical_speed_mps"]
+        rec = {"origin": origin, "linear_critical_speed_mps": v_lin, "qualified_critical_speed_mps": q,
+               "set_by": doc.get("set_by"), "why": doc.get("why"), "settings": settings}
+        if rule is not None:
+            rec["linear_real_air_speed_mps"] = real_air_speed(plant, ctrl_fn(x, 0.0), rule)
+        records.append(rec)
+        if log:
+            log(f"  candidate {origin}: linear {v_lin:.2f} m/s, qualified {q:.2f} m/s")
+        if q is not None and (best is None or q >= best[0]):
+            best = (q, x, doc)
+    if best is None:
+        raise UserError(f"no candidate of the search could be qualified against {spec}")
+    return {"x": best[1], "qualification": best[2], "records": records}
+
+
 def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Path | None = None,
            write: bool = False, check: bool = True, workers: int = 2, starts: int = 2, log=None,
            max_evaluations: int = DEFAULT_EVALUATIONS, inputs=(), objective: str = "small-signal",
-           qualify: str | None = None, start: str | None = None, method: str = "gradient") -> Design:
+           qualify: str | None = None, start: str | None = None, method: str = "gradient",
+           candidates: int = 0) -> Design:
     """Design ``structure`` on the linear model, check it in JSBSim; gains to ``out``/gains.json.
 
     ``objective``: "small-signal" raises the critical speed (every mode stable, margins, lags);
@@ -764,6 +818,10 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     :mod:`pyjsb_whirl.jsb.gain_sets`, under ``cfg.gains``; a configuration with the elevator and no set
     of its own starts from the file's aileron and rudder rows); default: zeros for the small-signal
     objective, shipped for real air. ``method``: the small-signal search's (:data:`METHODS`, :func:`optimise`).
+    ``candidates`` (with ``qualify``): JSBSim picks the gains. The last ``candidates`` targets the search
+    met (:func:`optimise`'s ``path``), and its start when that is the shipped gains, are each qualified
+    against ``qualify``; the one with the highest qualified speed is the design (on a tie, the later: the
+    higher linear target), and every candidate's record is in the document (``candidates``).
 
     ``cfg.gains`` carries the fixed settings (``use-elevator`` from ``surfaces``, the rate limit the
     linear doublet rates are held under); a sensor model is refused (:func:`check_design`): the
@@ -788,6 +846,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
     if qualify is not None:
         from .qualify import spec_cases
         spec_cases(qualify)
+    candidates = check_candidates(candidates, qualify)
     if speeds is None and objective == "real-air":
         speeds = REAL_AIR_SPEEDS
     surfaces, speeds, budget, targets = check_design(cfg, structure, speeds, out, inputs, workers,
@@ -803,9 +862,16 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
         rule = real_air_rule(rate_limit)
     if start == "shipped":
         x0 = shipped_variables(merged, structure, surfaces)
+    path = []
     x, _, used = optimise(plant, structure, v_open, lags=cases, options=cfg.options, starts=starts, log=log,
                           max_evaluations=budget, rate_limit_deg_s=rate_limit, real_air=rule, x0=x0,
-                          stable_to=REAL_AIR_STABLE_TO * v_open, maxiter=60 if rule else 150, method=method)
+                          stable_to=REAL_AIR_STABLE_TO * v_open, maxiter=60 if rule else 150, method=method,
+                          path=path)
+    picked = None
+    if candidates:
+        picked = qualify_candidates(cfg, plant, ctrl_fn, to_settings, path, x0 if start == "shipped" else None,
+                                    candidates, qualify, workers, rule, log)
+        x = picked["x"]
     crit = {"lag 0": critical_speed(plant, ctrl_fn(x, 0.0), fine=True),
             f"lag {DESIGN_LAG_S * 1e3:g} ms": critical_speed(plant, ctrl_fn(x, DESIGN_LAG_S), fine=True),
             "delay 1 frame": critical_speed(plant, ctrl_fn(x, (0.0, cfg.options.dt)), fine=True)}
@@ -831,7 +897,10 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
                                     "angle_factor": rule.angle_factor},
                      linear_real_air_speed_mps=real_air_speed(plant, ctrl_fn(x, 0.0), rule),
                      linear_real_air_speed_shipped_mps=real_air_speed(plant, ctrl_fn(x0, 0.0), rule))
-    if qualify is not None and math.isfinite(v_crit):
+    if picked is not None:
+        found["candidates"] = picked["records"]
+        found["qualification"] = picked["qualification"]
+    elif qualify is not None and math.isfinite(v_crit):
         from .qualify import qualified_speed
         qcfg = Config(cfg.nacelle, cfg.options.replace(control="on"), {**cfg.gains, **settings}, cfg.root)
         found["qualification"] = qualification_document(qualified_speed(qcfg, qualify, upper=v_crit, workers=workers))

@@ -231,6 +231,10 @@ class Design:
         The speed up to which the designed (shipped) gains keep the real-air rule.
     qualification : dict or None
         The designed loop's qualification in JSBSim (:func:`pyjsb_whirl.study.qualify.qualified_speed`).
+    candidates : list of dict or None
+        With ``--candidates``: every candidate JSBSim qualified (its origin, linear critical speed,
+        qualified speed, what set it, its settings; :func:`pyjsb_whirl.study.design.qualify_candidates`),
+        the design being the highest qualified.
     out : str or None
         The folder written (``gains.json``, ``design.json``, ``gains.toml``).
     written : str or None
@@ -261,6 +265,7 @@ class Design:
     linear_real_air_speed_mps: float | None = None
     linear_real_air_speed_shipped_mps: float | None = None
     qualification: dict | None = None
+    candidates: list | None = None
     out: str | None = None
     written: str | None = None
 
@@ -283,6 +288,8 @@ class Design:
         if self.qualification is not None:
             doc.update(qualification=self.qualification,
                        qualified_critical_speed_mps=self.qualification["qualified_critical_speed_mps"])
+        if self.candidates is not None:
+            doc["candidates"] = self.candidates
         doc["seconds"] = self.seconds
         for key in ("out", "written"):
             if getattr(self, key) is not None:
