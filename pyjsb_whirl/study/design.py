@@ -768,24 +768,31 @@ def check_design(cfg: Config, structure: str, speeds, out, inputs=(), workers: i
     return surfaces, speeds, budget, targets
 
 
-def qualify_candidates(cfg: Config, plant: Plant, ctrl_fn, to_settings, path, start_x, n: int, spec: str,
-                       workers: int, rule: "RealAir | None" = None, log=None) -> dict:
+def qualification_of(cfg: Config, settings: dict, spec: str, upper: float | None, workers: int) -> dict:
+    """The qualification document of ``cfg`` with the loop closed and ``settings`` (designed gains) over its
+    own (:func:`pyjsb_whirl.study.qualify.qualified_speed` against ``spec``, its scan from ``upper``)."""
+    from .qualify import qualified_speed
+    qcfg = Config(cfg.nacelle, cfg.options.replace(control="on"), {**cfg.gains, **settings}, cfg.root)
+    return qualification_document(qualified_speed(qcfg, spec, upper=upper, workers=workers))
+
+
+def qualify_candidates(cfg: Config, plant: Plant, ctrl_fn, to_settings, path, start_x, result_x, n: int,
+                       spec: str, workers: int, rule: "RealAir | None" = None, log=None) -> dict:
     """JSBSim's choice among the search's candidates: the last ``n`` of ``path`` ((variables, speed) per met
     target, :func:`optimise`), and ``start_x`` (the shipped gains the search started from; None: none),
-    each qualified against ``spec`` (:func:`pyjsb_whirl.study.qualify.qualified_speed`, up to its linear
-    critical speed). Returns ``x`` (the highest qualified; on a tie the later candidate), its
-    ``qualification`` document and every candidate's ``records``: its origin, linear critical speed
-    (lag 0), real-air speed (with ``rule``), qualified speed and what set it."""
-    from .qualify import qualified_speed
+    each qualified against ``spec`` (:func:`qualification_of`, from its linear critical speed); where the
+    search met no target and has no shipped start, its result ``result_x`` alone. Returns ``x`` (the
+    highest qualified; on a tie the later candidate), its ``qualification`` document and every
+    candidate's ``records``: its origin, linear critical speed (lag 0), real-air speed (with ``rule``),
+    qualified speed (None: no speed survived), what set it and its settings."""
     pool = ([("start (shipped)", np.asarray(start_x, float))] if start_x is not None else []) + \
         [(f"target {len(path) - len(path[-n:]) + i + 1} of {len(path)}", x) for i, (x, _) in enumerate(path[-n:])]
+    pool = pool or [("the search's result", np.asarray(result_x, float))]
     best, records = None, []
     for origin, x in pool:
         v_lin = critical_speed(plant, ctrl_fn(x, 0.0), fine=True)
         settings = to_settings(x)
-        qcfg = Config(cfg.nacelle, cfg.options.replace(control="on"), {**cfg.gains, **settings}, cfg.root)
-        doc = qualification_document(qualified_speed(qcfg, spec, upper=v_lin if math.isfinite(v_lin) else None,
-                                                     workers=workers))
+        doc = qualification_of(cfg, settings, spec, v_lin if math.isfinite(v_lin) else None, workers)
         q = doc["qualified_critical_speed_mps"]
         rec = {"origin": origin, "linear_critical_speed_mps": v_lin, "qualified_critical_speed_mps": q,
                "set_by": doc.get("set_by"), "why": doc.get("why"), "settings": settings}
@@ -793,11 +800,12 @@ def qualify_candidates(cfg: Config, plant: Plant, ctrl_fn, to_settings, path, st
             rec["linear_real_air_speed_mps"] = real_air_speed(plant, ctrl_fn(x, 0.0), rule)
         records.append(rec)
         if log:
-            log(f"  candidate {origin}: linear {v_lin:.2f} m/s, qualified {q:.2f} m/s")
+            log(f"  candidate {origin}: linear {v_lin:.2f} m/s, qualified "
+                + (f"{q:.2f} m/s" if q is not None else f"nowhere ({doc.get('why')})"))
         if q is not None and (best is None or q >= best[0]):
             best = (q, x, doc)
-    if best is None:
-        raise UserError(f"no candidate of the search could be qualified against {spec}")
+    if best is None:          # no candidate survived anywhere: the last one, its record saying so
+        best = (None, pool[-1][1], doc)
     return {"x": best[1], "qualification": best[2], "records": records}
 
 
@@ -867,10 +875,11 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
                           max_evaluations=budget, rate_limit_deg_s=rate_limit, real_air=rule, x0=x0,
                           stable_to=REAL_AIR_STABLE_TO * v_open, maxiter=60 if rule else 150, method=method,
                           path=path)
+    searched = time.perf_counter() - t0
     picked = None
     if candidates:
         picked = qualify_candidates(cfg, plant, ctrl_fn, to_settings, path, x0 if start == "shipped" else None,
-                                    candidates, qualify, workers, rule, log)
+                                    x, candidates, qualify, workers, rule, log)
         x = picked["x"]
     crit = {"lag 0": critical_speed(plant, ctrl_fn(x, 0.0), fine=True),
             f"lag {DESIGN_LAG_S * 1e3:g} ms": critical_speed(plant, ctrl_fn(x, DESIGN_LAG_S), fine=True),
@@ -888,7 +897,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
                      plant, k, ctrl_fn(x, 0.0), cfg.options)))),
                  objective=objective, start=start, method=method if rule is None else "nelder-mead",
                  evaluations=used, budget_evaluations=budget or 0,
-                 design_seconds=time.perf_counter() - t0)
+                 design_seconds=searched)
     if check and math.isfinite(v_crit):
         found["check"] = JSBSimCheck.of(verify(cfg, settings, v_crit, workers=workers), v_crit)
     if rule is not None:
@@ -901,9 +910,7 @@ def design(cfg: Config, structure: str = "per-side", speeds=None, out: str | Pat
         found["candidates"] = picked["records"]
         found["qualification"] = picked["qualification"]
     elif qualify is not None and math.isfinite(v_crit):
-        from .qualify import qualified_speed
-        qcfg = Config(cfg.nacelle, cfg.options.replace(control="on"), {**cfg.gains, **settings}, cfg.root)
-        found["qualification"] = qualification_document(qualified_speed(qcfg, qualify, upper=v_crit, workers=workers))
+        found["qualification"] = qualification_of(cfg, settings, qualify, v_crit, workers)
     result = Design(**found, seconds=time.perf_counter() - t0)
     if targets is not None:
         targets[0].parent.mkdir(parents=True, exist_ok=True)
