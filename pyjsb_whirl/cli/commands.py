@@ -205,7 +205,7 @@ COMMANDS = (
                 help="then qualify the designed loop in JSBSim against this disturbance spec (many runs)"),
             arg("--candidates", type=int, default=0, metavar="N",
                 help="with --qualify: qualify the search's last N met targets (and its start, from the shipped "
-                     "gains) in JSBSim and keep the highest qualified (1-2 min each on 2 cores; default 0: the "
+                     "gains) in JSBSim and keep the highest qualified (1-2 min each on 2 cores; 0: the "
                      "search's result alone)"),
             arg("--workers", type=int, default=2, help="processes for the JSBSim check"),
             arg("--budget", type=int, metavar="EVALUATIONS",
