@@ -611,7 +611,7 @@ def _amplitudes(lz: np.ndarray, vander: np.ndarray, ys: np.ndarray):
             w, q = np.linalg.eigh(gram * np.outer(d, d))
             if w[0] > w[-1] / GRAM_COND_MAX:
                 rhs = (vander.conj().T @ ys.T) * d[:, None]                    # M x C
-                return ((q @ ((q.conj().T @ rhs) / w[:, None])) * d[:, None]).T, np.log(power)
+                return ((q @ ((q.conj().T @ rhs) / w[:, None])) * d[:, None]).T, _log_power(lz, n)
     b = np.array([np.linalg.lstsq(vander, yc.astype(complex), rcond=None)[0] for yc in ys])
     return b, _log_power(lz, n)
 

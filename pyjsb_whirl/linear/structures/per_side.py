@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ...jsb.fcs_source import DEFAULTS
 from ..filters import lags, servo_tau
 from . import Design, Structure, design_case
 
@@ -82,8 +83,9 @@ SCHEDULE = ("per-side.schedule.speed1-mps", "per-side.schedule.authority1",
 def authority(settings: dict, speed_mps: float) -> float:
     """The per-side gains' factor a(V) at true airspeed ``speed_mps``, as the FCS computes it
     (``whirl/control/per-side/authority``): authority1 + (authority2 - authority1) x
-    clip((V - speed1) / max(speed2 - speed1, 1e-9), 0, 1), a two-row table's interpolation."""
-    v1, a1, v2, a2 = (float(settings.get(n, d)) for n, d in zip(SCHEDULE, (0.0, 1.0, 100.0, 1.0)))
+    clip((V - speed1) / max(speed2 - speed1, 1e-9), 0, 1), a two-row table's interpolation (a setting
+    not given: the system file's declared default)."""
+    v1, a1, v2, a2 = (float(settings.get(n, DEFAULTS[n])) for n in SCHEDULE)
     return a1 + (a2 - a1) * max(0.0, min(1.0, (speed_mps - v1) / max(v2 - v1, 1e-9)))
 
 
