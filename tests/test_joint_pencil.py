@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from scipy import signal
+from scipy import fft, signal
 
 from pyjsb_whirl.ident import damping
 from pyjsb_whirl.ident.analysis import ModePencils
 from pyjsb_whirl.ident.damping import joint_fit, matrix_pencil
-from pyjsb_whirl.ident.outcome import _analytic
+from pyjsb_whirl.ident.outcome import _hilbert_envelope, _hilbert_envelopes
 
 DT = 0.0025
 S1 = complex(-0.004 * 55.0, 55.0 * math.sqrt(1 - 0.004 ** 2))     # the least damped mode
@@ -139,11 +139,23 @@ def test_mode_pencils_give_each_site_and_mode_its_pole():
 
 
 @pytest.mark.parametrize("n", [5, 100, 101, 24001])
-def test_the_analytic_signal_is_scipys(n):
-    """The envelope's analytic signal from the real FFT equals scipy.signal.hilbert's, even and odd lengths."""
-    x = np.random.default_rng(n).standard_normal(n)
-    for nfft in (n, 2 * n, 2 * n + 1):
-        assert np.max(np.abs(_analytic(x, nfft) - signal.hilbert(x, nfft))) <= 1e-12 * max(1.0, np.max(np.abs(x)))
+def test_the_envelopes_are_scipys_hilbert(n):
+    """The envelopes, two rows per complex FFT, equal |scipy.signal.hilbert| of each tapered, zero-padded
+    row, even and odd lengths and row counts; one row alone gives the same."""
+    rng = np.random.default_rng(n)
+    ramp = min(7, n // 2)
+    for rows in (1, 2, 3):
+        x = rng.standard_normal((rows, n))
+        tapered = x.copy()
+        r = 0.5 - 0.5 * np.cos(math.pi * (np.arange(ramp) + 0.5) / ramp)
+        tapered[:, :ramp] *= r
+        tapered[:, n - ramp:] *= r[::-1]
+        nfft = fft.next_fast_len(2 * n)
+        ref = np.abs(signal.hilbert(tapered, nfft, axis=-1))[:, :n]
+        got = _hilbert_envelopes(x, ramp)
+        assert got.shape == x.shape
+        assert np.max(np.abs(got - ref)) <= 1e-12 * np.max(np.abs(x))
+        assert np.max(np.abs(_hilbert_envelope(x[-1], ramp) - ref[-1])) <= 1e-12 * np.max(np.abs(x))
 
 
 def test_a_pole_whose_power_overflows_keeps_its_energy_and_the_choice_is_never_empty():

@@ -90,6 +90,8 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
            "control": opt.control, "duration_s": float(t[-1]) if len(t) else 0.0, "trim": result.trim}
     settle = []
     bands = Bands(result, t, omega_hint)
+    bands.prefetch(f"{side}_{q}" for side in result.sites for q in ("theta_rad", "psi_rad", "theta_dot_rad_s",
+                                                                     "psi_dot_rad_s"))
     raw = t >= t_after
     pencils = ModePencils(result, t, after, raw, omega_hint)
     for side in result.sites:

@@ -259,29 +259,44 @@ def envelope(t: np.ndarray, y: np.ndarray, omega_hint: float) -> np.ndarray:
 
 def _hilbert_envelope(band: np.ndarray, ramp: int) -> np.ndarray:
     """|analytic signal| of ``band`` tapered over ``ramp`` samples at each end, zero-padded (no wrap-around)."""
-    n = len(band)
-    x = np.array(band, dtype=float)
+    return _hilbert_envelopes(np.asarray(band, dtype=float)[None, :], ramp)[0]
+
+
+def _hilbert_envelopes(bands: np.ndarray, ramp: int) -> np.ndarray:
+    """:func:`_hilbert_envelope` of each row of ``bands`` (channels x samples), two rows per complex FFT.
+
+    The envelope of a real ``x`` is ``hypot(x, H x)``, ``H`` the Hilbert transform: the multiplier
+    ``-i sign(f)`` on the spectrum (0 at the mean and the Nyquist bin), which maps real signals to real
+    ones and is linear over the complex numbers, so ``H(x1 + i x2) = H x1 + i H x2``: one forward and
+    one inverse complex FFT of ``x1 + i x2`` give both rows' transforms (the two-for-one FFT; Press et
+    al., Numerical Recipes, 3rd ed., sec. 12.3), where ``|scipy.signal.hilbert(x, nfft)|`` takes a
+    complex FFT each way for each row (the same envelope to rounding, ~1e-16 of its largest value;
+    4 rows of a 60 s record: 12 against 22-27 ms)."""
+    x = np.array(bands, dtype=float, ndmin=2)
+    c, n = x.shape
     m = min(ramp, n // 2)
     if m > 0:
         r = 0.5 - 0.5 * np.cos(math.pi * (np.arange(m) + 0.5) / m)
-        x[:m] *= r
-        x[n - m:] *= r[::-1]
-    return np.abs(_analytic(x, fft.next_fast_len(2 * n))[:n])
-
-
-def _analytic(x: np.ndarray, nfft: int) -> np.ndarray:
-    """The analytic signal of a real ``x`` on ``nfft`` points, ``scipy.signal.hilbert(x, nfft)``, from
-    its real FFT: the same spectrum (the mean and the Nyquist bin once, the positive frequencies
-    twice, the negative ones none; Marple 1999, IEEE Trans. Signal Process. 47(9)) without the
-    complex forward transform of a real signal (the same numbers; 4.1 against 4.7 ms for a 60 s record)."""
-    half = fft.rfft(x, nfft)
-    spec = np.zeros(nfft, dtype=complex)
+        x[:, :m] *= r
+        x[:, n - m:] *= r[::-1]
+    if n < 2:
+        return np.abs(x)
+    nfft = fft.next_fast_len(2 * n)
     top = (nfft + 1) // 2                       # the positive frequencies are bins 1 .. top - 1
-    spec[0] = half[0]
-    spec[1:top] = 2.0 * half[1:top]
-    if nfft % 2 == 0:
-        spec[nfft // 2] = half[nfft // 2]
-    return fft.ifft(spec)
+    out = np.empty_like(x)
+    for i in range(0, c, 2):                    # a pair at a time: its spectrum stays in the cache
+        two = i + 1 < c
+        spec = fft.fft(x[i] + 1j * x[i + 1] if two else x[i].astype(complex), nfft)
+        spec[0] = 0.0
+        spec[1:top] *= -1j
+        spec[top:] *= 1j
+        if nfft % 2 == 0:
+            spec[nfft // 2] = 0.0
+        h = fft.ifft(spec, overwrite_x=True)[:n]
+        out[i] = np.hypot(x[i], h.real)
+        if two:
+            out[i + 1] = np.hypot(x[i + 1], h.imag)
+    return out
 
 
 def _ols(x: np.ndarray, y: np.ndarray) -> tuple:
@@ -421,7 +436,7 @@ def classify(t, channels: dict, t_from: float, omega_hint: float, *, diverged: b
 
     given = bands or {}
     bands = {k: given[k] if k in given else whirl_band(t, y, omega_hint) for k, y in ys.items()}
-    envs = {k: _hilbert_envelope(b, int(round(edge / dt))) for k, b in bands.items()}
+    envs = dict(zip(names, _hilbert_envelopes(np.array([bands[k] for k in names]), int(round(edge / dt)))))
     # the channel that carries the whirl: the largest envelope at the window's end
     key = max(names, key=lambda k: float(np.mean(envs[k][idx[-LAST_PERIODS * nb:]])) if len(idx) else 0.0)
     freq, share = _dominant_frequency(bands[key][idx], dt, omega_hint) if len(idx) else (math.nan, 0.0)

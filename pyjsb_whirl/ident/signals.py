@@ -55,11 +55,13 @@ def whirl_band(t: np.ndarray, y: np.ndarray, omega_hint: float) -> np.ndarray:
     filter's poles are well damped (zeta 0.71), so it adds no ringing of its
     own near the band edge, which sharper band-passes did (measured: an
     8th-order band-pass rang at its 33 rad/s edge and biased the peaks).
+    A 2-D ``y`` is channels x samples, each row filtered as a 1-D ``y`` would be (the same numbers).
     """
+    y = np.asarray(y, dtype=float)
     sos = _highpass(0.3 * omega_hint / (2 * math.pi), 1.0 / sample_step(t))
-    if len(y) <= 3 * (2 * len(sos) + 1):
-        return y - np.mean(y)
-    return zero_phase(sos, y - y[0])
+    if y.shape[-1] <= 3 * (2 * len(sos) + 1):
+        return y - np.mean(y, axis=-1, keepdims=True)
+    return zero_phase(sos, y - y[..., :1])
 
 
 @functools.lru_cache(maxsize=64)
@@ -69,23 +71,29 @@ def _steady_state(sos_bytes: bytes, n_sections: int) -> np.ndarray:
 
 
 def zero_phase(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """``scipy.signal.sosfiltfilt(sos, x)`` of a 1-D ``x`` with its default odd padding, bit for bit,
-    without its per-call checks and steady-state solve (:func:`_steady_state`, cached per design):
-    the 60 s record's filter passes are a tenth of a summary (issue 23). The same steps as scipy's:
-    ``3 x ntaps`` samples of odd extension at each end, the forward pass from the steady state of its
-    first sample, the backward pass from that of the forward pass's last, the extension cut off.
-    Records no longer than the padding go to scipy (its error)."""
+    """``scipy.signal.sosfiltfilt(sos, x)`` along the last axis of a 1-D or 2-D (channels x samples) ``x``
+    with its default odd padding, bit for bit, without its per-call checks and steady-state solve
+    (:func:`_steady_state`, cached per design): the 60 s record's filter passes are a tenth of a
+    summary (issue 23), and the channels of a 2-D ``x`` go through each pass in one call (the same
+    recursion per row: the same numbers as row by row, in half the time for a run's eight columns).
+    The same steps as scipy's: ``3 x ntaps`` samples of odd extension at each end, the forward pass
+    from the steady state of its first sample, the backward pass from that of the forward pass's
+    last, the extension cut off. Records no longer than the padding go to scipy (its error)."""
     n_sections = len(sos)
     ntaps = 2 * n_sections + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
     edge = 3 * ntaps
     x = np.asarray(x, dtype=float)
-    if x.ndim != 1 or x.size <= edge:
+    if x.ndim not in (1, 2) or x.shape[-1] <= edge:
         return signal.sosfiltfilt(sos, x)
     zi = _steady_state(np.ascontiguousarray(sos, dtype=float).tobytes(), n_sections)
-    ext = np.concatenate((2 * x[0] - x[edge:0:-1], x, 2 * x[-1] - x[-2:-(edge + 2):-1]))
-    y, _ = signal.sosfilt(sos, ext, zi=zi * ext[0])
-    y, _ = signal.sosfilt(sos, y[::-1], zi=zi * y[-1])
-    return y[::-1][edge:-edge]
+    x2 = np.atleast_2d(x)
+    ext = np.concatenate((2 * x2[:, :1] - x2[:, edge:0:-1], x2, 2 * x2[:, -1:] - x2[:, -2:-(edge + 2):-1]), axis=1)
+    zi2 = zi[:, None, :]                                  # sections x channels x 2, scipy's 2-D zi
+    y, _ = signal.sosfilt(sos, ext, axis=-1, zi=zi2 * ext[None, :, :1])
+    y = y[:, ::-1]
+    y, _ = signal.sosfilt(sos, y, axis=-1, zi=zi2 * y[None, :, :1])
+    out = y[:, ::-1][:, edge:-edge]
+    return out[0] if x.ndim == 1 else out
 
 
 def sample_step(t: np.ndarray) -> float:
@@ -113,6 +121,14 @@ class Bands:
         if band is None:
             band = self._done[name] = whirl_band(self._t, self._result.column(name), self._hint)
         return band
+
+    def prefetch(self, names) -> None:
+        """Filter the columns ``names`` not yet filtered, together (:func:`zero_phase` of channels x
+        samples: the same numbers as one by one, in fewer passes)."""
+        todo = [n for n in dict.fromkeys(names) if n not in self._done]
+        if todo:
+            bands = whirl_band(self._t, np.array([self._result.column(n) for n in todo], dtype=float), self._hint)
+            self._done.update(zip(todo, bands))
 
     def combination(self, terms) -> np.ndarray:
         """The whirl band of ``sum(w * column)`` over ``terms``, (column, w) pairs."""
