@@ -25,19 +25,21 @@ def settling_time(t: np.ndarray, y_band: np.ndarray, t_from: float, fraction: fl
     """Time after ``t_from`` until |y| stays below ``fraction`` of its peak; NaN if never.
 
     ``y_band`` is the whirl-band signal (see :func:`whirl_band`); the last
-    ``BAND_EDGE_S`` are ignored (filter edge).
+    ``BAND_EDGE_S`` are ignored (filter edge). ``t`` increases (a log's time).
     """
-    keep = (t >= t_from) & (t <= t[-1] - BAND_EDGE_S)
-    if keep.sum() < 10:
+    i0 = int(np.searchsorted(t, t_from, side="left"))                 # t increases: the samples
+    i1 = int(np.searchsorted(t, t[-1] - BAND_EDGE_S, side="right"))   # t_from <= t <= end - edge
+    if i1 - i0 < 10:
         return math.nan
-    tt, yy = t[keep], np.abs(y_band[keep])
+    yy = np.abs(y_band[i0:i1])
     peak = yy.max()
     if peak == 0:
         return 0.0
-    above = np.nonzero(yy > fraction * peak)[0]
-    if len(above) == 0 or above[-1] >= len(tt) - 1:
+    above = yy[::-1] > fraction * peak
+    last = yy.size - 1 - int(np.argmax(above))                        # the last sample above
+    if not above.any() or last >= yy.size - 1:
         return math.nan
-    return float(tt[above[-1] + 1] - t_from)
+    return float(t[i0 + last + 1] - t_from)
 
 
 def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarray | None = None,
@@ -169,14 +171,17 @@ def mode_terms(result, name: str, q: str) -> list:
     return [(f"{site}_{q}", w[k]) for site, w in zip(result.sites, result.mode_weights[name])]
 
 
-def mode_signals(result, name: str) -> dict:
-    """One whirl mode's coordinates (theta, psi and their rates) from the sites' logs.
+MODE_QUANTITIES = ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s")
+
+
+def mode_signals(result, name: str, quantities=MODE_QUANTITIES) -> dict:
+    """One whirl mode's coordinates (theta, psi and their rates, or those of ``quantities``) from the
+    sites' logs.
 
     The weighted sums of :attr:`pyjsb_whirl.jsb.simulation.RunResult.mode_weights` (e.g. (L + R)/2 and
     (L - R)/2 for a co-rotating pair).
     """
-    return {q: sum(w * result.column(c) for c, w in mode_terms(result, name, q))
-            for q in ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s")}
+    return {q: sum(w * result.column(c) for c, w in mode_terms(result, name, q)) for q in quantities}
 
 
 class ModePencils:
@@ -202,7 +207,7 @@ class ModePencils:
     def __init__(self, result, t, after, raw, omega_hint: float):
         names = list(result.mode_weights)
         self.omega_hint = omega_hint
-        self.sigs = {name: mode_signals(result, name) for name in names}
+        self.sigs = {name: mode_signals(result, name, ("theta_rad", "psi_rad")) for name in names}
         self.moved = {}
         for name in names:
             y = self.sigs[name]["theta_rad"]
