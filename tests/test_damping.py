@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from pyjsb_whirl.core.aero import hub_coefficients
-from pyjsb_whirl.ident.damping import DampingEstimate, estimate, matrix_pencil, peak_fit
+from pyjsb_whirl.ident.damping import DampingEstimate, estimate, matrix_pencil, peak_fit, peak_fits
 from pyjsb_whirl.core.flutter import modes
 from pyjsb_whirl.core.nacelle import state_matrix, step
 from pyjsb_whirl.core.params import NacelleParams
@@ -288,3 +288,21 @@ def test_an_svd_that_does_not_converge_falls_back_and_never_raises(monkeypatch):
     monkeypatch.setattr(damping.linalg, "svd", failing)
     failed = damping.matrix_pencil(t, y, omega_hint=55.0)
     assert not failed.ok and "linear algebra failed" in failed.reason
+
+
+def test_peak_fits_of_several_signals_are_each_ones_peak_fit():
+    """Signals low-passed together give each one's own peak fit bit for bit, failures included
+    (a constant signal, one with a NaN, noise with no regular peaks)."""
+    rng = np.random.default_rng(7)
+    ys = [mode(z, phi=p)[0] + slow() + 1e-4 * rng.standard_normal(T.size)
+          for z, p in ((0.02, 0.1), (-0.01, 1.0), (0.05, 2.0))]
+    nan = mode(0.02)[0]
+    nan[100] = np.nan
+    ys += [np.full(T.size, 0.7), nan, rng.standard_normal(T.size)]
+    got = peak_fits(T, ys, omega_hint=WN)
+    assert [g.ok for g in got] == [True, True, True, False, False, False]
+    for g, y in zip(got, ys):
+        ref = peak_fit(T, y, omega_hint=WN)
+        assert g.method == ref.method and g.ok == ref.ok and g.reason == ref.reason and g.n_used == ref.n_used
+        assert (math.isnan(ref.zeta) and math.isnan(g.zeta)) or (g.zeta == ref.zeta and g.sigma_1_s == ref.sigma_1_s)
+    assert peak_fits(T, [], omega_hint=WN) == []

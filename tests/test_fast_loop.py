@@ -261,9 +261,10 @@ def test_arrays_the_entry_point_cannot_check_are_refused():
     ns = 2
     good = dict(S=np.zeros((ns, fastkernel.S_COLUMNS)), P=np.zeros(len(fastkernel.P_NAMES)),
                 PIL=np.zeros(fastkernel.PIL_THR0 + ns), G=np.zeros(len(fastkernel.G_NAMES)), OUT=np.zeros(16 * ns),
-                rows=np.zeros((3, 39)))
+                rows=np.zeros((3, 39), order="F"))
     fastkernel.check_arrays(**good)
-    for name, bad in (("rows", np.zeros((3, 78))[:, ::2]), ("S", np.zeros((ns, fastkernel.S_COLUMNS), np.float32)),
+    for name, bad in (("rows", np.zeros((3, 78), order="F")[:, ::2]), ("rows", np.zeros((3, 39))),
+                      ("S", np.zeros((ns, fastkernel.S_COLUMNS), np.float32)),
                       ("OUT", np.zeros((2, 16))), ("P", np.zeros(3))):
         with pytest.raises(ValueError):
             fastkernel.check_arrays(**{**good, name: bad})

@@ -50,7 +50,8 @@ The arrays :func:`step_and_log` works on (float64 unless said; ``n`` sites):
 * ``ARMS`` (n, 3): the hubs' lever arms (``flow=local``); ``GOFF`` (n,):
   the gust's offsets at the hubs (:meth:`pyjsb_whirl.jsb.coupling.WhirlCoupling.set_flow_offsets`);
 * ``THR`` (n,): the engines' thrust, lbf, as read;
-* ``rows`` (steps + 1, columns): the flight log.
+* ``rows`` (steps + 1, columns), column-major (Fortran order): the flight log, a row written a
+  step, each column contiguous for the analyses that read it (:class:`pyjsb_whirl.jsb.simulation.RunResult`).
 """
 from __future__ import annotations
 
@@ -580,8 +581,8 @@ def _build(numba, cache: bool):
         g = types.FunctionType(f.__code__, ns, f.__name__, f.__defaults__, f.__closure__)
         ns[name] = numba.njit(cache=cache and name == "step_and_log")(g)
     step = ns["step_and_log"]
-    f2, f1 = numba.float64[:, ::1], numba.float64[::1]
-    sig = numba.int64(f2, f1, f1, f1, f1, f2, numba.int64, numba.boolean, numba.int64, numba.float64, numba.float64,
+    f2, f1, log = numba.float64[:, ::1], numba.float64[::1], numba.float64[::1, :]
+    sig = numba.int64(f2, f1, f1, f1, f1, log, numba.int64, numba.boolean, numba.int64, numba.float64, numba.float64,
                       *([numba.float64] * len(READ_ORDER)))
     step.compile(sig.args)
     compiled.clear()
@@ -593,12 +594,14 @@ def _build(numba, cache: bool):
 
 
 def check_arrays(S, P, PIL, G, OUT, rows) -> None:
-    """ValueError unless the arrays are what :func:`step_and_log`'s compiled signature takes (float64,
-    C-contiguous; ``S`` and ``rows`` 2-D, the others 1-D) and of their sizes."""
+    """ValueError unless the arrays are what :func:`step_and_log`'s compiled signature takes (float64;
+    ``S`` 2-D and the others 1-D, C-contiguous; ``rows`` 2-D, Fortran-contiguous) and of their sizes."""
     for name, a, ndim in (("S", S, 2), ("P", P, 1), ("PIL", PIL, 1), ("G", G, 1), ("OUT", OUT, 1), ("rows", rows, 2)):
-        if a.dtype.str != "<f8" or a.ndim != ndim or not a.flags.c_contiguous or not a.flags.writeable:
-            raise ValueError(f"{name}: a writeable C-contiguous {ndim}-D float64 array is needed, not "
-                             f"{a.dtype} {a.ndim}-D {'C' if a.flags.c_contiguous else 'strided'}")
+        order, ok = ("Fortran", a.flags.f_contiguous) if name == "rows" else ("C", a.flags.c_contiguous)
+        if a.dtype.str != "<f8" or a.ndim != ndim or not ok or not a.flags.writeable:
+            layout = "C" if a.flags.c_contiguous else ("Fortran" if a.flags.f_contiguous else "strided")
+            raise ValueError(f"{name}: a writeable {order}-contiguous {ndim}-D float64 array is needed, not "
+                             f"{a.dtype} {a.ndim}-D {layout}")
     ns = S.shape[0]
     if (S.shape[1] != S_COLUMNS or len(P) != len(P_NAMES) or len(PIL) != PIL_THR0 + ns or len(G) != len(G_NAMES)
             or rows.shape[1] < 12 + 11 * ns + 5 or len(OUT) < 16 * ns):

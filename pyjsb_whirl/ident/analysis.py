@@ -43,7 +43,7 @@ def settling_time(t: np.ndarray, y_band: np.ndarray, t_from: float, fraction: fl
 
 
 def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarray | None = None,
-             pencil: damping.DampingEstimate | None = None) -> dict:
+             pencil: damping.DampingEstimate | None = None, peak: damping.DampingEstimate | None = None) -> dict:
     """Damping ratio and frequency of the whirl mode in ``y`` by both methods.
 
     The peak fit (the paper's method) fits the peaks of ``y_peaks``: the
@@ -59,9 +59,11 @@ def identify(t: np.ndarray, y: np.ndarray, omega_hint: float, y_peaks: np.ndarra
     declines (NaN) rather than guess.
     The matrix pencil models the raw angle and reports the least damped mode
     within a factor 2 of the isolated whirl frequency (feedback can split the
-    band into two modes). ``pencil``: that estimate where the caller has it (:class:`ModePencils`).
+    band into two modes). ``pencil``: that estimate where the caller has it (:class:`ModePencils`);
+    ``peak``: the peak fit's, where the caller has it (:func:`~pyjsb_whirl.ident.damping.peak_fits` of
+    several signals together).
     """
-    pk = damping.peak_fit(t, y if y_peaks is None else y_peaks, omega_hint=omega_hint)
+    pk = damping.peak_fit(t, y if y_peaks is None else y_peaks, omega_hint=omega_hint) if peak is None else peak
     mp = damping.matrix_pencil(t, y, omega_hint=omega_hint, select="least_damped") if pencil is None else pencil
     return {
         "zeta_peak": pk.zeta if pk.ok else math.nan,
@@ -96,17 +98,19 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
                                                                      "psi_dot_rad_s"))
     raw = t >= t_after
     pencils = ModePencils(result, t, after, raw, omega_hint)
-    for side in result.sites:
-        for ang in ("theta", "psi"):
-            y = result.column(f"{side}_{ang}_rad")
-            dev = y - y[0]
-            entry = {"peak_deg": float(np.degrees(np.max(np.abs(dev)))) if len(y) else math.nan}
-            if after.sum() > 40:
-                rate = bands.column(f"{side}_{ang}_dot_rad_s")
-                entry.update(identify(t[after], y[after], omega_hint, rate[after], pencils.site(side, ang)))
-                entry["settling_time_s"] = settling_time(t, bands.column(f"{side}_{ang}_rad"), opt.doublet_start_s)
-                settle.append(entry["settling_time_s"])
-            out[f"{side}_{ang}"] = entry
+    site_angles = [(side, ang) for side in result.sites for ang in ("theta", "psi")]
+    long_enough = after.sum() > 40
+    peaks = damping.peak_fits(t[after], [bands.column(f"{side}_{ang}_dot_rad_s")[after] for side, ang in site_angles],
+                              omega_hint=omega_hint) if long_enough else []
+    for k, (side, ang) in enumerate(site_angles):
+        y = result.column(f"{side}_{ang}_rad")
+        dev = y - y[0]
+        entry = {"peak_deg": float(np.degrees(np.max(np.abs(dev)))) if len(y) else math.nan}
+        if long_enough:
+            entry.update(identify(t[after], y[after], omega_hint, pencil=pencils.site(side, ang), peak=peaks[k]))
+            entry["settling_time_s"] = settling_time(t, bands.column(f"{side}_{ang}_rad"), opt.doublet_start_s)
+            settle.append(entry["settling_time_s"])
+        out[f"{side}_{ang}"] = entry
     rates, cmd_rates, saturated = {}, {}, {}
     for surf in ("aileron", "rudder"):
         pos = result.column(f"{surf}_pos_deg")
@@ -281,6 +285,9 @@ def mode_summaries(result, t, after, omega_hint: float, raw=None, bands: Bands |
     names = list(result.mode_weights)
     sigs, moved = pencils.sigs, pencils.moved
     poles = pencils.modal_poles()
+    fitted = [(name, ang) for name in names for ang in ("theta", "psi") if moved[name] and after.sum() > 40]
+    rates = [bands.combination(mode_terms(result, name, f"{ang}_dot_rad_s"))[after] for name, ang in fitted]
+    peaks = dict(zip(fitted, damping.peak_fits(t[after], rates, omega_hint=omega_hint)))
     for name in names:
         sig = sigs[name]
         entry = {}
@@ -292,9 +299,9 @@ def mode_summaries(result, t, after, omega_hint: float, raw=None, bands: Bands |
         nan4 = {"zeta_peak": math.nan, "zeta_pencil": math.nan, "omega_peak_rad_s": math.nan,
                 "omega_pencil_rad_s": math.nan}
         for ang in ("theta", "psi"):
-            if moved[name] and after.sum() > 40:
-                rate = bands.combination(mode_terms(result, name, f"{ang}_dot_rad_s"))
-                ident = identify(t[after], sig[f"{ang}_rad"][after], omega_hint, rate[after], pencils.mode(name, ang))
+            if (name, ang) in peaks:
+                ident = identify(t[after], sig[f"{ang}_rad"][after], omega_hint, pencil=pencils.mode(name, ang),
+                                 peak=peaks[name, ang])
             else:
                 ident = nan4
             pre = "" if ang == "theta" else "psi_"

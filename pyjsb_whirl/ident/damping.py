@@ -306,6 +306,40 @@ def peak_fit(t, y, *, omega_hint: float | None = None, t_start: float | None = N
     DampingEstimate
         ``n_used`` is the number of extrema fitted.
     """
+    inp = _peak_input(t, y, omega_hint, t_start, t_end, min_rad_s)
+    if isinstance(inp, DampingEstimate):
+        return inp
+    return _peak_estimate(inp, zero_phase(_peak_lowpass(inp.w0, inp.dt)[0], _detrend(inp.y)), noise_factor,
+                          min_peaks)
+
+
+def peak_fits(t, ys, *, omega_hint: float, noise_factor: float = 5.0, min_peaks: int = 4) -> list:
+    """:func:`peak_fit` of each signal of ``ys`` on the same ``t``, the same estimates bit for bit; the
+    signals that share a low-pass design (the same hint and step) are low-passed together
+    (:func:`~pyjsb_whirl.ident.signals.zero_phase` of channels x samples: a summary's four site rates
+    and four mode coordinates in two passes where eight ran)."""
+    inputs = [_peak_input(t, y, omega_hint, None, None, MIN_OSCILLATION_RAD_S) for y in ys]
+    out = list(inputs)
+    groups: dict = {}
+    for i, inp in enumerate(inputs):
+        if isinstance(inp, _PeakInput):
+            groups.setdefault((inp.w0, inp.dt, inp.y.size), []).append(i)
+    for (w0, dt, _), idx in groups.items():
+        smooth = zero_phase(_peak_lowpass(w0, dt)[0], np.array([_detrend(inputs[i].y) for i in idx]))
+        for i, z in zip(idx, smooth):
+            out[i] = _peak_estimate(inputs[i], z, noise_factor, min_peaks)
+    return out
+
+
+class _PeakInput(NamedTuple):
+    """A peak fit's validated signal (unit scale), its step (s) and the frequency it fits (rad/s)."""
+    y: np.ndarray
+    dt: float
+    w0: float
+
+
+def _peak_input(t, y, omega_hint, t_start, t_end, min_rad_s):
+    """:func:`peak_fit`'s checks and step 1's frequency: a :class:`_PeakInput`, or the failed estimate."""
     method = "peak_fit"
     prep = _prepare(t, y, t_start, t_end)
     if isinstance(prep, str):
@@ -317,8 +351,14 @@ def peak_fit(t, y, *, omega_hint: float | None = None, t_start: float | None = N
         return _fail(method, "no spectral peak: no oscillation found")
     if w0 > 0.3 * nyq:
         return _fail(method, f"target frequency {w0:g} rad/s too close to Nyquist {nyq:g} rad/s")
-    sos, trim, gain = _peak_lowpass(w0, dt)
-    z = zero_phase(sos, _detrend(y))
+    return _PeakInput(y, dt, w0)
+
+
+def _peak_estimate(inp: _PeakInput, z: np.ndarray, noise_factor: float, min_peaks: int) -> DampingEstimate:
+    """:func:`peak_fit`'s steps 1 (the trim) to 6 on ``z``, the low-passed, detrended signal of ``inp``."""
+    method = "peak_fit"
+    y, dt, w0 = inp
+    _, trim, gain = _peak_lowpass(w0, dt)
     half = np.pi / w0
     if z.size - 2 * trim < 4.0 * half / dt:
         return _fail(method, "window too short for two periods")
