@@ -306,3 +306,14 @@ def test_peak_fits_of_several_signals_are_each_ones_peak_fit():
         assert g.method == ref.method and g.ok == ref.ok and g.reason == ref.reason and g.n_used == ref.n_used
         assert (math.isnan(ref.zeta) and math.isnan(g.zeta)) or (g.zeta == ref.zeta and g.sigma_1_s == ref.sigma_1_s)
     assert peak_fits(T, [], omega_hint=WN) == []
+
+
+def test_the_weighted_slope_is_polyfits():
+    """The peak fit's closed-form weighted line against numpy.polyfit (whose weights multiply the residuals)."""
+    from pyjsb_whirl.ident.damping import _weighted_slope
+    rng = np.random.default_rng(3)
+    for n in (2, 5, 50, 1200):
+        x = np.sort(rng.uniform(0.0, 60.0, n)) + 30.0
+        y = 0.057 * x + 3.0 + rng.standard_normal(n) * 1e-3
+        w = rng.uniform(0.1, 2.0, n)
+        assert _weighted_slope(x, y, w * w) == pytest.approx(np.polyfit(x, y, 1, w=w)[0], rel=1e-10)

@@ -179,3 +179,20 @@ def test_a_pole_whose_power_overflows_keeps_its_energy_and_the_choice_is_never_e
     assert none.ok and none.sigma_1_s == pytest.approx(s[1].real)       # no energy anywhere: all candidates
     fit = damping.JointFit(s, np.array([[1.0, 0.0, 1.0]]), log_power, 3, np.ones(1))
     assert [c[0] for c in damping.modal_candidates(fit, 13.0)] == [s[0], s[2]]
+
+
+@pytest.mark.parametrize("block_rows", [64, 2048])
+@pytest.mark.parametrize("channels, n", [(1, 150), (2, 700), (3, 9000)])
+def test_the_hankel_svd_by_blocks_is_the_stacked_matrixs(monkeypatch, block_rows, channels, n):
+    """The tall-skinny QR (one block a channel, or row blocks of a longer one) gives the stacked Hankel
+    matrices' singular values and right singular vectors (up to their signs)."""
+    monkeypatch.setattr(damping, "QR_BLOCK_ROWS", block_rows)
+    rng = np.random.default_rng(n)
+    ys = rng.standard_normal((channels, n))
+    pencil = damping.pencil_parameter(n)
+    sv, vt = damping._hankel_right_svd(ys, pencil)
+    full = np.vstack([np.lib.stride_tricks.sliding_window_view(y, pencil + 1)[:n - pencil] for y in ys])
+    _, sv_ref, vt_ref = np.linalg.svd(full, full_matrices=False)
+    assert np.allclose(sv, sv_ref, rtol=1e-10, atol=0)
+    k = 5                                        # well separated leading vectors: equal up to sign
+    assert np.allclose(np.abs(np.sum(vt[:k] * vt_ref[:k], axis=1)), 1.0, atol=1e-8)

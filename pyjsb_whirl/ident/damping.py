@@ -182,6 +182,16 @@ def _extrema(z, dt, period):
     return (idx + delta) * dt, b - 0.25 * (a - c) * delta
 
 
+def _weighted_slope(x: np.ndarray, y: np.ndarray, w2: np.ndarray) -> float:
+    """Slope of the straight line through (x, y) that minimises ``sum w2 (y - a - b x)^2``:
+    ``numpy.polyfit(x, y, 1, w=sqrt(w2))[0]`` (polyfit's weights multiply the residuals), in closed form
+    about the weighted means (the same to rounding, without polyfit's scaled least-squares solve)."""
+    sw = float(np.sum(w2))
+    xc = x - float(w2 @ x) / sw
+    yc = y - float(w2 @ y) / sw
+    return float(w2 @ (xc * yc)) / float(w2 @ (xc * xc))
+
+
 def _longest_run(mask):
     """Slice of the longest run of consecutive True in ``mask``."""
     edge = np.diff(np.r_[0, np.asarray(mask, dtype=np.int8), 0])
@@ -380,12 +390,12 @@ def _peak_estimate(inp: _PeakInput, z: np.ndarray, noise_factor: float, min_peak
                      int(tk.size))
 
     tc = float(np.mean(tk))
-    k = np.arange(tk.size)
-    omega_d = np.pi / np.polyfit(k, tk, 1, w=mag)[0]
+    w2 = mag * mag
+    omega_d = np.pi / _weighted_slope(np.arange(tk.size, dtype=float), tk, w2)
     if not 0.5 * w0 <= omega_d <= 2.0 * w0:
         return _fail(method, f"peak spacing gives {omega_d:g} rad/s, far from {w0:g} rad/s",
                      int(tk.size))
-    slope, _ = np.polyfit(tk - tc, np.log(mag), 1, w=mag)
+    slope = _weighted_slope(tk - tc, np.log(mag), w2)
     sigma = _fit_exponential(tk - tc, mag, float(slope))
     if not np.isfinite(sigma):
         return _fail(method, "exponential fit failed", int(tk.size))
@@ -473,10 +483,12 @@ def _hankel_right_svd(ys: np.ndarray, pencil: int):
 
     The pencil needs V, not U: for a matrix much taller than wide, the SVD of its QR factor R (the same
     singular values and right vectors, Golub & Van Loan 2013, sec. 5.4.5) skips the tall matrix U.
-    R is taken block by block (:data:`QR_BLOCK_ROWS` rows of one channel's Hankel matrix): the R
-    factors of row blocks, stacked, have the matrix's R factor as theirs (up to the signs of its rows;
-    tall-skinny QR, Demmel, Grigori, Hoemmen & Langou 2012, SIAM J. Sci. Comput. 34(1)), and a block
-    that fits the cache factors ~1.5 times faster than the whole (measured, 2,667 x 101). Each block is
+    R is taken block by block, a block being one channel's Hankel matrix (in blocks of
+    :data:`QR_BLOCK_ROWS` rows where it has more than twice as many): the R factors of row blocks,
+    stacked, have the matrix's R factor as theirs (up to the signs of its rows; tall-skinny QR, Demmel,
+    Grigori, Hoemmen & Langou 2012, SIAM J. Sci. Comput. 34(1)). Measured on the joint pencil of a 60 s
+    record (two channels of 2,567 x 101), one process, 40 interleaved repetitions: 10.3 ms a channel
+    at a time, 11.8 ms in blocks of 1,024 rows, 17.4 ms for the stacked matrix at once. Each block is
     written column by column from the signal (a Hankel column is a slice of it) straight into the
     Fortran order LAPACK factors in place (:func:`_r_factor`)."""
     n = ys.shape[1]
@@ -506,8 +518,9 @@ def _svd(a: np.ndarray):
     return sv, vt
 
 
-#: rows of a block of the tall-skinny QR in :func:`_hankel_right_svd`
-QR_BLOCK_ROWS = 1024
+#: rows of a block of the tall-skinny QR in :func:`_hankel_right_svd`, for a channel's Hankel matrix of
+#: more than twice as many rows (a 60 s record's 2,567 rows are one block)
+QR_BLOCK_ROWS = 2048
 #: LAPACK dgeqrt's block size (the compact-WY form's nb)
 QR_NB = 32
 
