@@ -72,7 +72,7 @@ def measure(steps: int = 2000, repeat: int = 9, options: RunOptions | None = Non
         fdm_f, coupling_f = trimmed(options)
         state_f = coupling_f.base_motion()
         coupling_f.apply_loads(state_f)
-        rows = np.empty((2, len(log_columns(coupling_f.names))))
+        rows = np.empty((2, len(log_columns(coupling_f.names))), order="F")     # the log is column-major
         fast = coupling_f.compiled(state_f, rows, math.inf)
 
         def compiled(n):

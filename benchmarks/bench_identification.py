@@ -16,7 +16,9 @@ the pencils 55 % of it; LAPACK's blocked dgeqrt for the Hankel blocks' R and the
 by Sherman-Morrison: 0.15-0.19 on the shared machine, the identification 16 % faster in an A/B
 of one record (docs/benchmarks.md). One joint pencil per nacelle angle (analysis.ModePencils: two
 pencils where nine ran), the amplitudes by closed-form normal equations, the filters without
-scipy's per-call steady state: 0.10-0.13 (0.19 before, the same machine and hour).
+scipy's per-call steady state: 0.10-0.13 (0.19 before, the same machine and hour). A column-major
+flight log, the filters of several channels in one pass, two envelopes per complex FFT:
+0.056-0.097 in sixteen runs (median 0.072 over ten in a row), the bar met.
 """
 from __future__ import annotations
 
