@@ -270,8 +270,8 @@ def _hilbert_envelopes(bands: np.ndarray, ramp: int) -> np.ndarray:
     ones and is linear over the complex numbers, so ``H(x1 + i x2) = H x1 + i H x2``: one forward and
     one inverse complex FFT of ``x1 + i x2`` give both rows' transforms (the two-for-one FFT; Press et
     al., Numerical Recipes, 3rd ed., sec. 12.3), where ``|scipy.signal.hilbert(x, nfft)|`` takes a
-    complex FFT each way for each row (the same envelope to rounding, ~1e-16 of its largest value;
-    4 rows of a 60 s record: 12 against 22-27 ms)."""
+    complex FFT each way for each row (the same envelope to rounding, within 1e-12 of its largest
+    value: tests/test_joint_pencil.py; 4 rows of a 60 s record: 12-14 against 22-34 ms)."""
     x = np.array(bands, dtype=float, ndmin=2)
     c, n = x.shape
     m = min(ramp, n // 2)
