@@ -18,6 +18,8 @@ __all__ = ["BAND_EDGE_S", "actuator_rate_deg_s", "rate_saturated_time", "whirl_b
            "settling_time", "summarize", "ModePencils", "mode_signals", "mode_summaries", "filtered_modes"]
 
 SETTLE_FRACTION = 0.05
+#: a nacelle site's logged angles and rates (its columns are ``<site>_<quantity>``)
+QUANTITIES = ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s")
 ID_GAP_S = 0.1         # identification starts this long after the doublet ends
 
 
@@ -94,8 +96,7 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
            "control": opt.control, "duration_s": float(t[-1]) if len(t) else 0.0, "trim": result.trim}
     settle = []
     bands = Bands(result, t, omega_hint)
-    bands.prefetch(f"{side}_{q}" for side in result.sites for q in ("theta_rad", "psi_rad", "theta_dot_rad_s",
-                                                                     "psi_dot_rad_s"))
+    bands.prefetch(f"{side}_{q}" for side in result.sites for q in QUANTITIES)
     raw = t >= t_after
     pencils = ModePencils(result, t, after, raw, omega_hint)
     site_angles = [(side, ang) for side in result.sites for ang in ("theta", "psi")]
@@ -175,10 +176,7 @@ def mode_terms(result, name: str, q: str) -> list:
     return [(f"{site}_{q}", w[k]) for site, w in zip(result.sites, result.mode_weights[name])]
 
 
-MODE_QUANTITIES = ("theta_rad", "psi_rad", "theta_dot_rad_s", "psi_dot_rad_s")
-
-
-def mode_signals(result, name: str, quantities=MODE_QUANTITIES) -> dict:
+def mode_signals(result, name: str, quantities=QUANTITIES) -> dict:
     """One whirl mode's coordinates (theta, psi and their rates, or those of ``quantities``) from the
     sites' logs.
 
@@ -211,7 +209,7 @@ class ModePencils:
     def __init__(self, result, t, after, raw, omega_hint: float):
         names = list(result.mode_weights)
         self.omega_hint = omega_hint
-        self.sigs = {name: mode_signals(result, name, ("theta_rad", "psi_rad")) for name in names}
+        self.sigs = {name: mode_signals(result, name, QUANTITIES[:2]) for name in names}       # the angles
         self.moved = {}
         for name in names:
             y = self.sigs[name]["theta_rad"]
