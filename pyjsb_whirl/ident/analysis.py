@@ -101,14 +101,15 @@ def summarize(result, omega_hint: float, basis=None) -> dict:
     pencils = ModePencils(result, t, after, raw, omega_hint)
     site_angles = [(side, ang) for side in result.sites for ang in ("theta", "psi")]
     long_enough = after.sum() > 40
-    peaks = damping.peak_fits(t[after], [bands.column(f"{side}_{ang}_dot_rad_s")[after] for side, ang in site_angles],
+    t_id = t[after]                                 # the identification's window, taken once
+    peaks = damping.peak_fits(t_id, [bands.column(f"{side}_{ang}_dot_rad_s")[after] for side, ang in site_angles],
                               omega_hint=omega_hint) if long_enough else []
     for k, (side, ang) in enumerate(site_angles):
         y = result.column(f"{side}_{ang}_rad")
         dev = y - y[0]
         entry = {"peak_deg": float(np.degrees(np.max(np.abs(dev)))) if len(y) else math.nan}
         if long_enough:
-            entry.update(identify(t[after], y[after], omega_hint, pencil=pencils.site(side, ang), peak=peaks[k]))
+            entry.update(identify(t_id, y[after], omega_hint, pencil=pencils.site(side, ang), peak=peaks[k]))
             entry["settling_time_s"] = settling_time(t, bands.column(f"{side}_{ang}_rad"), opt.doublet_start_s)
             settle.append(entry["settling_time_s"])
         out[f"{side}_{ang}"] = entry
@@ -283,9 +284,11 @@ def mode_summaries(result, t, after, omega_hint: float, raw=None, bands: Bands |
     names = list(result.mode_weights)
     sigs, moved = pencils.sigs, pencils.moved
     poles = pencils.modal_poles()
-    fitted = [(name, ang) for name in names for ang in ("theta", "psi") if moved[name] and after.sum() > 40]
+    long_enough = after.sum() > 40
+    t_id = t[after]
+    fitted = [(name, ang) for name in names for ang in ("theta", "psi") if moved[name] and long_enough]
     rates = [bands.combination(mode_terms(result, name, f"{ang}_dot_rad_s"))[after] for name, ang in fitted]
-    peaks = dict(zip(fitted, damping.peak_fits(t[after], rates, omega_hint=omega_hint)))
+    peaks = dict(zip(fitted, damping.peak_fits(t_id, rates, omega_hint=omega_hint)))
     for name in names:
         sig = sigs[name]
         entry = {}
@@ -298,7 +301,7 @@ def mode_summaries(result, t, after, omega_hint: float, raw=None, bands: Bands |
                 "omega_pencil_rad_s": math.nan}
         for ang in ("theta", "psi"):
             if (name, ang) in peaks:
-                ident = identify(t[after], sig[f"{ang}_rad"][after], omega_hint, pencil=pencils.mode(name, ang),
+                ident = identify(t_id, sig[f"{ang}_rad"][after], omega_hint, pencil=pencils.mode(name, ang),
                                  peak=peaks[name, ang])
             else:
                 ident = nan4
